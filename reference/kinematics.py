@@ -1,0 +1,149 @@
+"""Forward kinematics of the serial chain from the stance foot (Tlalolini et al. 2008, section 2.2).
+
+``forward_kinematics(robot, q)`` returns every link frame T_{0, j}, j = 0..n, in R0 (the stance-foot
+tip frame), batched over any leading shape of ``q``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .spatial import inverse_transform
+from .validation import check_configuration
+
+
+def chain_transforms_zero(joints) -> np.ndarray:
+    """T_{0, j}(q = 0) for j = 0..n, shape (n+1, 4, 4)."""
+    frames = [np.eye(4)]
+    for joint in joints:
+        frames.append(frames[-1] @ joint.transform(0.0))
+    return np.stack(frames)
+
+
+def forward_kinematics(robot, q) -> np.ndarray:
+    """Link frames in R0.
+
+    Args:
+        robot: a :class:`reference.robots.Robot`.
+        q: joint angles [rad], shape (..., n) in ``robot.joint_names`` order.
+
+    Returns:
+        (..., n+1, 4, 4): element j is T_{0, j}, the frame of link j in R0 (link 0 = stance foot).
+    """
+    q = check_configuration(robot, q, "q")
+    batch = q.shape[:-1]
+    out = np.empty(batch + (robot.n_links, 4, 4))
+    T = np.broadcast_to(np.eye(4), batch + (4, 4))
+    out[..., 0, :, :] = T
+    for j, joint in enumerate(robot.joints):
+        T = T @ joint.transform(q[..., j])
+        out[..., j + 1, :, :] = T
+    return out
+
+
+def swing_foot_pose(robot, q) -> np.ndarray:
+    """T_{0, n+1}: the swing-foot tip frame in R0, shape (..., 4, 4)."""
+    return forward_kinematics(robot, q)[..., -1, :, :] @ robot.swing_foot_frame
+
+
+def link_com_positions(robot, q) -> np.ndarray:
+    """Centre of mass of every link in R0, shape (..., n+1, 3) [m]."""
+    frames = forward_kinematics(robot, q)
+    coms = np.stack([link.com for link in robot.links])  # (n+1, 3)
+    return np.einsum("...jab,jb->...ja", frames[..., :3, :3], coms) + frames[..., :3, 3]
+
+
+def center_of_mass(robot, q) -> np.ndarray:
+    """Whole-robot centre of mass in R0, shape (..., 3) [m]."""
+    masses = np.array([link.mass for link in robot.links])
+    return np.einsum("j,...ja->...a", masses, link_com_positions(robot, q)) / masses.sum()
+
+
+def mirror_view(robot, q) -> np.ndarray:
+    """The frame in which a configuration looks mirrored: R_{n+1} turned to x up, y right (4, 4)...
+
+    For a configuration q, ``mirror_view`` returns T_{0, F'} where F' is the swing-foot tip frame with
+    its x and y axes reversed, i.e. the swing-foot twin of R0 as seen from the other side. A point p
+    of the robot seen from F' and reflected laterally (y -> -y) is where the mirrored robot E q has
+    its corresponding point in R0 (the property the tests check).
+    """
+    F = swing_foot_pose(robot, q)
+    flip = np.diag([-1.0, -1.0, 1.0, 1.0])
+    return F @ flip
+
+
+def mirror_points(robot, q, points_in_base) -> np.ndarray:
+    """Reflect points given in R0 for configuration q into the R0 of the exchanged configuration E q."""
+    T = inverse_transform(mirror_view(robot, q))
+    p = np.einsum("...ab,...kb->...ka", T[..., :3, :3], points_in_base) + T[..., None, :3, 3]
+    p[..., 1] = -p[..., 1]
+    return p
+
+
+def flat_foot_pose(lateral: float, forward: float, yaw: float = 0.0) -> np.ndarray:
+    """T_{0, n+1} of a swing foot flat on the ground (Tlalolini section 3.1's (y_lf, z_lf, phi_lf)).
+
+    Args:
+        lateral: y of the swing-foot tip in R0 [m] (negative: to the left of the stance foot).
+        forward: z of the swing-foot tip in R0 [m].
+        yaw: rotation of the swing foot about the vertical x0 [rad].
+    """
+    from .spatial import rot_x
+
+    T = np.eye(4)
+    T[:3, :3] = rot_x(yaw) @ np.diag([-1.0, -1.0, 1.0])
+    T[:3, 3] = [0.0, lateral, forward]
+    return T
+
+
+class KinematicsError(ValueError):
+    """An inverse-kinematics problem without a solution within tolerance."""
+
+
+def solve_swing_leg(robot, q, target, tol: float = 1e-10) -> np.ndarray:
+    """Swing-leg joints that put the swing-foot tip frame at ``target`` (double support).
+
+    The stance-leg half of ``q`` (the first n/2 joints) is kept; the second half is solved within the
+    joint limits by scipy's trust-region least squares on the pose error, starting from ``q``. A leg matches
+    as many pose components as it has joints: six for SPEJBL; five for a leg without hip yaw (Dany
+    Walker: position and flatness, the yaw follows); three for a planar robot (x, z, pitch).
+
+    Args:
+        q: (n,) initial configuration [rad].
+        target: (4, 4) desired T_{0, n+1}.
+        tol: accepted residual norm [m, rad].
+
+    Returns:
+        (n,) configuration [rad].
+
+    Raises:
+        KinematicsError: when the residual stays above ``tol`` (target out of reach).
+    """
+    from scipy.optimize import least_squares
+
+    q = check_configuration(robot, q).astype(float).copy()
+    target = np.asarray(target, dtype=float)
+    half = robot.n_joints // 2
+
+    def residual(x):
+        qq = q.copy()
+        qq[half:] = x
+        T = swing_foot_pose(robot, qq)
+        dR = target[:3, :3].T @ T[:3, :3]
+        rot = 0.5 * np.array([dR[2, 1] - dR[1, 2], dR[0, 2] - dR[2, 0], dR[1, 0] - dR[0, 1]])
+        res = np.concatenate([T[:3, 3] - target[:3, 3], rot])
+        if robot.planar:
+            return res[[0, 2, 4]]  # x, z and the rotation about the lateral axis
+        if half == 5:
+            return res[[0, 1, 2, 4, 5]]  # all but the rotation about the target's (vertical) x axis
+        return res
+
+    lo, hi = robot.lower_limits[half:], robot.upper_limits[half:]
+    x0 = np.clip(q[half:], lo, hi)
+    sol = least_squares(residual, x0, bounds=(lo, hi), method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15,
+                        max_nfev=500)
+    err = float(np.linalg.norm(residual(sol.x)))
+    if err > tol:
+        raise KinematicsError(f"swing-leg IK: residual {err:.3g} > tol {tol:.3g} for target position "
+                              f"{target[:3, 3]} (out of reach within the joint limits?)")
+    q[half:] = sol.x
+    return q

@@ -1,0 +1,17 @@
+import numpy as np
+import pytest
+
+from reference.robots import ROBOT_NAMES, get_robot
+
+
+@pytest.fixture(params=ROBOT_NAMES)
+def robot(request):
+    return get_robot(request.param)
+
+
+def random_configurations(robot, count, seed=0, margin=0.0):
+    """``count`` uniformly random configurations within the joint limits (shrunk by ``margin`` rad)."""
+    rng = np.random.default_rng(seed)
+    lo = robot.lower_limits + margin
+    hi = robot.upper_limits - margin
+    return rng.uniform(lo, hi, size=(count, robot.n_joints))
