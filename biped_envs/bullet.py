@@ -98,3 +98,24 @@ def total_mass(client: int, body: int) -> float:
     """Sum of the masses PyBullet holds for the base and every link [kg] (0 for a fixed base)."""
     n = pb.getNumJoints(body, physicsClientId=client)
     return float(sum(pb.getDynamicsInfo(body, i, physicsClientId=client)[0] for i in range(-1, n)))
+
+
+def pybullet_inverse_dynamics(client: int, body: int, q, qd, qdd, gravity_in_base) -> np.ndarray:
+    """PyBullet's ``calculateInverseDynamics`` for a fixed-base body whose base frame is the world.
+
+    PyBullet reads the gravity vector for this call in the base's *inertial* frame (the principal
+    frame of the root link), not in the world frame: measured here, a world gravity of (0, 0, -9.81)
+    acts along -x0 on SPEJBL, whose foot's principal frame is turned by 90 deg. So the gravity is set
+    rotated into that frame for the call and restored afterwards.
+    """
+    R_inertial = matrix_from_quaternion_xyzw(pb.getDynamicsInfo(body, -1, physicsClientId=client)[4])
+    g_call = R_inertial.T @ np.asarray(gravity_in_base, dtype=float)
+    g_before = pb.getPhysicsEngineParameters(physicsClientId=client)
+    pb.setGravity(*g_call, physicsClientId=client)
+    try:
+        tau = pb.calculateInverseDynamics(body, list(map(float, q)), list(map(float, qd)), list(map(float, qdd)),
+                                          physicsClientId=client)
+    finally:
+        pb.setGravity(g_before["gravityAccelerationX"], g_before["gravityAccelerationY"],
+                      g_before["gravityAccelerationZ"], physicsClientId=client)
+    return np.asarray(tau)

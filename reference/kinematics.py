@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from .spatial import inverse_transform
-from .validation import check_configuration
+from .validation import check_configuration, resolve_robot
 
 
 def chain_transforms_zero(joints) -> np.ndarray:
@@ -29,6 +29,7 @@ def forward_kinematics(robot, q) -> np.ndarray:
     Returns:
         (..., n+1, 4, 4): element j is T_{0, j}, the frame of link j in R0 (link 0 = stance foot).
     """
+    robot = resolve_robot(robot)
     q = check_configuration(robot, q, "q")
     batch = q.shape[:-1]
     out = np.empty(batch + (robot.n_links, 4, 4))

@@ -21,3 +21,14 @@ def check_array(value, name: str, last_dim: int | None = None) -> np.ndarray:
 def check_configuration(robot, q, name: str = "q") -> np.ndarray:
     """A joint-space array of shape (..., robot.n_joints)."""
     return check_array(q, name, robot.n_joints)
+
+
+def resolve_robot(robot):
+    """A :class:`~reference.robots.Robot` from a Robot or a robot name; ValueError otherwise."""
+    from .robots import ROBOT_NAMES, Robot, get_robot
+
+    if isinstance(robot, Robot):
+        return robot
+    if isinstance(robot, str):
+        return get_robot(robot)
+    raise ValueError(f"robot must be a Robot or one of {ROBOT_NAMES}, got {robot!r}")

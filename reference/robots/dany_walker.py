@@ -50,6 +50,7 @@ class DanyWalkerParameters:
     knee_range: tuple = param((-2.0, 0.1), "rad", "choice: flexion negative on the stance chain")
     hip_pitch_range: tuple = param((-1.5, 1.5), "rad", "choice: servo range")
     hip_roll_range: tuple = param((-0.5, 0.5), "rad", "choice")
+    friction_coefficient: float = param(0.6, "1", "choice (not in the paper): aluminium sole on a floor")
 
 
 EXCHANGE_SIGNS = (1, -1, -1, -1, 1, 1, -1, -1, -1, 1)
@@ -103,4 +104,5 @@ def build(p: DanyWalkerParameters | None = None):
         source="Cuevas, Zaldívar & Rojas (2004), sections 2 and 4",
         parameters=p, joints_right=joints, exchange_signs=EXCHANGE_SIGNS, link_names=LINK_NAMES,
         right_elements=right_elements, torso_elements=torso_elements, torso_link=5,
-        swing_foot_frame=swing_foot_frame, foot_length=p.foot_length, foot_width=p.foot_width, planar=False)
+        swing_foot_frame=swing_foot_frame, foot_length=p.foot_length, foot_width=p.foot_width, planar=False,
+        friction_coefficient=p.friction_coefficient)

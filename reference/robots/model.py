@@ -167,6 +167,8 @@ class Robot:
     """Index of the link that carries the torso (and is its own mirror image)."""
     planar: bool
     """True for a robot that moves in the sagittal plane only (all joint axes lateral)."""
+    friction_coefficient: float
+    """Coulomb friction coefficient mu between the soles and the ground (Tlalolini eqs 32-33)."""
     world_from_base: np.ndarray = field(default_factory=lambda: _frozen(
         [[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]]))
     """Rotation (3, 3) from R0 to a z-up world with x forward: x0 -> +Z, y0 -> -Y, z0 -> +X."""
@@ -286,7 +288,8 @@ def _shape_of(element: MassElement, T_link_R0: np.ndarray) -> Shape:
 
 
 def build_robot(*, name, source, parameters, joints_right, exchange_signs, link_names, right_elements,
-                torso_elements, torso_link, swing_foot_frame, foot_length, foot_width, planar) -> Robot:
+                torso_elements, torso_link, swing_foot_frame, foot_length, foot_width, planar,
+                friction_coefficient) -> Robot:
     """Assemble a Robot from the right half of its description.
 
     Args:
@@ -340,6 +343,12 @@ def build_robot(*, name, source, parameters, joints_right, exchange_signs, link_
         moments, axes = np.linalg.eigh(inertia_link)
         if np.linalg.det(axes) < 0:
             axes[:, 0] = -axes[:, 0]
+        snapped = np.round(axes)
+        if np.abs(axes - snapped).max() < 1e-9 and np.allclose(np.abs(snapped).sum(axis=0), 1.0):
+            # principal axes along the link axes (a signed permutation): keep them exact, so that the
+            # inertia is exactly diagonal in the link frame and the URDF angles exact multiples of pi/2
+            axes = snapped
+            moments = np.diag(axes.T @ inertia_link @ axes).copy()
         shapes = tuple(_shape_of(e, T_link_R0) for e in elements[j])
         links.append(Link(link_names[j], float(mass), _frozen(com_link), _frozen(moments), _frozen(axes),
                           shapes))
@@ -347,4 +356,4 @@ def build_robot(*, name, source, parameters, joints_right, exchange_signs, link_
     return Robot(name=name, source=source, parameters=parameters, joints=tuple(joints), links=tuple(links),
                  swing_foot_frame=_frozen(swing_foot_frame), foot_length=float(foot_length),
                  foot_width=float(foot_width), leg_exchange=_frozen(E), torso_link=torso_link,
-                 planar=planar)
+                 planar=planar, friction_coefficient=float(friction_coefficient))

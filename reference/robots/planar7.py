@@ -61,6 +61,7 @@ class Planar7Parameters:
     knee_torque: float = param(150.0, "N m", "choice")
     hip_torque: float = param(200.0, "N m", "choice")
     velocity_limit: float = param(10.0, "rad/s", "choice: above human walking joint speeds (< 6 rad/s)")
+    friction_coefficient: float = param(0.5, "1", "section 1.3: mu = 0.5")
 
 
 EXCHANGE_SIGNS = (-1, -1, -1, -1, -1, -1)
@@ -118,4 +119,5 @@ def build(p: Planar7Parameters | None = None):
         source="Al-Shuka, Corves, Vanderborght & Zhu (2019), sections 1.1-1.2; Winter's anthropometric Table 4.1",
         parameters=p, joints_right=joints, exchange_signs=EXCHANGE_SIGNS, link_names=LINK_NAMES,
         right_elements=right_elements, torso_elements=torso_elements, torso_link=3,
-        swing_foot_frame=swing_foot_frame, foot_length=L_foot, foot_width=p.foot_width, planar=True)
+        swing_foot_frame=swing_foot_frame, foot_length=L_foot, foot_width=p.foot_width, planar=True,
+        friction_coefficient=p.friction_coefficient)

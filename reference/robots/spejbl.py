@@ -66,6 +66,7 @@ class SpejblParameters:
     hip_pitch_range: tuple = param((-1.5, 1.5), "rad", "choice")
     hip_roll_range: tuple = param((-0.6, 0.6), "rad", "choice")
     hip_yaw_range: tuple = param((-0.8, 0.8), "rad", "choice")
+    friction_coefficient: float = param(0.7, "1", "section 6: the chosen friction coefficient is 0.7")
 
 
 # E of eq 23: q_{13-i} = s_i q_i. Derived from Table 1 by the mirror property (tests/reference/test_robots.py):
@@ -141,4 +142,5 @@ def build(p: SpejblParameters | None = None):
         source="Tlalolini, Aoustin & Chevallereau (2008), sections 2.1-2.2, Tables 1-2",
         parameters=p, joints_right=joints, exchange_signs=EXCHANGE_SIGNS, link_names=LINK_NAMES,
         right_elements=right_elements, torso_elements=torso_elements, torso_link=6,
-        swing_foot_frame=swing_foot_frame, foot_length=p.foot_length, foot_width=p.foot_width, planar=False)
+        swing_foot_frame=swing_foot_frame, foot_length=p.foot_length, foot_width=p.foot_width, planar=False,
+        friction_coefficient=p.friction_coefficient)
