@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from .spatial import inverse_transform
-from .validation import check_configuration, resolve_robot
+from .validation import check_array, check_configuration, resolve_robot
 
 
 def chain_transforms_zero(joints) -> np.ndarray:
@@ -43,11 +43,13 @@ def forward_kinematics(robot, q) -> np.ndarray:
 
 def swing_foot_pose(robot, q) -> np.ndarray:
     """T_{0, n+1}: the swing-foot tip frame in R0, shape (..., 4, 4)."""
+    robot = resolve_robot(robot)
     return forward_kinematics(robot, q)[..., -1, :, :] @ robot.swing_foot_frame
 
 
 def link_com_positions(robot, q) -> np.ndarray:
     """Centre of mass of every link in R0, shape (..., n+1, 3) [m]."""
+    robot = resolve_robot(robot)
     frames = forward_kinematics(robot, q)
     coms = np.stack([link.com for link in robot.links])  # (n+1, 3)
     return np.einsum("...jab,jb->...ja", frames[..., :3, :3], coms) + frames[..., :3, 3]
@@ -55,6 +57,7 @@ def link_com_positions(robot, q) -> np.ndarray:
 
 def center_of_mass(robot, q) -> np.ndarray:
     """Whole-robot centre of mass in R0, shape (..., 3) [m]."""
+    robot = resolve_robot(robot)
     masses = np.array([link.mass for link in robot.links])
     return np.einsum("j,...ja->...a", masses, link_com_positions(robot, q)) / masses.sum()
 
@@ -67,6 +70,7 @@ def mirror_view(robot, q) -> np.ndarray:
     of the robot seen from F' and reflected laterally (y -> -y) is where the mirrored robot E q has
     its corresponding point in R0 (the property the tests check).
     """
+    robot = resolve_robot(robot)
     F = swing_foot_pose(robot, q)
     flip = np.diag([-1.0, -1.0, 1.0, 1.0])
     return F @ flip
@@ -74,6 +78,8 @@ def mirror_view(robot, q) -> np.ndarray:
 
 def mirror_points(robot, q, points_in_base) -> np.ndarray:
     """Reflect points given in R0 for configuration q into the R0 of the exchanged configuration E q."""
+    robot = resolve_robot(robot)
+    points_in_base = check_array(points_in_base, "points_in_base", 3)
     T = inverse_transform(mirror_view(robot, q))
     p = np.einsum("...ab,...kb->...ka", T[..., :3, :3], points_in_base) + T[..., None, :3, 3]
     p[..., 1] = -p[..., 1]
@@ -119,10 +125,15 @@ def solve_swing_leg(robot, q, target, tol: float = 1e-10) -> np.ndarray:
     Raises:
         KinematicsError: when the residual stays above ``tol`` (target out of reach).
     """
+    robot = resolve_robot(robot)
     from scipy.optimize import least_squares
 
     q = check_configuration(robot, q).astype(float).copy()
-    target = np.asarray(target, dtype=float)
+    if q.ndim != 1:
+        raise ValueError(f"q must be one configuration of shape ({robot.n_joints},), got shape {q.shape}")
+    target = check_array(target, "target")
+    if target.shape != (4, 4):
+        raise ValueError(f"target must be a (4, 4) homogeneous transform, got shape {target.shape}")
     half = robot.n_joints // 2
 
     def residual(x):

@@ -34,8 +34,10 @@ def test_no_upward_or_forbidden_import_in_source(package):
 
 def test_importing_reference_loads_no_simulator_or_learning_library():
     code = ("import sys, reference, reference.robots, reference.kinematics, reference.robots.urdf;"
+            "import reference.dynamics, reference.optimal, reference.gait;"
             "from reference.robots import get_robot;"
             "[get_robot(n).urdf() for n in ('spejbl', 'planar7', 'dany_walker')];"
+            "reference.dynamics.impact('spejbl', [0.0] * 12, [0.1] * 12);"
             "bad = sorted(m for m in sys.modules if m.split('.')[0] in "
             "{'pybullet', 'gymnasium', 'torch', 'stable_baselines3', 'biped_envs', 'train'});"
             "print(','.join(bad))")

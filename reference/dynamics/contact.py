@@ -22,6 +22,19 @@ def _full_wrench(robot, wrench):
     return check_array(wrench, "wrench", 6)
 
 
+MIN_NORMAL_FORCE = 1e-6
+"""A ZMP needs a normal force of at least this fraction of the robot's weight (else it is undefined)."""
+
+
+def _check_normal_force(robot, fx, name):
+    limit = MIN_NORMAL_FORCE * robot.total_mass * 9.81
+    bad = np.atleast_1d(fx <= limit)
+    if np.any(bad):
+        index = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise ValueError(f"{name}: the normal force Fx must be positive (> {limit:.3g} N) for a ZMP, got "
+                         f"Fx = {float(np.atleast_1d(fx)[index]):.6g} N at index {index}")
+
+
 def zmp(robot, wrench) -> np.ndarray:
     """ZMP (centre of pressure) in the sole from the ground wrench at O0 (Tlalolini eqs 11–12).
 
@@ -42,10 +55,7 @@ def zmp(robot, wrench) -> np.ndarray:
     robot = resolve_robot(robot)
     w = _full_wrench(robot, wrench)
     fx = w[..., 0]
-    if np.any(fx <= 0):
-        bad = np.argwhere(np.atleast_1d(fx <= 0))[0]
-        raise ValueError(f"wrench: normal force Fx must be positive for a ZMP, got Fx = "
-                         f"{np.atleast_1d(fx)[tuple(bad)]} at index {tuple(bad)}")
+    _check_normal_force(robot, fx, "wrench")
     out = np.zeros(w.shape[:-1] + (3,))
     out[..., 2] = w[..., 4] / fx
     if not robot.planar:
@@ -62,9 +72,11 @@ def multibody_zmp(robot, q, qd, qdd) -> np.ndarray:
     with c_i, a_i the centre of mass and its acceleration of link i and H_i = J_i wd_i + w_i x J_i w_i
     the rate of its angular momentum about its centre of mass. Cuevas writes the rotational term as
     I_iy theta_dd_iy, which is this H_iy for a link turning about a principal axis; the gyroscopic part
-    is kept here so that the formula is exact in 3D. (Cuevas' z is vertical and x forward; here x0 is
-    vertical, z0 forward and y0 = -(Cuevas' y), which turns his minus sign on the I theta_dd term into a
-    plus on H_y.)
+    is kept here so that the formula is exact in 3D. Axes: Cuevas' z is vertical and x forward; here x0
+    is vertical, z0 forward and y0 = -(Cuevas' y). That turns his minus sign on the I theta_dd term of
+    eq 8 into a plus on H_y. For eq 9 the moment balance gives y_ZMP = (... - sum H_z) here, i.e.
+    + sum I_ix theta_dd_ix in Cuevas' axes: eq 9 as printed carries the wrong sign on its rotational
+    term (it copies eq 8's); the tests confirm this sign against the wrench ZMP.
     """
     robot = resolve_robot(robot)
     batch, (qf, qdf, qddf) = _prepare(robot, q, qd, qdd)
@@ -77,6 +89,7 @@ def multibody_zmp(robot, q, qd, qdd) -> np.ndarray:
     H = np.einsum("bjik,bjk->bji", inertia, motion.omega_dot) + cross(
         motion.omega, np.einsum("bjik,bjk->bji", inertia, motion.omega))
     normal = np.sum(m * (a[..., 0] + g), axis=1)
+    _check_normal_force(robot, normal, "q, qd, qdd (the vertical ground force they need)")
     z = (np.sum(m * (a[..., 0] + g) * c[..., 2], axis=1) - np.sum(m * a[..., 2] * c[..., 0], axis=1)
          + np.sum(H[..., 1], axis=1)) / normal
     y = (np.sum(m * (a[..., 0] + g) * c[..., 1], axis=1) - np.sum(m * a[..., 1] * c[..., 0], axis=1)

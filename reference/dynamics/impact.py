@@ -79,10 +79,16 @@ def impact(robot, q, qd_minus, friction_coefficient: float | None = None) -> Imp
     robot = resolve_robot(robot)
     q = check_configuration(robot, q, "q")
     qd_minus = check_array(qd_minus, "qd_minus", robot.n_joints)
-    mu = robot.friction_coefficient if friction_coefficient is None else float(friction_coefficient)
+    try:
+        mu = robot.friction_coefficient if friction_coefficient is None else float(friction_coefficient)
+    except (TypeError, ValueError):
+        mu = np.nan
     if not np.isfinite(mu) or mu < 0:
-        raise ValueError(f"friction_coefficient must be finite and >= 0, got {friction_coefficient!r}")
-    shape = np.broadcast_shapes(q.shape, qd_minus.shape)
+        raise ValueError(f"friction_coefficient must be a finite number >= 0, got {friction_coefficient!r}")
+    try:
+        shape = np.broadcast_shapes(q.shape, qd_minus.shape)
+    except ValueError as exc:
+        raise ValueError(f"q and qd_minus shapes do not broadcast: {q.shape}, {qd_minus.shape}") from exc
     q = np.broadcast_to(q, shape)
     qd_minus = np.broadcast_to(qd_minus, shape)
     n = robot.n_joints

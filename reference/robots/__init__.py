@@ -15,17 +15,23 @@ ROBOT_NAMES = ("spejbl", "planar7", "dany_walker")
 """Names accepted by :func:`get_robot`."""
 
 
-@lru_cache(maxsize=None)
 def get_robot(name: str) -> Robot:
     """The robot called ``name`` (one of :data:`ROBOT_NAMES`), built from its default parameters."""
+    if not isinstance(name, str) or name not in ROBOT_NAMES:
+        raise ValueError(f"robot name must be one of {ROBOT_NAMES}, got {name!r}")
+    return _build(name)
+
+
+@lru_cache(maxsize=None)
+def _build(name: str) -> Robot:
     if name == "spejbl":
         from .spejbl import build
     elif name == "planar7":
         from .planar7 import build
     elif name == "dany_walker":
         from .dany_walker import build
-    else:
-        raise ValueError(f"robot name must be one of {ROBOT_NAMES}, got {name!r}")
+    else:  # pragma: no cover - guarded by get_robot
+        raise ValueError(name)
     return build()
 
 

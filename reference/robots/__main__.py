@@ -33,8 +33,11 @@ def describe(name: str) -> str:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("robot", nargs="*", choices=ROBOT_NAMES, help="default: all")
+    parser.add_argument("robot", nargs="*", help=f"any of {', '.join(ROBOT_NAMES)} (default: all)")
     args = parser.parse_args(argv)
+    unknown = [name for name in args.robot if name not in ROBOT_NAMES]
+    if unknown:
+        parser.error(f"unknown robot {unknown[0]!r}; choose from {', '.join(ROBOT_NAMES)}")
     print("\n\n".join(describe(n) for n in (args.robot or ROBOT_NAMES)))
 
 

@@ -110,6 +110,7 @@ def build(p: SpejblParameters | None = None):
     # Mass elements, zero configuration, R0 coordinates (x up, y right, z forward); ankle at z = r1.
     z_a = r1
     hip_x = d1 + d3 + d4
+    y_hip = -r4  # r4 runs along z4 = -y0: the hip joints sit r4 inboard of the knee
     sv = p.servo_size
     m_servo_hip = p.hip_mass / 3.0
     right_elements = {
@@ -122,17 +123,17 @@ def build(p: SpejblParameters | None = None):
         2: [MassElement("shin", "box", p.shin_mass, (d3, 0.03, 0.02), (d1 + d3 / 2, 0.0, z_a), rgba=ALU_RGBA)],
         3: [MassElement("thigh", "box", p.thigh_mass, (d4, 0.04, 0.03), (d1 + d3 + d4 / 2, -r4 / 2, z_a),
                         rgba=ALU_RGBA)],
-        4: [MassElement("hip_pitch_servo", "box", m_servo_hip, (sv[2], sv[0], sv[1]), (hip_x, 0.0, z_a),
+        4: [MassElement("hip_pitch_servo", "box", m_servo_hip, (sv[2], sv[0], sv[1]), (hip_x, y_hip, z_a),
                         rgba=SERVO_RGBA)],
         5: [MassElement("hip_roll_servo", "box", m_servo_hip, (sv[1], sv[2], sv[0]),
-                        (hip_x + 0.025, 0.0, z_a), rgba=SERVO_RGBA)],
+                        (hip_x + 0.025, y_hip, z_a), rgba=SERVO_RGBA)],
     }
-    y_mid = -d7 / 2
+    y_mid = y_hip - d7 / 2
     pelvis_x = hip_x + 0.05
     torso_elements = [
-        MassElement("r_hip_yaw_servo", "box", m_servo_hip, (sv[0], sv[1], sv[2]), (pelvis_x, 0.0, z_a),
+        MassElement("r_hip_yaw_servo", "box", m_servo_hip, (sv[0], sv[1], sv[2]), (pelvis_x, y_hip, z_a),
                     rgba=SERVO_RGBA),
-        MassElement("l_hip_yaw_servo", "box", m_servo_hip, (sv[0], sv[1], sv[2]), (pelvis_x, -d7, z_a),
+        MassElement("l_hip_yaw_servo", "box", m_servo_hip, (sv[0], sv[1], sv[2]), (pelvis_x, y_hip - d7, z_a),
                     rgba=SERVO_RGBA),
         MassElement("torso", "box", p.torso_mass, (p.torso_length, p.torso_width, p.torso_depth),
                     (pelvis_x + sv[0] / 2 + p.torso_length / 2, y_mid, z_a), rgba=TORSO_RGBA),

@@ -83,3 +83,17 @@ def test_base_placement_in_a_z_up_world(robot, client):
     R = np.asarray(robot.world_from_base)
     assert np.allclose(R @ [1, 0, 0], [0, 0, 1]) and np.allclose(R @ [0, 0, 1], [1, 0, 0])
     assert np.isclose(np.linalg.det(R), 1.0)
+
+
+def test_modified_description_loads_its_own_urdf(client):
+    """A robot built from other parameters gets its own URDF file, and PyBullet's frames follow it."""
+    from reference.robots.spejbl import SpejblParameters, build
+
+    robot = build(SpejblParameters(knee_offset=0.01, hip_spacing=0.14))
+    path = urdf_path(robot)
+    assert path != asset_path("spejbl") and path.read_text() == robot.urdf()
+    body = load_robot(client, robot, fixed_base=True)
+    qs = random_configurations(robot, 20, seed=12)
+    for q, T_ref in zip(qs, forward_kinematics(robot, qs)):
+        set_configuration(client, body, q)
+        assert np.abs(link_frames(client, body, robot.n_links)[:, :3, 3] - T_ref[:, :3, 3]).max() <= 1e-9

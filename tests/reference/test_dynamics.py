@@ -40,7 +40,7 @@ def angular_momentum_about_origin(robot, q_of_t, h):
     W = Rdot @ np.swapaxes(R[3], -1, -2)  # skew(omega)
     omega = np.stack([W[..., 2, 1], W[..., 0, 2], W[..., 1, 0]], axis=-1)
     I0 = R[3] @ inertias @ np.swapaxes(R[3], -1, -2)
-    L = np.einsum("j,...ja->...a", masses, np.cross(coms[3], v)) + np.einsum("...jab,...jb->...a", I0, omega).sum(-2) * 0
+    L = np.einsum("j,...ja->...a", masses, np.cross(coms[3], v))
     L = L + np.einsum("...jab,...jb->...ja", I0, omega).sum(axis=-2)
     return L
 
@@ -318,6 +318,37 @@ def test_wrench_zmp_equals_multibody_zmp(robot):
         assert np.abs(zmp(robot, wrench) - multibody_zmp(robot, q, qd, qdd)).max() <= 1e-9
 
 
+def test_wrench_zmp_equals_the_multibody_formula_from_finite_differences(robot):
+    """Cuevas eqs 8-9 evaluated with CoM accelerations and angular-momentum rates taken from finite
+    differences of forward kinematics alone (independent of the Newton-Euler recursion)."""
+    q, qd, qdd = _pressed_states(robot, 10, seed=15)
+    h = 1e-3
+    masses = np.array([link.mass for link in robot.links])
+    inertias = np.stack([link.inertia for link in robot.links])
+    frames = forward_kinematics(robot, trajectory(q, qd, qdd, h))  # (7, B, N, 4, 4)
+    R = frames[..., :3, :3]
+    coms = np.einsum("s...jab,jb->s...ja", R, np.stack([l.com for l in robot.links])) + frames[..., :3, 3]
+    acc = np.tensordot(D2, coms, axes=(0, 0)) / h ** 2
+    # H_i = d/dt (I_i w_i) about each CoM, from a nested stencil on the rotation matrices
+    def spin_momentum(k):
+        Rk = forward_kinematics(robot, trajectory(trajectory(q, qd, qdd, h)[k], qd + qdd * OFFSETS[k] * h, qdd,
+                                                  1e-4))[..., :3, :3]
+        W = np.tensordot(D1, Rk, axes=(0, 0)) / 1e-4 @ np.swapaxes(Rk[3], -1, -2)
+        omega = np.stack([W[..., 2, 1], W[..., 0, 2], W[..., 1, 0]], axis=-1)
+        I0 = Rk[3] @ inertias @ np.swapaxes(Rk[3], -1, -2)
+        return np.einsum("...jab,...jb->...ja", I0, omega)
+    H = np.tensordot(D1, np.stack([spin_momentum(k) for k in range(7)]), axes=(0, 0)) / h
+    c, g = coms[3], 9.81
+    normal = np.sum(masses * (acc[..., 0] + g), axis=-1)
+    z = (np.sum(masses * ((acc[..., 0] + g) * c[..., 2] - acc[..., 2] * c[..., 0]), -1) + H[..., 1].sum(-1)) / normal
+    y = (np.sum(masses * ((acc[..., 0] + g) * c[..., 1] - acc[..., 1] * c[..., 0]), -1) - H[..., 2].sum(-1)) / normal
+    _, wrench = inverse_dynamics(robot, q, qd, qdd)
+    p = zmp(robot, wrench)
+    assert np.abs(p[:, 2] - z).max() <= 1e-6
+    if not robot.planar:
+        assert np.abs(p[:, 1] - y).max() <= 1e-6
+
+
 def test_standing_still_zmp_is_the_com_projection(robot):
     q = random_configurations(robot, 20, seed=13)
     _, wrench = inverse_dynamics(robot, q, np.zeros_like(q), np.zeros_like(q))
@@ -372,6 +403,21 @@ def test_bad_inputs_raise_value_errors_naming_the_argument(robot):
         zmp(robot, np.zeros(5))
     with pytest.raises(ValueError, match="Fx must be positive"):
         zmp(robot, np.zeros(3 if robot.planar else 6))
+    tiny = np.zeros(3 if robot.planar else 6)
+    tiny[0] = 1e-13
+    with pytest.raises(ValueError, match="Fx must be positive"):
+        zmp(robot, tiny)
+    pull = np.random.default_rng(16).normal(size=(20, n)) * 1e3
+    q_bent = random_configurations(robot, 20, seed=16)
+    lifting = inverse_dynamics(robot, q_bent, np.zeros((20, n)), pull)[1][:, 0] < 0
+    assert np.any(lifting)
+    k = int(np.argmax(lifting))
+    with pytest.raises(ValueError, match="vertical ground force"):
+        multibody_zmp(robot, q_bent[k], z, pull[k])  # accelerations that pull the foot off the ground
+    with pytest.raises(ValueError, match="do not broadcast"):
+        impact(robot, np.zeros((3, n)), np.zeros((2, n)))
+    with pytest.raises(ValueError, match="friction_coefficient"):
+        impact(robot, z, z, friction_coefficient="abc")
     with pytest.raises(ValueError, match="friction_coefficient"):
         impact(robot, z, z, friction_coefficient=-1.0)
     with pytest.raises(ValueError, match="frame"):

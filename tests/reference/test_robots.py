@@ -187,3 +187,34 @@ def test_unreachable_foot_raises(name):
     robot = get_robot(name)
     with pytest.raises(KinematicsError, match="residual"):
         solve_swing_leg(robot, np.zeros(robot.n_joints), flat_foot_pose(-0.1, 10.0))
+
+
+def test_describe_command_prints_every_robot(capsys):
+    from reference.robots.__main__ import main
+
+    main([])
+    out = capsys.readouterr().out
+    assert all(f"# {name}:" in out for name in ROBOT_NAMES)
+    with pytest.raises(SystemExit):
+        main(["atlas"])
+
+
+def test_spejbl_with_a_knee_offset_stays_mirror_symmetric():
+    """Table 1's r10 = r4: a nonzero knee offset keeps the two legs mirror images (masses included)."""
+    from reference.robots.spejbl import SpejblParameters, build
+
+    robot = build(SpejblParameters(knee_offset=0.01))
+    _mirror_checks(robot, random_configurations(robot, 20, seed=14))
+    com = center_of_mass(robot, np.zeros(12))
+    assert com[1] == pytest.approx(swing_foot_pose(robot, np.zeros(12))[1, 3] / 2, abs=1e-12)
+
+
+def test_helpers_accept_robot_names_and_check_targets():
+    q = np.zeros(12)
+    assert np.allclose(center_of_mass("spejbl", q), center_of_mass(get_robot("spejbl"), q))
+    with pytest.raises(ValueError, match="target must be a"):
+        solve_swing_leg("spejbl", q, np.eye(3))
+    with pytest.raises(ValueError, match=r"target\[0, 0\] = nan"):
+        solve_swing_leg("spejbl", q, np.full((4, 4), np.nan))
+    with pytest.raises(ValueError, match="robot name must be one of"):
+        get_robot(["spejbl"])

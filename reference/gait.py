@@ -1,0 +1,186 @@
+"""The reference-gait interface: what every planner returns and every env and expert consumes.
+
+A cyclic gait alternates half steps: right foot in stance, then the left foot, each of duration
+``half_period`` = single support + double support (the optimal gait's double support is instantaneous).
+Within a half step the planner works in the *stance convention* of the dynamics (link 0 is the stance
+foot); :meth:`ReferenceGait.sample` returns the *physical* joint values in ``robot.joint_names`` order:
+for the left-stance half steps the stance-convention values are mapped through E (Tlalolini eq 23), so
+``q_physical = E q_stance`` — the same E maps torques and velocities.
+
+Times are seconds from the start of the cycle (t = 0: the right foot has just landed); every method is
+vectorised over ``t`` and periodic. World frame: z up, x forward (the walking direction), y left; the
+first right footprint's toe at the origin.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+from .kinematics import forward_kinematics
+from .spatial import inverse_transform
+from .validation import check_array
+
+RIGHT, LEFT = 0, 1
+"""Stance-leg codes returned by :meth:`ReferenceGait.stance_leg`."""
+
+
+class ReferenceGait(ABC):
+    """Base class of every planner's gait. Subclasses implement :meth:`half_step` and the attributes."""
+
+    robot = None
+    planner: str = ""
+    """Name of the planner that made the gait ("optimal", "lipm", "cubic")."""
+
+    # ----------------------------------------------------------------- timing
+    @property
+    @abstractmethod
+    def single_support_duration(self) -> float:
+        """[s]"""
+
+    @property
+    def double_support_duration(self) -> float:
+        """[s] (0: instantaneous double support)."""
+        return 0.0
+
+    @property
+    def half_period(self) -> float:
+        """Duration of one half step (one step) [s]."""
+        return self.single_support_duration + self.double_support_duration
+
+    @property
+    def period(self) -> float:
+        """Duration of the cycle: two half steps [s]."""
+        return 2.0 * self.half_period
+
+    @property
+    @abstractmethod
+    def step_length(self) -> float:
+        """d: forward distance between successive footprints [m]."""
+
+    @property
+    def speed(self) -> float:
+        """Mean forward speed d / half_period [m/s]."""
+        return self.step_length / self.half_period
+
+    # ----------------------------------------------------------------- the planner's half step
+    @abstractmethod
+    def half_step(self, tau):
+        """q, qd, qdd (..., n) in the stance convention at times tau (...) in [0, half_period)."""
+
+    def half_step_dynamics(self, tau):
+        """Planned torques (..., n) and ground wrench (..., 6) in the stance convention, or None."""
+        return None
+
+    # ----------------------------------------------------------------- sampling
+    def _split(self, t):
+        t = check_array(t, "t")
+        k = np.floor(t / self.half_period)
+        tau = t - k * self.half_period
+        # rounding can put tau at half_period: that instant belongs to the next half step
+        wrap = tau >= self.half_period
+        k = np.where(wrap, k + 1, k)
+        tau = np.where(wrap, 0.0, tau)
+        return k.astype(np.int64), tau
+
+    def stance_leg(self, t) -> np.ndarray:
+        """RIGHT (0) or LEFT (1) for each time."""
+        k, _ = self._split(t)
+        return (k % 2).astype(np.int64)
+
+    def phase(self, t) -> np.ndarray:
+        """Position in the cycle, in [0, 1)."""
+        t = check_array(t, "t")
+        return np.mod(t / self.period, 1.0)
+
+    def in_double_support(self, t) -> np.ndarray:
+        """True during the (finite) double-support phase at the start of each half step."""
+        _, tau = self._split(t)
+        return tau < self.double_support_duration
+
+    def _to_physical(self, leg, *arrays):
+        E = np.asarray(self.robot.leg_exchange)
+        left = (leg == LEFT)[..., None]
+        return tuple(np.where(left, a @ E.T, a) for a in arrays)
+
+    def sample(self, t):
+        """q [rad], qd [rad/s], qdd [rad/s^2] at times t, shape t.shape + (n,), physical joint order."""
+        k, tau = self._split(t)
+        q, qd, qdd = self.half_step(tau)
+        return self._to_physical(k % 2, q, qd, qdd)
+
+    def torques(self, t):
+        """Planned joint torques [N m], t.shape + (n,), physical joint order; None if not planned."""
+        k, tau = self._split(t)
+        dyn = self.half_step_dynamics(tau)
+        if dyn is None:
+            return None
+        return self._to_physical(k % 2, dyn[0])[0]
+
+    def ground_wrench(self, t):
+        """Planned ground wrench on the stance foot (..., 6), at its toe, in its stance-convention frame
+        (x up, y outward, z forward); None if not planned."""
+        _, tau = self._split(t)
+        dyn = self.half_step_dynamics(tau)
+        return None if dyn is None else dyn[1]
+
+    def zmp_in_sole(self, t):
+        """Planned CoP (..., 3) = (0, y, z) in the stance foot's frame (y outward, z forward); None if
+        not planned."""
+        w = self.ground_wrench(t)
+        if w is None:
+            return None
+        out = np.zeros(w.shape[:-1] + (3,))
+        out[..., 2] = w[..., 4] / w[..., 0]
+        if not self.robot.planar:
+            out[..., 1] = -w[..., 5] / w[..., 0]
+        return out
+
+    # ----------------------------------------------------------------- placement in the world
+    def _footprint_transforms(self):
+        """(T_w0, A, G): the first right footprint, right->left footprint, right->next right footprint."""
+        robot = self.robot
+        W = np.eye(4)
+        W[:3, :3] = robot.world_from_base
+        q0, _, _ = self.half_step(np.array(0.0))
+        qT = self.end_configuration()
+        tip = robot.swing_foot_frame
+        A = forward_kinematics(robot, qT)[-1] @ tip  # left toe frame in the right R0 at the first landing
+        B = forward_kinematics(robot, np.asarray(robot.leg_exchange) @ qT)[-1] @ tip
+        return W, A, A @ inverse_transform(B)
+
+    def end_configuration(self):
+        """q at the end of the half step, in the stance convention (= E q(0) for a cyclic gait)."""
+        return np.asarray(self.robot.leg_exchange) @ self.half_step(np.array(0.0))[0]
+
+    def footprint(self, k):
+        """World pose (4, 4) of the stance foot's toe frame in half step k: R0 of the right foot for
+        even k, the left foot's tip frame R_{n+1} (x down) for odd k."""
+        W, A, G = self._footprint_transforms()
+        k = int(k)
+        T = W @ np.linalg.matrix_power(G, k // 2)
+        return T @ A if k % 2 else T
+
+    def root_pose(self, t):
+        """World pose (..., 4, 4) of the URDF root link (the right foot) when the stance foot stays flat
+        on its footprint — the pose to place the simulated robot at time t."""
+        k, tau = self._split(t)
+        q, _, _ = self.sample(t)
+        W, A, G = self._footprint_transforms()
+        out = np.empty(np.shape(k) + (4, 4))
+        tip = self.robot.swing_foot_frame
+        flat_k, flat_q = np.ravel(k), q.reshape(-1, self.robot.n_joints)
+        flat = out.reshape(-1, 4, 4)
+        for i, (kk, qq) in enumerate(zip(flat_k, flat_q)):
+            right = W @ np.linalg.matrix_power(G, int(kk) // 2)
+            if kk % 2 == 0:
+                flat[i] = right
+            else:
+                left = right @ A
+                flat[i] = left @ inverse_transform(forward_kinematics(self.robot, qq)[-1] @ tip)
+        return out
+
+    # ----------------------------------------------------------------- persistence
+    @abstractmethod
+    def save(self, path) -> None:
+        """Write the gait with its robot and planner settings to ``path``."""

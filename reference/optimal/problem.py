@@ -1,0 +1,274 @@
+"""The optimal cyclic half step as a parametric problem (Tlalolini et al. 2008, §§3–4).
+
+Parameters (eq 43), for a robot of n joints and ``segments`` = 3 spline pieces:
+``P = [q_int1 (n), q_int2 (n), qd_Ts- (n), p (n_geo)]`` — 24 + 12 + 7 = 43 for SPEJBL.
+
+From P (Step 2–4 of §5): q0 by the double-support inverse kinematics of p; q_Ts = E q0 (eq 23);
+the impact at q_Ts with qd_Ts- gives qd+ and qd0 = E qd+ (eqs 15–19, 24); each joint is the clamped C^2
+cubic spline through q0, q_int1, q_int2, q_Ts with end rates qd0, qd_Ts- (eqs 38–42). So the gait is
+cyclic by construction. Then (Step 5–6) Newton–Euler on a time grid gives the torques and the ground
+wrench, the cost J_r (eq 44) and the constraints of §3.2.
+
+Every constraint is a named group of values g >= 0, each divided by a natural scale (the torque limit,
+the speed limit, m g times a length, ...) so that all groups weigh alike in the solver.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..dynamics import impact as impact_map
+from ..dynamics.newton_euler import PLANAR_WRENCH, _inverse_dynamics_flat
+from ..kinematics import forward_kinematics
+from .geometry import double_support_configuration, layout
+from .spline import SplineBasis
+
+CONSTRAINT_DOCS = {
+    "torque": "eq 25: |Gamma_i| <= Gamma_max,i on the grid",
+    "joint_velocity": "eq 26: |qd_i| <= qd_max,i on the grid",
+    "joint_limits": "eq 27: q_min <= q <= q_max on the grid",
+    "hip_foot_distance": "eq 28: each hip to its ankle <= l_hip in double support",
+    "lateral_foot_clearance": "eq 31: every swing-sole corner at y <= -a, a > l_p / 2, through the half step",
+    "swing_foot_height": "swing-sole corners above the ground in single support",
+    "friction": "eq 32: sqrt(Fy^2 + Fz^2) <= mu Fx on the grid (squared form)",
+    "impact_friction": "eq 33: the impact impulse inside the friction cone (squared form)",
+    "unilateral": "eq 34: Fx >= 0 on the grid",
+    "impact_unilateral": "eq 35: the normal impulse >= 0",
+    "cop": "eqs 36-37: the CoP inside the sole (-l_p/2 <= y <= l_p/2, -L_p <= z <= 0), times Fx",
+    "takeoff": "section 2.4: every rear-sole corner moves up just after impact",
+    "double_support_closure": "the inverse kinematics of p reached its targets",
+    "step_length": "a forward half step: d >= d_min",
+    "speed": "imposed speed d / Ts = v (equality)",
+}
+
+
+@dataclass(frozen=True)
+class ProblemSettings:
+    """Settings of the half-step problem; every field is saved with a gait."""
+
+    step_duration: float = 0.58
+    """Ts, duration of the single support [s] (section 6: 0.58 s)."""
+    speed: float | None = None
+    """Imposed speed v = d / Ts [m/s]; None leaves it free (section 6)."""
+    segments: int = 3
+    """Cubic pieces per joint (the paper's n = 3: two intermediate configurations)."""
+    samples: int = 50
+    """Time-grid size for the cost and the constraints (>= 50)."""
+    friction_coefficient: float | None = None
+    """mu of eqs 32-33; None takes the robot's (SPEJBL 0.7)."""
+    lateral_clearance: float | None = None
+    """a of eq 31 [m]; None: half the sole width plus 5 mm."""
+    leg_extension: float = 0.98
+    """l_hip of eq 28 as a fraction of the fully stretched hip-to-ankle distance."""
+    min_step_length: float = 0.01
+    """d_min [m]: the half step goes forward."""
+
+
+@dataclass
+class Evaluation:
+    """Everything computed for a batch of K parameter vectors."""
+
+    cost: np.ndarray
+    constraints: dict
+    """name -> (K, m) values g, feasible where g >= 0 (or == 0 for 'speed')."""
+    q0: np.ndarray
+    qd0: np.ndarray
+    q_T: np.ndarray
+    qd_T: np.ndarray
+    step_length: np.ndarray
+    times: np.ndarray = field(repr=False)
+    q: np.ndarray = field(repr=False)
+    qd: np.ndarray = field(repr=False)
+    qdd: np.ndarray = field(repr=False)
+    tau: np.ndarray = field(repr=False)
+    wrench: np.ndarray = field(repr=False)
+    impact: object = field(repr=False)
+    closure_residual: np.ndarray = field(repr=False)
+
+
+class HalfStepProblem:
+    """Cost and constraints of the optimal cyclic half step as functions of P (batched)."""
+
+    def __init__(self, robot, settings: ProblemSettings):
+        if settings.samples < 2:
+            raise ValueError(f"samples must be >= 2, got {settings.samples}")
+        if not np.isfinite(settings.step_duration) or settings.step_duration <= 0:
+            raise ValueError(f"step_duration must be a positive number of seconds, got {settings.step_duration!r}")
+        if settings.speed is not None and (not np.isfinite(settings.speed) or settings.speed <= 0):
+            raise ValueError(f"speed must be a positive number of m/s or None, got {settings.speed!r}")
+        self.robot, self.settings = robot, settings
+        n = robot.n_joints
+        self.n = n
+        self.geometry = layout(robot)
+        self.n_geo = len(self.geometry.names)
+        self.n_params = (settings.segments - 1) * n + n + self.n_geo
+        self.mu = robot.friction_coefficient if settings.friction_coefficient is None else settings.friction_coefficient
+        self.a = (robot.foot_width / 2 + 0.005) if settings.lateral_clearance is None else settings.lateral_clearance
+        self.E = np.asarray(robot.leg_exchange)
+        self._q_guess = None
+        self.ik_fallback = False
+        # stretched hip-to-ankle distance, for eq 28
+        frames0 = forward_kinematics(robot, np.zeros(n))
+        self.ankle_links = (1, n - 1)  # the links whose frame origin is at each ankle (pitch/roll axes)
+        self.hip_links = (robot.torso_link, robot.torso_link + 1)
+        self.leg_reach = float(np.linalg.norm(frames0[robot.torso_link, :3, 3] - frames0[1, :3, 3]))
+        self.mg = robot.total_mass * 9.81
+
+    # ------------------------------------------------------------------ parameters
+    def split(self, P):
+        P = np.atleast_2d(P)
+        n, m = self.n, self.settings.segments
+        q_int = P[:, :(m - 1) * n].reshape(-1, m - 1, n)
+        qd_T = P[:, (m - 1) * n:m * n]
+        p = P[:, m * n:]
+        return q_int, qd_T, p
+
+    def parameter_names(self):
+        m = self.settings.segments
+        names = [f"q_int{k + 1}[{j}]" for k in range(m - 1) for j in self.robot.joint_names]
+        names += [f"qd_Ts[{j}]" for j in self.robot.joint_names]
+        return names + list(self.geometry.names)
+
+    def scales(self):
+        """Typical magnitude of each parameter (the solver works on P / scale)."""
+        n, m = self.n, self.settings.segments
+        geo = {"x_h": 0.1, "y_h": 0.05, "z_h": 0.05, "theta_h": 0.2, "y_lf": 0.05, "z_lf": 0.05, "phi_lf": 0.2}
+        length = self.leg_reach / 0.24  # 1 for SPEJBL, larger for planar7
+        g = [geo[name] * (length if not name.startswith(("theta", "phi")) else 1.0) for name in self.geometry.names]
+        return np.concatenate([np.full((m - 1) * n, 0.5), np.full(n, 1.0), np.array(g)])
+
+    # ------------------------------------------------------------------ evaluation
+    def evaluate(self, P, times=None) -> Evaluation:
+        robot, s = self.robot, self.settings
+        P = np.atleast_2d(np.asarray(P, dtype=float))
+        K, n = P.shape[0], self.n
+        q_int, qd_T, p = self.split(P)
+        times = np.linspace(0.0, s.step_duration, s.samples) if times is None else np.asarray(times, dtype=float)
+        # Step 2: q0 by inverse kinematics, q_Ts = E q0 (eq 23)
+        guess = self._q_guess if self._q_guess is not None else self.initial_configuration_guess()
+        q0, closure = double_support_configuration(robot, p, guess)
+        failed = closure > 1e-10
+        if np.any(failed) and self._q_guess is not None and self.ik_fallback:
+            # far from the last solution: start again from the bent-knee pose, keep the better one
+            q_alt, closure_alt = double_support_configuration(robot, p[failed], self.initial_configuration_guess())
+            better = closure_alt < closure[failed]
+            idx = np.flatnonzero(failed)[better]
+            q0[idx], closure[idx] = q_alt[better], closure_alt[better]
+        if K == 1 and closure[0] < 1e-10:
+            self._q_guess = q0[0].copy()
+        q_T = q0 @ self.E.T
+        # Step 3: impact at Ts and leg exchange (eqs 15-19, 24): qd0 = E qd+
+        imp = impact_map(robot, q_T, qd_T, friction_coefficient=self.mu)
+        qd0 = imp.qd_plus
+        # Step 4: splines (eqs 38-42)
+        nodes = np.concatenate([q0[None], np.moveaxis(q_int, 1, 0), q_T[None], qd0[None], qd_T[None]], axis=0)
+        basis = SplineBasis(s.step_duration, s.segments, times)
+        q, qd, qdd = basis.evaluate(nodes)  # (N, K, n)
+        N = len(times)
+        # Step 5: Newton-Euler on the grid
+        tau, wrench = _inverse_dynamics_flat(robot, q.reshape(-1, n), qd.reshape(-1, n), qdd.reshape(-1, n))
+        tau, wrench = tau.reshape(N, K, n), wrench.reshape(N, K, 6)
+        frames = forward_kinematics(robot, q)  # (N, K, links, 4, 4)
+        foot = frames[..., -1, :, :] @ robot.swing_foot_frame
+        corners = np.einsum("nkab,cb->nkca", foot[..., :3, :3], robot.sole_corners()) + foot[..., None, :3, 3]
+        # half-step length: the landing toe's forward position
+        d = (forward_kinematics(robot, q_T)[:, -1] @ robot.swing_foot_frame)[:, 2, 3]
+        # Step 6: cost (eq 44), trapezoidal rule
+        power = np.sum(tau ** 2, axis=-1)  # (N, K)
+        integral = np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(times)[:, None], axis=0)
+        cost = integral / np.maximum(d, s.min_step_length)
+
+        c = {}
+        tmax, vmax = robot.torque_limits, robot.velocity_limits
+        c["torque"] = np.concatenate([(tmax - tau) / tmax, (tmax + tau) / tmax], axis=-1)
+        c["joint_velocity"] = np.concatenate([(vmax - qd) / vmax, (vmax + qd) / vmax], axis=-1)
+        span = robot.upper_limits - robot.lower_limits
+        c["joint_limits"] = np.concatenate([(q - robot.lower_limits) / span, (robot.upper_limits - q) / span], axis=-1)
+        for name in ("torque", "joint_velocity", "joint_limits"):
+            c[name] = np.moveaxis(c[name], 0, 1).reshape(K, -1)
+        # eq 28 at q0 (and so at q_Ts by symmetry): both legs
+        f0 = forward_kinematics(robot, q0)
+        reach = s.leg_extension * self.leg_reach
+        dist = np.stack([np.linalg.norm(f0[:, h, :3, 3] - f0[:, a, :3, 3], axis=-1)
+                         for h, a in zip(self.hip_links, self.ankle_links)], axis=-1)
+        c["hip_foot_distance"] = (reach - dist) / self.leg_reach
+        L = robot.foot_length
+        if not robot.planar:
+            c["lateral_foot_clearance"] = np.moveaxis((-self.a - corners[..., 1]) / L, 0, 1).reshape(K, -1)
+        c["swing_foot_height"] = np.moveaxis(corners[1:-1, ..., 0] / L, 0, 1).reshape(K, -1)
+        F = wrench[..., :3]
+        M = wrench[..., 3:]
+        mg = self.mg
+        tangential2 = F[..., 2] ** 2 + (0.0 if robot.planar else F[..., 1] ** 2)
+        c["friction"] = ((self.mu * F[..., 0]) ** 2 - tangential2).T / mg ** 2
+        c["unilateral"] = F[..., 0].T / mg
+        W = robot.foot_width
+        # y_zmp Fx = -Mz, z_zmp Fx = My (eqs 11-12): the CoP bounds multiplied by Fx > 0
+        cop = [L * F[..., 0] + M[..., 1], -M[..., 1]]
+        if not robot.planar:
+            cop += [W / 2 * F[..., 0] + M[..., 2], W / 2 * F[..., 0] - M[..., 2]]
+        c["cop"] = np.moveaxis(np.stack(cop, axis=-1), 0, 1).reshape(K, -1) / (mg * L)
+        Ix = imp.impulse[:, 0]
+        I_t2 = imp.impulse[:, 2] ** 2 + (0.0 if robot.planar else imp.impulse[:, 1] ** 2)
+        momentum = robot.total_mass * max(self.leg_reach / s.step_duration, 1e-9)
+        c["impact_friction"] = (((self.mu * Ix) ** 2 - I_t2) / momentum ** 2)[:, None]
+        c["impact_unilateral"] = (Ix / momentum)[:, None]
+        c["takeoff"] = imp.rear_sole_vertical_velocity / (self.leg_reach / s.step_duration)
+        # the IK residual, in units of a millimetre per 0.24 m of leg: smooth enough for the solver to
+        # steer back from an unreachable target, strict enough for the dense check (1e-6 -> ~1e-9 m)
+        c["double_support_closure"] = ((1e-10 - closure) / (1e-3 * self.leg_reach / 0.24))[:, None]
+        c["step_length"] = ((d - s.min_step_length) / L)[:, None]
+        if s.speed is not None:
+            c["speed"] = ((d / s.step_duration - s.speed) / max(s.speed, 1e-3))[:, None]
+        return Evaluation(cost=cost, constraints=c, q0=q0, qd0=qd0, q_T=q_T, qd_T=qd_T, step_length=d, times=times,
+                          q=q, qd=qd, qdd=qdd, tau=tau, wrench=wrench, impact=imp, closure_residual=closure)
+
+    # ------------------------------------------------------------------ initial guess
+    def initial_configuration_guess(self):
+        """A bent-knee standing pose, mirrored on both legs (the IK's first starting point)."""
+        robot = self.robot
+        q = np.zeros(self.n)
+        half = self.n // 2
+        for i, name in enumerate(robot.joint_names[:half]):
+            if "knee" in name:
+                q[i] = -0.7
+            elif name.endswith("ankle_pitch") or name == "r_ankle":
+                q[i] = 0.35
+            elif name.endswith("hip_pitch") or name == "r_hip":
+                q[i] = 0.35
+        q[half:] = (self.E @ q)[half:]
+        return q
+
+    def initial_guess(self, step_length=None):
+        """A robust default P: a bent-knee stance, the swing foot half a sole behind, the hips between
+        the feet, the swing knee flexed in the intermediate configurations, average end rates."""
+        robot, s = self.robot, self.settings
+        n, m = self.n, s.segments
+        frames0 = forward_kinematics(robot, np.zeros(n))
+        foot0 = frames0[-1] @ robot.swing_foot_frame
+        d = (s.speed * s.step_duration if s.speed is not None else 0.5 * robot.foot_length) \
+            if step_length is None else step_length
+        ankle_z = frames0[1, 2, 3]
+        hip_height = 0.92 * (frames0[1, 0, 3] + self.leg_reach)
+        value = {"x_h": hip_height, "y_h": 0.5 * foot0[1, 3], "z_h": ankle_z - 0.5 * d, "theta_h": 0.0,
+                 "y_lf": foot0[1, 3], "z_lf": -d, "phi_lf": 0.0}
+        p = np.array([value[k] for k in self.geometry.names])
+        q0, closure = double_support_configuration(robot, p[None], self.initial_configuration_guess())
+        q0 = q0[0]
+        q_T = self.E @ q0
+        # swing-leg flexion: the stance-leg crouch, mirrored onto the swing leg
+        crouch = np.zeros(n)
+        half = n // 2
+        for i, name in enumerate(robot.joint_names[:half]):
+            if "knee" in name:
+                crouch[i] = -0.5
+            elif name.endswith("ankle_pitch") or name == "r_ankle":
+                crouch[i] = 0.25
+            elif name.endswith("hip_pitch") or name == "r_hip":
+                crouch[i] = 0.25
+        lift = np.zeros(n)
+        lift[half:] = (self.E @ crouch)[half:]
+        q_int = [q0 + (k / m) * (q_T - q0) + lift for k in range(1, m)]
+        qd_T = (q_T - q0) / s.step_duration
+        return np.concatenate(q_int + [qd_T, p])

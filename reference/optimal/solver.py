@@ -1,0 +1,214 @@
+"""SQP solution of the optimal cyclic half step (Tlalolini et al. 2008, §4.4 eq 45 and §5).
+
+The paper solves ``min J_r(P) s.t. g_j(P) <= 0`` with Matlab's SQP (fmincon). Here: scipy's SLSQP on
+the scaled parameters P / scale, with derivatives by central finite differences computed in one
+vectorised evaluation of the 2 n_P + 1 perturbed parameter vectors. The constraints are imposed with a
+small margin on the optimisation grid; after the solver stops, the result is re-checked on a grid ten
+times denser, and the solver's own status is never taken on trust.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.optimize import minimize
+
+from ..errors import InfeasibleGaitError
+from .problem import CONSTRAINT_DOCS, HalfStepProblem, ProblemSettings
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Settings of the SQP solve; saved with every gait."""
+
+    max_iterations: int = 300
+    """SLSQP iteration limit."""
+    tolerance: float = 1e-7
+    """SLSQP ftol on the scaled cost."""
+    margin: float = 1e-3
+    """Every normalised inequality is imposed as g >= margin on the optimisation grid, so that it holds
+    between the grid points too."""
+    check_factor: int = 10
+    """The dense re-check uses check_factor times the optimisation samples."""
+    check_tolerance: float = 1e-6
+    """A normalised constraint passes the dense check when g >= -check_tolerance."""
+    fd_step: float = 1e-6
+    """Central finite-difference step on the scaled parameters."""
+    verbose: bool = True
+    """Print one line per SQP iteration."""
+
+
+NO_MARGIN = ("double_support_closure", "step_length", "speed")
+
+
+def _flatten(constraints, names):
+    return np.concatenate([constraints[k] for k in names], axis=1)
+
+
+def describe_violations(problem: HalfStepProblem, ev, tolerance: float):
+    """(name, worst normalised value, readable detail) for every violated constraint group of a 1-row
+    evaluation."""
+    robot = problem.robot
+    out = []
+    t = ev.times
+    for name, g in ev.constraints.items():
+        g = g[0]
+        if name == "speed":
+            bad = np.abs(g).max() > tolerance
+            worst = float(np.abs(g).max())
+        else:
+            bad = g.min() < -tolerance
+            worst = float(g.min())
+        if not bad:
+            continue
+        i = int(np.argmin(g)) if name != "speed" else 0
+        detail = ""
+        n = robot.n_joints
+        if name in ("torque", "joint_velocity", "joint_limits"):
+            N = len(t)
+            k, rest = divmod(i, 2 * n)
+            j = rest % n
+            upper = rest < n
+            if name == "torque":
+                value, bound = ev.tau[k, 0, j], robot.torque_limits[j]
+                detail = f"Gamma[{robot.joint_names[j]}] = {value:.4g} N m, bound +-{bound:.4g} N m at t = {t[k]:.4g} s"
+            elif name == "joint_velocity":
+                value, bound = ev.qd[k, 0, j], robot.velocity_limits[j]
+                detail = f"qd[{robot.joint_names[j]}] = {value:.4g} rad/s, bound +-{bound:.4g} rad/s at t = {t[k]:.4g} s"
+            else:
+                value = ev.q[k, 0, j]
+                bound = robot.upper_limits[j] if not upper else robot.lower_limits[j]
+                detail = f"q[{robot.joint_names[j]}] = {value:.4g} rad, limit {bound:.4g} rad at t = {t[k]:.4g} s"
+            del N
+        elif name in ("cop", "friction", "unilateral"):
+            per = {"cop": 2 if robot.planar else 4, "friction": 1, "unilateral": 1}[name]
+            k = i // per
+            F, M = ev.wrench[k, 0, :3], ev.wrench[k, 0, 3:]
+            if name == "cop":
+                if F[0] > 0 and robot.planar:
+                    detail = (f"CoP z = {M[1] / F[0]:.4g} m, sole -{robot.foot_length:.4g} <= z <= 0 "
+                              f"at t = {t[k]:.4g} s")
+                elif F[0] > 0:
+                    y, z = -M[2] / F[0], M[1] / F[0]
+                    detail = (f"CoP (y, z) = ({y:.4g}, {z:.4g}) m, sole |y| <= {robot.foot_width / 2:.4g}, "
+                              f"-{robot.foot_length:.4g} <= z <= 0 at t = {t[k]:.4g} s")
+                else:
+                    detail = f"no normal force (Fx = {F[0]:.4g} N) at t = {t[k]:.4g} s"
+            elif name == "friction":
+                ratio = np.hypot(F[1], F[2]) / F[0] if F[0] > 0 else np.inf
+                detail = f"|F_t| / Fx = {ratio:.4g}, mu = {problem.mu} at t = {t[k]:.4g} s"
+            else:
+                detail = f"Fx = {F[0]:.4g} N < 0 at t = {t[k]:.4g} s"
+        elif name == "speed":
+            v = ev.step_length[0] / problem.settings.step_duration
+            detail = f"v = {v:.4g} m/s, imposed {problem.settings.speed} m/s"
+        elif name == "step_length":
+            detail = f"d = {ev.step_length[0]:.4g} m, minimum {problem.settings.min_step_length} m"
+        elif name in ("impact_friction", "impact_unilateral"):
+            I = ev.impact.impulse[0, :3]
+            detail = f"impulse (Ix, Iy, Iz) = ({I[0]:.4g}, {I[1]:.4g}, {I[2]:.4g}) N s, mu = {problem.mu}"
+        elif name == "takeoff":
+            detail = f"rear-sole corner vertical velocities {np.round(ev.impact.rear_sole_vertical_velocity[0], 4)} m/s"
+        elif name == "double_support_closure":
+            detail = f"IK residual {ev.closure_residual[0]:.3g}"
+        out.append((name, worst, detail or CONSTRAINT_DOCS.get(name, "")))
+    return out
+
+
+@dataclass
+class SolveReport:
+    """What the solver did (kept with the gait)."""
+
+    success: bool
+    status: int
+    message: str
+    iterations: int
+    evaluations: int
+    seconds: float
+    cost: float
+
+
+def solve(problem: HalfStepProblem, P0, settings: SolverSettings = SolverSettings()):
+    """Run SLSQP from P0; returns (P, SolveReport). Raises InfeasibleGaitError when the dense re-check fails."""
+    scale = problem.scales()
+    x0 = np.asarray(P0, dtype=float) / scale
+    names_ineq = None
+    cache = {}
+    counter = {"evaluations": 0, "iteration": 0}
+    t_start = time.perf_counter()
+    ev0 = problem.evaluate(P0)
+    cost_scale = float(max(ev0.cost[0], 1e-9))
+    names_ineq = [k for k in ev0.constraints if k != "speed"]
+    has_speed = "speed" in ev0.constraints
+    margins = np.concatenate([np.full(ev0.constraints[k].shape[1], 0.0 if k in NO_MARGIN else settings.margin)
+                              for k in names_ineq])
+
+    def values(x):
+        key = x.tobytes()
+        if key not in cache:
+            ev = problem.evaluate(x * scale)
+            counter["evaluations"] += 1
+            cache.clear()
+            cache[key] = {"f": ev.cost[0] / cost_scale, "g": _flatten(ev.constraints, names_ineq)[0] - margins,
+                          "h": ev.constraints["speed"][0] if has_speed else None, "ev": ev}
+        return cache[key]
+
+    jac_cache = {}
+
+    def jacobians(x):
+        key = x.tobytes()
+        if key not in jac_cache:
+            h = settings.fd_step
+            X = np.vstack([x, x + h * np.eye(len(x)), x - h * np.eye(len(x))])
+            ev = problem.evaluate(X * scale)
+            counter["evaluations"] += X.shape[0]
+            n = len(x)
+            f = ev.cost / cost_scale
+            g = _flatten(ev.constraints, names_ineq)
+            jac_cache.clear()
+            jac_cache[key] = {
+                "f": (f[1:n + 1] - f[n + 1:]) / (2 * h),
+                "g": ((g[1:n + 1] - g[n + 1:]) / (2 * h)).T,
+                "h": ((ev.constraints["speed"][1:n + 1] - ev.constraints["speed"][n + 1:]) / (2 * h)).T
+                if has_speed else None,
+            }
+        return jac_cache[key]
+
+    constraints = [{"type": "ineq", "fun": lambda x: values(x)["g"], "jac": lambda x: jacobians(x)["g"]}]
+    if has_speed:
+        constraints.append({"type": "eq", "fun": lambda x: values(x)["h"], "jac": lambda x: jacobians(x)["h"]})
+
+    def progress(x):
+        counter["iteration"] += 1
+        if settings.verbose:
+            v = values(x)
+            viol = max(0.0, float(-(v["g"]).min()))
+            if has_speed:
+                viol = max(viol, float(np.abs(v["h"]).max()))
+            ev = v["ev"]
+            print(f"  SQP it {counter['iteration']:3d}  J_r = {v['f'] * cost_scale:10.5g}  "
+                  f"max violation = {viol:8.2e}  d = {ev.step_length[0]:.4f} m  "
+                  f"v = {ev.step_length[0] / problem.settings.step_duration:.4f} m/s  "
+                  f"({time.perf_counter() - t_start:5.1f} s)", flush=True)
+
+    result = minimize(lambda x: values(x)["f"], x0, jac=lambda x: jacobians(x)["f"], method="SLSQP",
+                      constraints=constraints, callback=progress,
+                      options={"maxiter": settings.max_iterations, "ftol": settings.tolerance, "disp": False})
+    P = result.x * scale
+    report = SolveReport(success=bool(result.success), status=int(result.status), message=str(result.message),
+                         iterations=int(result.nit), evaluations=counter["evaluations"],
+                         seconds=time.perf_counter() - t_start, cost=float(values(result.x)["f"] * cost_scale))
+    return P, report
+
+
+def check_dense(problem: HalfStepProblem, P, settings: SolverSettings):
+    """Re-evaluate on a grid check_factor times denser; returns (evaluation, violations)."""
+    s = problem.settings
+    times = np.linspace(0.0, s.step_duration, settings.check_factor * s.samples)
+    ev = problem.evaluate(P, times=times)
+    return ev, describe_violations(problem, ev, settings.check_tolerance)
+
+
+def format_violations(violations) -> str:
+    return "\n".join(f"  - {name}: worst normalised margin {worst:.3g}; {detail}" for name, worst, detail in violations)

@@ -1,0 +1,77 @@
+"""C^2 piecewise cubic splines with clamped ends (Tlalolini et al. 2008, §4.1, eqs 38–39).
+
+Over [0, T] with ``segments`` equal segments, a joint's spline is fixed by its knot values
+y_0..y_m and its end velocities v_0, v_m; C^2 continuity at the interior knots gives the interior
+slopes (the tridiagonal system s_{i-1} + 4 s_i + s_{i+1} = 3 (y_{i+1} - y_{i-1}) / h). Values, rates
+and accelerations at any fixed times are therefore *linear* in the nodes
+[y_0, ..., y_m, v_0, v_m]: :class:`SplineBasis` precomputes those linear maps once per time grid, so
+sampling a whole batch of splines is three matrix products.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+class SplineBasis:
+    """Linear maps from spline nodes to q, qd, qdd at ``times`` for a clamped C^2 cubic spline.
+
+    Args:
+        duration: T [s].
+        segments: number of cubic pieces m (the paper's n = 3).
+        times: (N,) sample times in [0, T] [s].
+    """
+
+    def __init__(self, duration: float, segments: int, times):
+        if not np.isfinite(duration) or duration <= 0:
+            raise ValueError(f"duration must be a positive number of seconds, got {duration!r}")
+        if int(segments) != segments or segments < 1:
+            raise ValueError(f"segments must be a positive integer, got {segments!r}")
+        times = np.asarray(times, dtype=float)
+        if np.any(times < -1e-12) or np.any(times > duration + 1e-12):
+            raise ValueError(f"times must lie in [0, {duration}], got [{times.min()}, {times.max()}]")
+        self.duration, self.segments, self.times = float(duration), int(segments), times
+        m = self.segments
+        h = duration / m
+        n_nodes = m + 3  # y_0..y_m, v_0, v_m
+        # slopes at all knots as a linear map of the nodes: S (m+1, n_nodes)
+        S = np.zeros((m + 1, n_nodes))
+        S[0, m + 1] = 1.0
+        S[m, m + 2] = 1.0
+        if m > 1:
+            A = np.zeros((m - 1, m - 1))
+            rhs = np.zeros((m - 1, n_nodes))
+            for i in range(1, m):
+                A[i - 1, i - 1] = 4.0
+                if i > 1:
+                    A[i - 1, i - 2] = 1.0
+                if i < m - 1:
+                    A[i - 1, i] = 1.0
+                rhs[i - 1, i + 1] += 3.0 / h
+                rhs[i - 1, i - 1] -= 3.0 / h
+                if i == 1:
+                    rhs[i - 1, m + 1] -= 1.0
+                if i == m - 1:
+                    rhs[i - 1, m + 2] -= 1.0
+            S[1:m] = np.linalg.solve(A, rhs)
+        k = np.minimum((times / h).astype(int), m - 1)  # segment of each sample
+        u = times / h - k
+        Y = np.eye(n_nodes)[:m + 1]  # knot values as maps of the nodes
+        y0, y1, s0, s1 = Y[k], Y[k + 1], S[k], S[k + 1]
+        u = u[:, None]
+        h00, h10, h01, h11 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u, -2 * u**3 + 3 * u**2, u**3 - u**2
+        d00, d10, d01, d11 = 6 * u**2 - 6 * u, 3 * u**2 - 4 * u + 1, -6 * u**2 + 6 * u, 3 * u**2 - 2 * u
+        a00, a10, a01, a11 = 12 * u - 6, 6 * u - 4, -12 * u + 6, 6 * u - 2
+        self.position = h00 * y0 + h10 * h * s0 + h01 * y1 + h11 * h * s1
+        """(N, m+3) map to q."""
+        self.velocity = (d00 * y0 + d10 * h * s0 + d01 * y1 + d11 * h * s1) / h
+        """(N, m+3) map to qd."""
+        self.acceleration = (a00 * y0 + a10 * h * s0 + a01 * y1 + a11 * h * s1) / h**2
+        """(N, m+3) map to qdd."""
+
+    def evaluate(self, nodes):
+        """q, qd, qdd at the basis times for nodes of shape (m+3, ...) -> each (N, ...)."""
+        nodes = np.asarray(nodes, dtype=float)
+        flat = nodes.reshape(nodes.shape[0], -1)
+        out = [(M @ flat).reshape((M.shape[0],) + nodes.shape[1:]) for M in
+               (self.position, self.velocity, self.acceleration)]
+        return tuple(out)
