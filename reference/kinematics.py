@@ -31,14 +31,26 @@ def forward_kinematics(robot, q) -> np.ndarray:
     """
     robot = resolve_robot(robot)
     q = check_configuration(robot, q, "q")
+    from .chain import chain_arrays
+
+    ch = chain_arrays(robot)
     batch = q.shape[:-1]
-    out = np.empty(batch + (robot.n_links, 4, 4))
-    T = np.broadcast_to(np.eye(4), batch + (4, 4))
-    out[..., 0, :, :] = T
-    for j, joint in enumerate(robot.joints):
-        T = T @ joint.transform(q[..., j])
-        out[..., j + 1, :, :] = T
-    return out
+    n = robot.n_joints
+    qf = q.reshape(-1, n)
+    # T_{j-1, j} = [P_j Rz(q_j), t_j]: the rotation column by column, (c P0 + s P1, c P1 - s P0, P2)
+    c, s = np.cos(qf)[..., None], np.sin(qf)[..., None]
+    A = np.empty(qf.shape + (4, 4))
+    A[..., :3, 0] = c * ch.P[None, :, :, 0] + s * ch.P[None, :, :, 1]
+    A[..., :3, 1] = c * ch.P[None, :, :, 1] - s * ch.P[None, :, :, 0]
+    A[..., :3, 2] = ch.P[None, :, :, 2]
+    A[..., :3, 3] = ch.t[None]
+    A[..., 3, :3] = 0.0
+    A[..., 3, 3] = 1.0
+    out = np.empty((qf.shape[0], robot.n_links, 4, 4))
+    out[:, 0] = np.eye(4)
+    for j in range(n):
+        np.matmul(out[:, j], A[:, j], out=out[:, j + 1])
+    return out.reshape(batch + (robot.n_links, 4, 4))
 
 
 def swing_foot_pose(robot, q) -> np.ndarray:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..validation import check_array, resolve_robot
-from .chain import chain_arrays, cross
+from ..chain import chain_arrays, cross
 from .newton_euler import _prepare, link_motion
 
 

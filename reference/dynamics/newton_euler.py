@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..validation import check_array, resolve_robot
-from .chain import chain_arrays
+from ..chain import chain_arrays
 
 
 # Internally every vector is stored component-first and link-major, (3, N, B), and every rotation

@@ -1,0 +1,88 @@
+"""The optimal cyclic gait of Tlalolini, Aoustin & Chevallereau (2008), sections 3–6, for any robot.
+
+>>> from reference.optimal import optimize_gait
+>>> gait = optimize_gait("spejbl", step_duration=0.58)        # doctest: +SKIP
+>>> q, qd, qdd = gait.sample([0.0, 0.1, 0.7])                  # doctest: +SKIP
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InfeasibleGaitError
+from ..validation import resolve_robot
+from .gait import OptimalGait
+from .problem import CONSTRAINT_DOCS, HalfStepProblem, ProblemSettings
+from .solver import SolverSettings, check_dense, format_violations, solve
+
+__all__ = ["optimize_gait", "OptimalGait", "ProblemSettings", "SolverSettings", "InfeasibleGaitError",
+           "CONSTRAINT_DOCS", "HalfStepProblem"]
+
+
+def optimize_gait(robot, step_duration: float = 0.58, speed: float | None = None, *, samples: int = 50,
+                  segments: int = 3, initial=None, solver: SolverSettings | None = None, restarts: int = 4,
+                  **problem_options) -> OptimalGait:
+    """Solve the optimal cyclic half step (eq 45) and return it as a reference gait.
+
+    Args:
+        robot: a Robot or a robot name.
+        step_duration: Ts, the single-support duration [s] (section 6: 0.58 s).
+        speed: imposed mean speed d / Ts [m/s] (an equality constraint), or None (free).
+        samples: optimisation time-grid size (>= 50).
+        segments: cubic pieces per joint (the paper's n = 3).
+        initial: starting parameters P (default: :meth:`HalfStepProblem.initial_guess`), or an
+            OptimalGait whose parameters to start from.
+        solver: SQP settings.
+        restarts: further SLSQP runs from the last point when a run stops without converging or its
+            result fails the dense re-check (the violated groups then get a larger margin).
+        **problem_options: other :class:`ProblemSettings` fields (friction_coefficient, ...).
+
+    Raises:
+        InfeasibleGaitError: no feasible gait was found; the message names every violated constraint
+            with its value and bound. A gait is returned only if it passes the dense re-check.
+    """
+    robot = resolve_robot(robot)
+    if samples < 50:
+        raise ValueError(f"samples must be >= 50 (the issue's grid), got {samples}")
+    settings = ProblemSettings(step_duration=step_duration, speed=speed, samples=samples, segments=segments,
+                               **problem_options)
+    solver = solver or SolverSettings()
+    problem = HalfStepProblem(robot, settings)
+    if isinstance(initial, OptimalGait):
+        initial = initial.parameters
+    P = problem.initial_guess() if initial is None else np.array(initial, dtype=float)
+    if P.shape != (problem.n_params,):
+        raise ValueError(f"initial must have shape ({problem.n_params},), got {P.shape}")
+    if solver.verbose:
+        v = "free" if speed is None else f"{speed} m/s"
+        print(f"optimal gait for {robot.name}: Ts = {step_duration} s, speed {v}, {problem.n_params} parameters, "
+              f"{samples} samples", flush=True)
+    report, violations, iterations = None, [], 0
+    for attempt in range(restarts + 1):
+        P_new, report_new = solve(problem, P, solver, iteration_offset=iterations)
+        iterations += report_new.iterations
+        _, violations_new = check_dense(problem, P_new, solver)
+        worse = report is not None and _total_violation(violations_new) > _total_violation(violations)
+        if not worse:
+            P, report, violations = P_new, report_new, violations_new
+        if report.success and not violations:
+            break
+        if attempt < restarts and solver.verbose:
+            print(f"  restart {attempt + 1}/{restarts} from the last point: solver '{report_new.message}', "
+                  f"{len(violations_new)} violated constraint group(s) on the dense grid", flush=True)
+    report.iterations = iterations
+    if violations:
+        raise InfeasibleGaitError(
+            f"no feasible optimal gait for {robot.name} (Ts = {step_duration} s, speed = {speed}); solver: "
+            f"'{report.message}'; violated on the {solver.check_factor}x dense grid:\n" + format_violations(violations),
+            violations)
+    if not report.success and solver.verbose:
+        print(f"  note: the solver stopped with '{report.message}', but the gait satisfies every constraint "
+              f"on the dense grid", flush=True)
+    gait = OptimalGait(robot, settings, P, solver, report, solver.check_factor)
+    if solver.verbose:
+        print(f"  {gait!r} in {report.seconds:.1f} s", flush=True)
+    return gait
+
+
+def _total_violation(violations):
+    return sum(abs(w) for _, w, _ in violations)

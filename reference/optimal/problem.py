@@ -22,7 +22,7 @@ from ..dynamics import impact as impact_map
 from ..dynamics.newton_euler import PLANAR_WRENCH, _inverse_dynamics_flat
 from ..kinematics import forward_kinematics
 from .geometry import double_support_configuration, layout
-from .spline import SplineBasis
+from .spline import SplineBasis, extreme_values
 
 CONSTRAINT_DOCS = {
     "torque": "eq 25: |Gamma_i| <= Gamma_max,i on the grid",
@@ -30,7 +30,8 @@ CONSTRAINT_DOCS = {
     "joint_limits": "eq 27: q_min <= q <= q_max on the grid",
     "hip_foot_distance": "eq 28: each hip to its ankle <= l_hip in double support",
     "lateral_foot_clearance": "eq 31: every swing-sole corner at y <= -a, a > l_p / 2, through the half step",
-    "swing_foot_height": "swing-sole corners above the ground in single support",
+    "swing_foot_height": "swing-sole corners above the ground in single support, by a clearance envelope",
+    "landing": "every swing-sole corner comes down onto the ground just before the impact",
     "friction": "eq 32: sqrt(Fy^2 + Fz^2) <= mu Fx on the grid (squared form)",
     "impact_friction": "eq 33: the impact impulse inside the friction cone (squared form)",
     "unilateral": "eq 34: Fx >= 0 on the grid",
@@ -63,6 +64,12 @@ class ProblemSettings:
     """l_hip of eq 28 as a fraction of the fully stretched hip-to-ankle distance."""
     min_step_length: float = 0.01
     """d_min [m]: the half step goes forward."""
+    swing_clearance: float = 0.01
+    """h_c: mid-swing clearance of the swing sole, as a fraction of the sole length (the envelope
+    h_c (4 s (1 - s))^2 keeps the foot from scuffing between samples)."""
+    kinematic_factor: int = 2
+    """The swing foot is checked on a grid this many times finer than the dynamics (it costs no
+    Newton-Euler; joint positions and rates are bounded at their closed-form extrema)."""
 
 
 @dataclass
@@ -139,7 +146,12 @@ class HalfStepProblem:
         return np.concatenate([np.full((m - 1) * n, 0.5), np.full(n, 1.0), np.array(g)])
 
     # ------------------------------------------------------------------ evaluation
-    def evaluate(self, P, times=None) -> Evaluation:
+    def evaluate(self, P, times=None, check: bool = False) -> Evaluation:
+        """Cost and constraints for P (K, n_P) on ``times`` (default: the optimisation grid).
+
+        ``check=True`` evaluates every constraint on ``times`` itself (the dense re-check) and asks half
+        the swing-foot clearance envelope.
+        """
         robot, s = self.robot, self.settings
         P = np.atleast_2d(np.asarray(P, dtype=float))
         K, n = P.shape[0], self.n
@@ -169,9 +181,24 @@ class HalfStepProblem:
         # Step 5: Newton-Euler on the grid
         tau, wrench = _inverse_dynamics_flat(robot, q.reshape(-1, n), qd.reshape(-1, n), qdd.reshape(-1, n))
         tau, wrench = tau.reshape(N, K, n), wrench.reshape(N, K, 6)
-        frames = forward_kinematics(robot, q)  # (N, K, links, 4, 4)
-        foot = frames[..., -1, :, :] @ robot.swing_foot_frame
+        # the swing sole during single support: the grid's interior plus points close to both ends,
+        # where the rising and landing foot is nearest the ground
+        Ts = s.step_duration
+        ends = Ts * np.array([0.002, 0.005, 0.01, 0.02])
+        fine = np.linspace(0.0, Ts, s.kinematic_factor * (len(times) - 1) + 1) if not check else times
+        foot_times = np.unique(np.concatenate([fine, ends, Ts - ends]))  # includes both double supports
+        q_foot = SplineBasis(Ts, s.segments, foot_times).evaluate(nodes)[0]
+        foot = forward_kinematics(robot, q_foot)[..., -1, :, :] @ robot.swing_foot_frame
         corners = np.einsum("nkab,cb->nkca", foot[..., :3, :3], robot.sole_corners()) + foot[..., None, :3, 3]
+        in_air = (foot_times > 0) & (foot_times < Ts)
+        corners_air = corners[in_air]
+        # landing: every swing-sole corner comes down onto the ground (vertical velocity <= 0 at Ts-)
+        from ..dynamics.floating import swing_foot_jacobian
+
+        twist = np.einsum("kij,kj->ki", swing_foot_jacobian(robot, q_T)[:, :, 6:], qd_T)
+        F_T = forward_kinematics(robot, q_T)[:, -1] @ robot.swing_foot_frame
+        lever = np.einsum("kab,cb->kca", F_T[:, :3, :3], robot.sole_corners())
+        corner_speed = twist[:, None, :3] + np.cross(twist[:, None, 3:], lever)
         # half-step length: the landing toe's forward position
         d = (forward_kinematics(robot, q_T)[:, -1] @ robot.swing_foot_frame)[:, 2, 3]
         # Step 6: cost (eq 44), trapezoidal rule
@@ -181,12 +208,22 @@ class HalfStepProblem:
 
         c = {}
         tmax, vmax = robot.torque_limits, robot.velocity_limits
+        # joint positions and rates: at their closed-form extrema on each cubic piece, so the bounds hold at
+        # every instant (the dense re-check samples them on its grid instead, independently)
+        if check:
+            kin_times = times
+            q_k, qd_k, _ = SplineBasis(Ts, s.segments, kin_times).evaluate(nodes)
+        else:
+            q_k, qd_k = extreme_values(Ts, s.segments, nodes)
+            kin_times = None
         c["torque"] = np.concatenate([(tmax - tau) / tmax, (tmax + tau) / tmax], axis=-1)
-        c["joint_velocity"] = np.concatenate([(vmax - qd) / vmax, (vmax + qd) / vmax], axis=-1)
+        c["joint_velocity"] = np.concatenate([(vmax - qd_k) / vmax, (vmax + qd_k) / vmax], axis=-1)
         span = robot.upper_limits - robot.lower_limits
-        c["joint_limits"] = np.concatenate([(q - robot.lower_limits) / span, (robot.upper_limits - q) / span], axis=-1)
+        c["joint_limits"] = np.concatenate([(q_k - robot.lower_limits) / span, (robot.upper_limits - q_k) / span],
+                                           axis=-1)
         for name in ("torque", "joint_velocity", "joint_limits"):
             c[name] = np.moveaxis(c[name], 0, 1).reshape(K, -1)
+        self.kinematic_times = kin_times
         # eq 28 at q0 (and so at q_Ts by symmetry): both legs
         f0 = forward_kinematics(robot, q0)
         reach = s.leg_extension * self.leg_reach
@@ -196,7 +233,13 @@ class HalfStepProblem:
         L = robot.foot_length
         if not robot.planar:
             c["lateral_foot_clearance"] = np.moveaxis((-self.a - corners[..., 1]) / L, 0, 1).reshape(K, -1)
-        c["swing_foot_height"] = np.moveaxis(corners[1:-1, ..., 0] / L, 0, 1).reshape(K, -1)
+        # clearance envelope h_c (4 s (1 - s))^2, s = t / Ts: zero at lift-off and landing, h_c at mid-swing
+        # (the dense check asks for half of it, so that the foot never dips between grid samples)
+        u = foot_times[in_air] / Ts
+        envelope = s.swing_clearance * L * (4 * u * (1 - u)) ** 2 * (0.5 if check else 1.0)
+        c["swing_foot_height"] = np.moveaxis((corners_air[..., 0] - envelope[:, None, None]) / L, 0, 1).reshape(K, -1)
+        self.foot_times = foot_times[in_air]
+        c["landing"] = -corner_speed[..., 0] / (self.leg_reach / s.step_duration)
         F = wrench[..., :3]
         M = wrench[..., 3:]
         mg = self.mg

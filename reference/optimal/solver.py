@@ -29,6 +29,9 @@ class SolverSettings:
     margin: float = 1e-3
     """Every normalised inequality is imposed as g >= margin on the optimisation grid, so that it holds
     between the grid points too."""
+    dynamic_margin: float = 3e-3
+    """The margin of the constraints computed by Newton-Euler on the coarser grid (torque, CoP,
+    friction, unilateral contact)."""
     check_factor: int = 10
     """The dense re-check uses check_factor times the optimisation samples."""
     check_tolerance: float = 1e-6
@@ -39,7 +42,8 @@ class SolverSettings:
     """Print one line per SQP iteration."""
 
 
-NO_MARGIN = ("double_support_closure", "step_length", "speed")
+NO_MARGIN = ("double_support_closure", "step_length", "speed", "swing_foot_height")
+DYNAMIC = ("torque", "cop", "friction", "unilateral")
 
 
 def _flatten(constraints, names):
@@ -66,21 +70,22 @@ def describe_violations(problem: HalfStepProblem, ev, tolerance: float):
         detail = ""
         n = robot.n_joints
         if name in ("torque", "joint_velocity", "joint_limits"):
-            N = len(t)
+            tk = t if name == "torque" or problem.kinematic_times is None else problem.kinematic_times
             k, rest = divmod(i, 2 * n)
             j = rest % n
             upper = rest < n
             if name == "torque":
                 value, bound = ev.tau[k, 0, j], robot.torque_limits[j]
-                detail = f"Gamma[{robot.joint_names[j]}] = {value:.4g} N m, bound +-{bound:.4g} N m at t = {t[k]:.4g} s"
+                detail = f"Gamma[{robot.joint_names[j]}] = {value:.4g} N m, bound +-{bound:.4g} N m at t = {tk[k]:.4g} s"
             elif name == "joint_velocity":
-                value, bound = ev.qd[k, 0, j], robot.velocity_limits[j]
-                detail = f"qd[{robot.joint_names[j]}] = {value:.4g} rad/s, bound +-{bound:.4g} rad/s at t = {t[k]:.4g} s"
+                bound = robot.velocity_limits[j]
+                when = f"at t = {tk[k]:.4g} s" if problem.kinematic_times is not None else "at an extremum"
+                detail = f"qd[{robot.joint_names[j]}] beyond +-{bound:.4g} rad/s by {-g[i] * bound:.3g} rad/s {when}"
             else:
-                value = ev.q[k, 0, j]
-                bound = robot.upper_limits[j] if not upper else robot.lower_limits[j]
-                detail = f"q[{robot.joint_names[j]}] = {value:.4g} rad, limit {bound:.4g} rad at t = {t[k]:.4g} s"
-            del N
+                bound = robot.lower_limits[j] if upper else robot.upper_limits[j]
+                span = robot.upper_limits[j] - robot.lower_limits[j]
+                when = f"at t = {tk[k]:.4g} s" if problem.kinematic_times is not None else "at an extremum"
+                detail = f"q[{robot.joint_names[j]}] beyond its limit {bound:.4g} rad by {-g[i] * span:.3g} rad {when}"
         elif name in ("cop", "friction", "unilateral"):
             per = {"cop": 2 if robot.planar else 4, "friction": 1, "unilateral": 1}[name]
             k = i // per
@@ -108,6 +113,12 @@ def describe_violations(problem: HalfStepProblem, ev, tolerance: float):
         elif name in ("impact_friction", "impact_unilateral"):
             I = ev.impact.impulse[0, :3]
             detail = f"impulse (Ix, Iy, Iz) = ({I[0]:.4g}, {I[1]:.4g}, {I[2]:.4g}) N s, mu = {problem.mu}"
+        elif name == "swing_foot_height":
+            k, corner = divmod(i, 4)
+            ft = problem.foot_times[k]
+            detail = f"swing-sole corner {corner} at {g[i] * robot.foot_length:.3g} m height at t = {ft:.4g} s"
+        elif name == "landing":
+            detail = f"a swing-sole corner moves up at {-g[i] * problem.leg_reach / problem.settings.step_duration:.3g} m/s at Ts-"
         elif name == "takeoff":
             detail = f"rear-sole corner vertical velocities {np.round(ev.impact.rear_sole_vertical_velocity[0], 4)} m/s"
         elif name == "double_support_closure":
@@ -129,20 +140,30 @@ class SolveReport:
     cost: float
 
 
-def solve(problem: HalfStepProblem, P0, settings: SolverSettings = SolverSettings()):
-    """Run SLSQP from P0; returns (P, SolveReport). Raises InfeasibleGaitError when the dense re-check fails."""
+def solve(problem: HalfStepProblem, P0, settings: SolverSettings = SolverSettings(), margins_by_group=None,
+          iteration_offset: int = 0):
+    """Run SLSQP from P0 once; returns (P, SolveReport). The caller re-checks the result.
+
+    Args:
+        margins_by_group: {constraint name: margin} overriding ``settings.margin`` per group.
+    """
     scale = problem.scales()
     x0 = np.asarray(P0, dtype=float) / scale
     names_ineq = None
     cache = {}
-    counter = {"evaluations": 0, "iteration": 0}
+    counter = {"evaluations": 0, "iteration": iteration_offset}
     t_start = time.perf_counter()
     ev0 = problem.evaluate(P0)
     cost_scale = float(max(ev0.cost[0], 1e-9))
     names_ineq = [k for k in ev0.constraints if k != "speed"]
     has_speed = "speed" in ev0.constraints
-    margins = np.concatenate([np.full(ev0.constraints[k].shape[1], 0.0 if k in NO_MARGIN else settings.margin)
-                              for k in names_ineq])
+    margins_by_group = dict(margins_by_group or {})
+    def margin_of(k):
+        if k in NO_MARGIN:
+            return 0.0
+        return margins_by_group.get(k, settings.dynamic_margin if k in DYNAMIC else settings.margin)
+
+    margins = np.concatenate([np.full(ev0.constraints[k].shape[1], margin_of(k)) for k in names_ineq])
 
     def values(x):
         key = x.tobytes()
@@ -206,7 +227,7 @@ def check_dense(problem: HalfStepProblem, P, settings: SolverSettings):
     """Re-evaluate on a grid check_factor times denser; returns (evaluation, violations)."""
     s = problem.settings
     times = np.linspace(0.0, s.step_duration, settings.check_factor * s.samples)
-    ev = problem.evaluate(P, times=times)
+    ev = problem.evaluate(P, times=times, check=True)
     return ev, describe_violations(problem, ev, settings.check_tolerance)
 
 

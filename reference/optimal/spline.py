@@ -75,3 +75,44 @@ class SplineBasis:
         out = [(M @ flat).reshape((M.shape[0],) + nodes.shape[1:]) for M in
                (self.position, self.velocity, self.acceleration)]
         return tuple(out)
+
+
+def extreme_values(duration: float, segments: int, nodes):
+    """Every value a spline's q and qd can take at their extrema, in closed form.
+
+    On each piece qd is a quadratic in u = (t - t_k) / h, so the extrema of qd over the piece are at its
+    ends or at the vertex, and those of q at its ends or at the roots of qd. Returns (position, velocity)
+    candidate arrays of shapes (3 m + 1, ...) and (2 m + 1, ...): the maximum and minimum over the half
+    step of every joint are among them, so bounds imposed on them hold at every instant, not only on a
+    time grid.
+    """
+    nodes = np.asarray(nodes, dtype=float)
+    m = int(segments)
+    h = duration / m
+    knots = np.linspace(0.0, duration, m + 1)
+    mids = knots[:-1] + 0.5 * h
+    basis = SplineBasis(duration, m, np.concatenate([knots, mids]))
+    q, qd, _ = basis.evaluate(nodes)
+    q_knots, qd_knots, qd_mid = q[:m + 1], qd[:m + 1], qd[m + 1:]
+    a = qd_knots[:-1]
+    b = -3.0 * qd_knots[:-1] + 4.0 * qd_mid - qd_knots[1:]
+    c = 2.0 * qd_knots[:-1] - 4.0 * qd_mid + 2.0 * qd_knots[1:]
+    small = np.abs(c) < 1e-12 * (np.abs(a) + np.abs(b) + 1.0)
+    safe_c = np.where(small, 1.0, c)
+    vertex = np.clip(np.where(small, 0.0, -b / (2.0 * safe_c)), 0.0, 1.0)
+    qd_vertex = a + b * vertex + c * vertex ** 2
+    disc = b * b - 4.0 * a * c
+    root = np.sqrt(np.maximum(disc, 0.0))
+    linear = np.where(np.abs(b) > 0, -a / np.where(np.abs(b) > 0, b, 1.0), 0.0)
+    u1 = np.where(small, linear, (-b + root) / (2.0 * safe_c))
+    u2 = np.where(small, linear, (-b - root) / (2.0 * safe_c))
+    real = (disc >= 0) | small
+    u1 = np.clip(np.where(real, u1, 0.0), 0.0, 1.0)
+    u2 = np.clip(np.where(real, u2, 0.0), 0.0, 1.0)
+
+    def q_at(u):
+        return q_knots[:-1] + h * (a * u + b * u ** 2 / 2.0 + c * u ** 3 / 3.0)
+
+    position = np.concatenate([q_knots, q_at(u1), q_at(u2)], axis=0)
+    velocity = np.concatenate([qd_knots, qd_vertex], axis=0)
+    return position, velocity

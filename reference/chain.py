@@ -6,7 +6,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..robots.urdf import joint_origin
+from .robots.urdf import joint_origin
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,0 +1,147 @@
+"""The optimal cyclic gait: the solution of :func:`reference.optimal.optimize_gait` as a reference gait."""
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, fields
+from pathlib import Path
+
+import numpy as np
+
+from ..dynamics.newton_euler import _inverse_dynamics_flat
+from ..gait import ReferenceGait
+from ..robots import get_robot
+from ..validation import check_array
+from .problem import HalfStepProblem, ProblemSettings
+from .solver import SolveReport, SolverSettings
+from .spline import SplineBasis
+
+FILE_VERSION = 1
+"""Version of the file written by :meth:`OptimalGait.save`."""
+
+
+class OptimalGait(ReferenceGait):
+    """A cyclic gait of instantaneous double supports, optimal for J_r (Tlalolini et al. 2008, eq 44).
+
+    Attributes:
+        robot, settings (ProblemSettings), solver (SolverSettings), parameters (P, the optimum),
+        report (SolveReport), cost (J_r [N^2 m s]), q0, qd0 (the half step's initial state),
+        qd_minus (the pre-impact joint rates), constraint_margins (name -> smallest normalised margin
+        on the dense check grid; >= 0 is feasible).
+    """
+
+    planner = "optimal"
+
+    def __init__(self, robot, settings: ProblemSettings, parameters, solver: SolverSettings | None = None,
+                 report: SolveReport | None = None, check_factor: int = 10):
+        self.robot = robot
+        self.settings = settings
+        self.solver = solver or SolverSettings()
+        self.parameters = np.array(parameters, dtype=float)
+        self.parameters.setflags(write=False)
+        self.report = report
+        self.problem = HalfStepProblem(robot, settings)
+        dense = np.linspace(0.0, settings.step_duration, check_factor * settings.samples)
+        ev = self.problem.evaluate(self.parameters, times=np.linspace(0.0, settings.step_duration, settings.samples))
+        self.cost = float(ev.cost[0])
+        self.q0, self.qd0 = ev.q0[0].copy(), ev.qd0[0].copy()
+        self.q_end, self.qd_minus = ev.q_T[0].copy(), ev.qd_T[0].copy()
+        self._step_length = float(ev.step_length[0])
+        self.impact_result = ev.impact
+        self.dense = self.problem.evaluate(self.parameters, times=dense)
+        self.constraint_margins = {name: float(np.min(g) if name != "speed" else -np.max(np.abs(g)))
+                                   for name, g in self.dense.constraints.items()}
+        q_int, _, _ = self.problem.split(self.parameters)
+        self._nodes = np.concatenate([self.q0[None], q_int[0], self.q_end[None], self.qd0[None], self.qd_minus[None]])
+
+    # ------------------------------------------------------------------ the interface
+    @property
+    def single_support_duration(self) -> float:
+        return self.settings.step_duration
+
+    @property
+    def step_length(self) -> float:
+        return self._step_length
+
+    def half_step(self, tau):
+        tau = np.asarray(tau, dtype=float)
+        flat = np.clip(tau.reshape(-1), 0.0, self.settings.step_duration)
+        basis = SplineBasis(self.settings.step_duration, self.settings.segments, flat)
+        q, qd, qdd = basis.evaluate(self._nodes)
+        shape = tau.shape + (self.robot.n_joints,)
+        return q.reshape(shape), qd.reshape(shape), qdd.reshape(shape)
+
+    def half_step_dynamics(self, tau):
+        q, qd, qdd = self.half_step(tau)
+        n = self.robot.n_joints
+        tau_j, wrench = _inverse_dynamics_flat(self.robot, q.reshape(-1, n), qd.reshape(-1, n), qdd.reshape(-1, n))
+        shape = np.shape(tau)
+        return tau_j.reshape(shape + (n,)), wrench.reshape(shape + (6,))
+
+    def end_configuration(self):
+        return self.q_end.copy()
+
+    # ------------------------------------------------------------------ summaries
+    @property
+    def mean_normal_force(self) -> float:
+        """Mean vertical ground reaction over the single support [N] (paper: 20 N for SPEJBL)."""
+        t = self.dense.times
+        fx = self.dense.wrench[:, 0, 0]
+        return float(np.trapezoid(fx, t) / t[-1])
+
+    @property
+    def min_cop_margin(self) -> float:
+        """Smallest distance of the CoP to the sole's edge over the single support [m]."""
+        from ..dynamics import support_margin, zmp
+
+        w = self.dense.wrench[:, 0]
+        if self.robot.planar:
+            w = w[:, [0, 2, 4]]
+        return float(support_margin(self.robot, zmp(self.robot, w)).min())
+
+    def summary(self) -> dict:
+        return {"robot": self.robot.name, "step_duration_s": self.settings.step_duration,
+                "step_length_m": self.step_length, "speed_m_per_s": self.speed, "J_r": self.cost,
+                "mean_normal_force_N": self.mean_normal_force, "weight_N": self.robot.total_mass * 9.81,
+                "min_cop_margin_m": self.min_cop_margin,
+                "solver": asdict(self.report) if self.report is not None else None}
+
+    def __repr__(self) -> str:
+        return (f"OptimalGait({self.robot.name}, Ts = {self.settings.step_duration} s, d = {self.step_length:.4f} m, "
+                f"v = {self.speed:.4f} m/s, J_r = {self.cost:.5g})")
+
+    # ------------------------------------------------------------------ persistence
+    def save(self, path) -> None:
+        """Write a versioned ``.npz``: the optimal parameters with the robot, problem and solver settings."""
+        meta = {"version": FILE_VERSION, "kind": "optimal", "robot": self.robot.name,
+                "robot_parameters": _jsonable(asdict(self.robot.parameters)),
+                "problem_settings": asdict(self.settings), "solver_settings": asdict(self.solver),
+                "report": asdict(self.report) if self.report is not None else None, "cost": self.cost}
+        path = Path(path)
+        with open(path, "wb") as fh:
+            np.savez(fh, parameters=np.asarray(self.parameters), meta=np.array(json.dumps(meta)))
+
+    @classmethod
+    def load(cls, path) -> "OptimalGait":
+        """Read a gait written by :meth:`save`; the robot description must be the one it was made for."""
+        with np.load(Path(path), allow_pickle=False) as data:
+            meta = json.loads(str(data["meta"]))
+            parameters = check_array(data["parameters"], "parameters")
+        if meta.get("version") != FILE_VERSION or meta.get("kind") != "optimal":
+            raise ValueError(f"{path}: not an optimal-gait file of version {FILE_VERSION} "
+                             f"(version {meta.get('version')!r}, kind {meta.get('kind')!r})")
+        robot = get_robot(meta["robot"])
+        if _jsonable(asdict(robot.parameters)) != meta["robot_parameters"]:
+            raise ValueError(f"{path}: the gait was made for another description of {robot.name}; "
+                             f"its parameters differ from reference.robots")
+        settings = ProblemSettings(**meta["problem_settings"])
+        solver = SolverSettings(**{f.name: meta["solver_settings"][f.name] for f in fields(SolverSettings)
+                                   if f.name in meta["solver_settings"]})
+        report = SolveReport(**meta["report"]) if meta.get("report") else None
+        gait = cls(robot, settings, parameters, solver, report)
+        if not np.isclose(gait.cost, meta["cost"], rtol=1e-9, atol=0.0):
+            raise ValueError(f"{path}: J_r recomputed as {gait.cost!r}, saved {meta['cost']!r}")
+        return gait
+
+
+def _jsonable(d):
+    return json.loads(json.dumps(d, default=lambda o: list(o) if isinstance(o, tuple) else str(o)))
