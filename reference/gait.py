@@ -8,8 +8,8 @@ for the left-stance half steps the stance-convention values are mapped through E
 ``q_physical = E q_stance`` — the same E maps torques and velocities.
 
 Times are seconds from the start of the cycle (t = 0: the right foot has just landed); every method is
-vectorised over ``t`` and periodic. World frame: z up, x forward (the walking direction), y left; the
-first right footprint's toe at the origin.
+vectorised over ``t`` and periodic. World frame: z up, x forward (the walking direction, i.e. the
+direction of the stride), y left; the first right footprint's toe at the origin.
 """
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 from .kinematics import forward_kinematics
-from .spatial import inverse_transform
+from .spatial import inverse_transform, rot_z
 from .validation import check_array
 
 RIGHT, LEFT = 0, 1
@@ -147,7 +147,14 @@ class ReferenceGait(ABC):
         tip = robot.swing_foot_frame
         A = forward_kinematics(robot, qT)[-1] @ tip  # left toe frame in the right R0 at the first landing
         B = forward_kinematics(robot, np.asarray(robot.leg_exchange) @ qT)[-1] @ tip
-        return W, A, A @ inverse_transform(B)
+        G = A @ inverse_transform(B)
+        # the world x axis is the walking direction: the direction of the stride G (a swing-foot yaw
+        # makes it slightly oblique to the first foot's z0)
+        stride = W[:3, :3] @ G[:3, 3]
+        heading = np.arctan2(stride[1], stride[0])
+        turn = np.eye(4)
+        turn[:3, :3] = rot_z(-heading)
+        return turn @ W, A, G
 
     def end_configuration(self):
         """q at the end of the half step, in the stance convention (= E q(0) for a cyclic gait)."""

@@ -15,3 +15,11 @@ def random_configurations(robot, count, seed=0, margin=0.0):
     lo = robot.lower_limits + margin
     hi = robot.upper_limits - margin
     return rng.uniform(lo, hi, size=(count, robot.n_joints))
+
+
+@pytest.fixture(scope="session")
+def spejbl_gait():
+    """The optimal SPEJBL gait of section 6 (Ts = 0.58 s), solved once per test session (~25 s)."""
+    from reference.optimal import SolverSettings, optimize_gait
+
+    return optimize_gait("spejbl", step_duration=0.58, solver=SolverSettings(verbose=False))

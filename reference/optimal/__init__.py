@@ -14,18 +14,19 @@ from .gait import OptimalGait
 from .problem import CONSTRAINT_DOCS, HalfStepProblem, ProblemSettings
 from .solver import SolverSettings, check_dense, format_violations, solve
 
-__all__ = ["optimize_gait", "OptimalGait", "ProblemSettings", "SolverSettings", "InfeasibleGaitError",
+__all__ = ["optimize_gait", "DEFAULT_STEP_DURATION", "OptimalGait", "ProblemSettings", "SolverSettings", "InfeasibleGaitError",
            "CONSTRAINT_DOCS", "HalfStepProblem"]
 
 
-def optimize_gait(robot, step_duration: float = 0.58, speed: float | None = None, *, samples: int = 50,
+def optimize_gait(robot, step_duration: float | None = None, speed: float | None = None, *, samples: int = 50,
                   segments: int = 3, initial=None, solver: SolverSettings | None = None, restarts: int = 4,
                   **problem_options) -> OptimalGait:
     """Solve the optimal cyclic half step (eq 45) and return it as a reference gait.
 
     Args:
         robot: a Robot or a robot name.
-        step_duration: Ts, the single-support duration [s] (section 6: 0.58 s).
+        step_duration: Ts, the single-support duration [s]; None takes :data:`DEFAULT_STEP_DURATION`
+            (0.58 s for SPEJBL, section 6).
         speed: imposed mean speed d / Ts [m/s] (an equality constraint), or None (free).
         samples: optimisation time-grid size (>= 50).
         segments: cubic pieces per joint (the paper's n = 3).
@@ -41,6 +42,8 @@ def optimize_gait(robot, step_duration: float = 0.58, speed: float | None = None
             with its value and bound. A gait is returned only if it passes the dense re-check.
     """
     robot = resolve_robot(robot)
+    if step_duration is None:
+        step_duration = DEFAULT_STEP_DURATION[robot.name]
     if samples < 50:
         raise ValueError(f"samples must be >= 50 (the issue's grid), got {samples}")
     settings = ProblemSettings(step_duration=step_duration, speed=speed, samples=samples, segments=segments,
@@ -57,17 +60,21 @@ def optimize_gait(robot, step_duration: float = 0.58, speed: float | None = None
         print(f"optimal gait for {robot.name}: Ts = {step_duration} s, speed {v}, {problem.n_params} parameters, "
               f"{samples} samples", flush=True)
     report, violations, iterations = None, [], 0
+    rng = np.random.default_rng(0)  # deterministic restarts
+    start = P
     for attempt in range(restarts + 1):
-        P_new, report_new = solve(problem, P, solver, iteration_offset=iterations)
+        P_new, report_new = solve(problem, start, solver, iteration_offset=iterations)
         iterations += report_new.iterations
         _, violations_new = check_dense(problem, P_new, solver)
-        worse = report is not None and _total_violation(violations_new) > _total_violation(violations)
-        if not worse:
+        if report is None or _rank(report_new, violations_new) < _rank(report, violations):
             P, report, violations = P_new, report_new, violations_new
         if report.success and not violations:
             break
+        # go on from where this run stopped; a run that did not move is nudged off its point
+        stuck = np.allclose(P_new, start, rtol=0.0, atol=1e-9)
+        start = P_new + (1e-3 * problem.scales() * rng.normal(size=problem.n_params) if stuck else 0.0)
         if attempt < restarts and solver.verbose:
-            print(f"  restart {attempt + 1}/{restarts} from the last point: solver '{report_new.message}', "
+            print(f"  restart {attempt + 1}/{restarts}: solver '{report_new.message}', "
                   f"{len(violations_new)} violated constraint group(s) on the dense grid", flush=True)
     report.iterations = iterations
     if violations:
@@ -86,3 +93,14 @@ def optimize_gait(robot, step_duration: float = 0.58, speed: float | None = None
 
 def _total_violation(violations):
     return sum(abs(w) for _, w, _ in violations)
+
+
+def _rank(report, violations):
+    """Order of preference of solver results: feasible first, then the less violated, then the cheaper."""
+    return (bool(violations), _total_violation(violations), report.cost)
+
+
+DEFAULT_STEP_DURATION = {"spejbl": 0.58, "planar7": 0.5, "dany_walker": 0.58}
+"""Ts [s] when none is given: section 6 of Tlalolini et al. for SPEJBL; Al-Shuka et al.'s T_s = 0.5 s for
+planar7 (its 0.58 s problem has no feasible solution from the default guess); 0.58 s for Dany Walker
+(Cuevas et al.'s 2 s is a quasi-static gait)."""

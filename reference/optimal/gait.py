@@ -47,7 +47,7 @@ class OptimalGait(ReferenceGait):
         self.q_end, self.qd_minus = ev.q_T[0].copy(), ev.qd_T[0].copy()
         self._step_length = float(ev.step_length[0])
         self.impact_result = ev.impact
-        self.dense = self.problem.evaluate(self.parameters, times=dense)
+        self.dense = self.problem.evaluate(self.parameters, times=dense, check=True)
         self.constraint_margins = {name: float(np.min(g) if name != "speed" else -np.max(np.abs(g)))
                                    for name, g in self.dense.constraints.items()}
         q_int, _, _ = self.problem.split(self.parameters)

@@ -199,8 +199,14 @@ class HalfStepProblem:
         F_T = forward_kinematics(robot, q_T)[:, -1] @ robot.swing_foot_frame
         lever = np.einsum("kab,cb->kca", F_T[:, :3, :3], robot.sole_corners())
         corner_speed = twist[:, None, :3] + np.cross(twist[:, None, 3:], lever)
-        # half-step length: the landing toe's forward position
-        d = (forward_kinematics(robot, q_T)[:, -1] @ robot.swing_foot_frame)[:, 2, 3]
+        # half-step length d: half the stride, the forward displacement of a footprint over a cycle.
+        # A = right -> left footprint at landing; the next right footprint is A inv(T(E q_T)) = A inv(T(q0))
+        # (with a swing-foot yaw the two half steps advance the toes by different amounts; their mean is d)
+        A = forward_kinematics(robot, q_T)[:, -1] @ robot.swing_foot_frame
+        B = forward_kinematics(robot, q0)[:, -1] @ robot.swing_foot_frame
+        stride = A @ np.linalg.inv(B)
+        # (a swing-foot yaw makes the stride slightly oblique to z0: the walking direction is the stride's)
+        d = 0.5 * np.hypot(stride[:, 1, 3], stride[:, 2, 3]) * np.sign(stride[:, 2, 3])
         # Step 6: cost (eq 44), trapezoidal rule
         power = np.sum(tau ** 2, axis=-1)  # (N, K)
         integral = np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(times)[:, None], axis=0)

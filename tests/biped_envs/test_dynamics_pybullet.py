@@ -33,3 +33,20 @@ def test_joint_block_of_D_equals_pybullet_mass_matrix(fixed_robot):
     D = mass_matrix(robot, q)
     ref = np.stack([np.asarray(pb.calculateMassMatrix(body, list(map(float, qk)), physicsClientId=cid)) for qk in q])
     assert np.abs(D[:, 6:, 6:] - ref).max() <= 1e-8
+
+
+def test_optimal_gait_torques_equal_pybullet_inverse_dynamics(spejbl_gait):
+    """The torques of the optimal gait, recomputed by PyBullet from its q, qd, qdd (issue 4 acceptance)."""
+    from reference.robots import get_robot
+
+    robot = get_robot("spejbl")
+    cid = connect()
+    try:
+        body = load_robot(cid, robot, fixed_base=True)
+        t = np.linspace(0.0, spejbl_gait.single_support_duration, 100)
+        q, qd, qdd = spejbl_gait.half_step(t)
+        planned, _ = spejbl_gait.half_step_dynamics(t)
+        ref = np.stack([pybullet_inverse_dynamics(cid, body, *s, robot.gravity_in_base) for s in zip(q, qd, qdd)])
+        assert np.abs(planned - ref).max() <= 1e-6
+    finally:
+        pb.disconnect(physicsClientId=cid)
