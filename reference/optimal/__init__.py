@@ -100,7 +100,7 @@ def _rank(report, violations):
     return (bool(violations), _total_violation(violations), report.cost)
 
 
-DEFAULT_STEP_DURATION = {"spejbl": 0.58, "planar7": 0.5, "dany_walker": 0.58}
-"""Ts [s] when none is given: section 6 of Tlalolini et al. for SPEJBL; Al-Shuka et al.'s T_s = 0.5 s for
-planar7 (its 0.58 s problem has no feasible solution from the default guess); 0.58 s for Dany Walker
-(Cuevas et al.'s 2 s is a quasi-static gait)."""
+DEFAULT_STEP_DURATION = {"spejbl": 0.58, "planar7": 0.58, "dany_walker": 0.58}
+"""Ts [s] when none is given: section 6 of Tlalolini et al. for every robot. (For planar7, Al-Shuka et
+al.'s T_s = 0.5 s stops at the straight-knee limit of the double-support inverse kinematics from the
+default guess; Cuevas et al.'s 2 s for Dany Walker is a quasi-static gait.)"""

@@ -145,6 +145,22 @@ class HalfStepProblem:
         g = [geo[name] * (length if not name.startswith(("theta", "phi")) else 1.0) for name in self.geometry.names]
         return np.concatenate([np.full((m - 1) * n, 0.5), np.full(n, 1.0), np.array(g)])
 
+    def bounds(self):
+        """(lower, upper) box of P: the intermediate configurations within the joint limits, the
+        pre-impact rates within the speed limits, the geometry within physical ranges. Both are implied
+        by the constraints; as bounds they also keep every SQP iterate in a meaningful region."""
+        robot, n, m = self.robot, self.n, self.settings.segments
+        reach = self.leg_reach
+        frames0 = forward_kinematics(robot, np.zeros(n))
+        ankle = float(frames0[1, 0, 3])
+        foot_y = float((frames0[-1] @ robot.swing_foot_frame)[1, 3])
+        geo = {"x_h": (ankle + 0.4 * reach, ankle + reach), "y_h": (foot_y - reach, reach),
+               "z_h": (-1.5 * reach, 1.5 * reach), "theta_h": (-0.6, 0.6),
+               "y_lf": (3.0 * foot_y, -self.a), "z_lf": (-1.5 * reach, 1.5 * reach), "phi_lf": (-0.8, 0.8)}
+        lo = [np.tile(robot.lower_limits, m - 1), -robot.velocity_limits, [geo[k][0] for k in self.geometry.names]]
+        hi = [np.tile(robot.upper_limits, m - 1), robot.velocity_limits, [geo[k][1] for k in self.geometry.names]]
+        return np.concatenate(lo), np.concatenate(hi)
+
     # ------------------------------------------------------------------ evaluation
     def evaluate(self, P, times=None, check: bool = False) -> Evaluation:
         """Cost and constraints for P (K, n_P) on ``times`` (default: the optimisation grid).
@@ -319,5 +335,17 @@ class HalfStepProblem:
         lift = np.zeros(n)
         lift[half:] = (self.E @ crouch)[half:]
         q_int = [q0 + (k / m) * (q_T - q0) + lift for k in range(1, m)]
+        # pre-impact rates: the stance leg at its mean rate; the swing leg such that its foot comes down
+        # flat onto the ground (a tenth of the leg length per Ts, no slip, no rotation), so that the
+        # impact pushes up on it and the rear foot can take off
         qd_T = (q_T - q0) / s.step_duration
-        return np.concatenate(q_int + [qd_T, p])
+        from ..dynamics.floating import swing_foot_jacobian
+
+        rows = [0, 2, 4] if robot.planar else ([0, 1, 2, 4, 5] if half == 5 else list(range(6)))
+        J = swing_foot_jacobian(robot, q_T)[rows]
+        target = np.zeros(6)
+        target[0] = -0.1 * self.leg_reach / s.step_duration
+        rhs = target[rows] - J[:, 6:6 + half] @ qd_T[:half]
+        qd_T[half:] = np.linalg.lstsq(J[:, 6 + half:], rhs, rcond=None)[0]
+        lo, hi = self.bounds()
+        return np.clip(np.concatenate(q_int + [qd_T, p]), lo, hi)

@@ -12,7 +12,7 @@ import time
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.optimize import minimize
+from scipy.optimize import Bounds, minimize
 
 from ..errors import InfeasibleGaitError
 from .problem import CONSTRAINT_DOCS, HalfStepProblem, ProblemSettings
@@ -138,6 +138,9 @@ class SolveReport:
     evaluations: int
     seconds: float
     cost: float
+    multipliers: dict | None = None
+    """Largest Lagrange multiplier of each constraint group at the solution (scaled problem): the
+    groups that bind, and how hard."""
 
 
 def solve(problem: HalfStepProblem, P0, settings: SolverSettings = SolverSettings(), margins_by_group=None,
@@ -148,7 +151,8 @@ def solve(problem: HalfStepProblem, P0, settings: SolverSettings = SolverSetting
         margins_by_group: {constraint name: margin} overriding ``settings.margin`` per group.
     """
     scale = problem.scales()
-    x0 = np.asarray(P0, dtype=float) / scale
+    lower, upper = problem.bounds()
+    x0 = np.clip(np.asarray(P0, dtype=float), lower, upper) / scale
     names_ineq = None
     cache = {}
     counter = {"evaluations": 0, "iteration": iteration_offset}
@@ -214,12 +218,24 @@ def solve(problem: HalfStepProblem, P0, settings: SolverSettings = SolverSetting
                   f"({time.perf_counter() - t_start:5.1f} s)", flush=True)
 
     result = minimize(lambda x: values(x)["f"], x0, jac=lambda x: jacobians(x)["f"], method="SLSQP",
-                      constraints=constraints, callback=progress,
+                      constraints=constraints, callback=progress, bounds=Bounds(lower / scale, upper / scale),
                       options={"maxiter": settings.max_iterations, "ftol": settings.tolerance, "disp": False})
     P = result.x * scale
+    multipliers = None
+    lam = getattr(result, "multipliers", None)
+    if lam is not None and len(lam) == len(margins) + (1 if has_speed else 0):
+        lam = np.asarray(lam)[1:] if has_speed else np.asarray(lam)  # SLSQP lists equalities first
+        multipliers, start = {}, 0
+        for k in names_ineq:
+            m = ev0.constraints[k].shape[1]
+            multipliers[k] = float(np.max(lam[start:start + m]))
+            start += m
+        if has_speed:
+            multipliers["speed"] = float(abs(np.asarray(result.multipliers)[0]))
     report = SolveReport(success=bool(result.success), status=int(result.status), message=str(result.message),
                          iterations=int(result.nit), evaluations=counter["evaluations"],
-                         seconds=time.perf_counter() - t_start, cost=float(values(result.x)["f"] * cost_scale))
+                         seconds=time.perf_counter() - t_start, cost=float(values(result.x)["f"] * cost_scale),
+                         multipliers=multipliers)
     return P, report
 
 
