@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import time
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -18,20 +17,16 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 import pybullet as pb  # noqa: E402
 
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
+
 from biped_envs.bullet import connect, load_robot  # noqa: E402
 from reference.dynamics import impact, inverse_dynamics, mass_matrix  # noqa: E402
 from reference.robots import ROBOT_NAMES, get_robot  # noqa: E402
 from reference.spatial import matrix_from_quaternion_xyzw  # noqa: E402
 
-
-def median_time(fn, repeats=21):
-    fn()  # warm-up
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _timing import median_time  # noqa: E402
 
 
 def main(argv=None) -> None:

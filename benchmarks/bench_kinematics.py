@@ -7,7 +7,6 @@ Prints the median time per configuration of each, and their ratio, measured in o
 from __future__ import annotations
 
 import os
-import time
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -15,18 +14,15 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 import pybullet as pb  # noqa: E402
 
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
+
 from biped_envs.bullet import connect, load_robot  # noqa: E402
 from reference.kinematics import forward_kinematics  # noqa: E402
 from reference.robots import ROBOT_NAMES, get_robot  # noqa: E402
 
-
-def _median_time(fn, repeats=15):
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _timing import median_time  # noqa: E402
 
 
 def main(samples: int = 100) -> None:
@@ -45,8 +41,8 @@ def main(samples: int = 100) -> None:
                     pb.resetJointState(body, j, qj, physicsClientId=client)
                 pb.getLinkStates(body, links, computeForwardKinematics=True, physicsClientId=client)
 
-        t_ref = _median_time(lambda: forward_kinematics(robot, qs)) / samples
-        t_pb = _median_time(bullet) / samples
+        t_ref = median_time(lambda: forward_kinematics(robot, qs)) / samples
+        t_pb = median_time(bullet) / samples
         pb.disconnect(physicsClientId=client)
         print(f"{name:<12} {t_ref * 1e6:>22.2f} {t_pb * 1e6:>21.2f} {t_ref / t_pb:>7.2f}")
 

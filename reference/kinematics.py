@@ -171,3 +171,26 @@ def solve_swing_leg(robot, q, target, tol: float = 1e-10) -> np.ndarray:
                               f"{target[:3, 3]} (out of reach within the joint limits?)")
     q[half:] = sol.x
     return q
+
+
+def crouch(robot, knee: float, legs: str = "both") -> np.ndarray:
+    """A bent-knee pose: the knees flexed by ``knee`` [rad], the ankle and hip pitch joints by knee/2 the
+    other way, so the torso stays upright above flat feet.
+
+    Args:
+        legs: ``"both"`` (the two legs mirror images, q = E q), ``"stance"`` or ``"swing"`` (the other
+            leg's joints left at zero).
+    """
+    robot = resolve_robot(robot)
+    n, half = robot.n_joints, robot.n_joints // 2
+    stance = np.zeros(n)
+    for i, name in enumerate(robot.joint_names[:half]):
+        if "knee" in name:
+            stance[i] = -knee  # stance-chain flexion is negative
+        elif name.endswith("ankle_pitch") or name == "r_ankle" or name.endswith("hip_pitch") or name == "r_hip":
+            stance[i] = knee / 2
+    swing = np.zeros(n)
+    swing[half:] = (np.asarray(robot.leg_exchange) @ stance)[half:]
+    if legs not in ("both", "stance", "swing"):
+        raise ValueError(f"legs must be 'both', 'stance' or 'swing', got {legs!r}")
+    return {"both": stance + swing, "stance": stance, "swing": swing}[legs]

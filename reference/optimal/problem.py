@@ -20,7 +20,7 @@ import numpy as np
 
 from ..dynamics import impact as impact_map
 from ..dynamics.newton_euler import PLANAR_WRENCH, _inverse_dynamics_flat
-from ..kinematics import forward_kinematics
+from ..kinematics import crouch, forward_kinematics
 from .geometry import double_support_configuration, layout
 from .spline import SplineBasis, extreme_values
 
@@ -292,18 +292,7 @@ class HalfStepProblem:
     # ------------------------------------------------------------------ initial guess
     def initial_configuration_guess(self):
         """A bent-knee standing pose, mirrored on both legs (the IK's first starting point)."""
-        robot = self.robot
-        q = np.zeros(self.n)
-        half = self.n // 2
-        for i, name in enumerate(robot.joint_names[:half]):
-            if "knee" in name:
-                q[i] = -0.7
-            elif name.endswith("ankle_pitch") or name == "r_ankle":
-                q[i] = 0.35
-            elif name.endswith("hip_pitch") or name == "r_hip":
-                q[i] = 0.35
-        q[half:] = (self.E @ q)[half:]
-        return q
+        return crouch(self.robot, 0.7)
 
     def initial_guess(self, step_length=None):
         """A robust default P: a bent-knee stance, the swing foot half a sole behind, the hips between
@@ -322,18 +311,8 @@ class HalfStepProblem:
         q0, closure = double_support_configuration(robot, p[None], self.initial_configuration_guess())
         q0 = q0[0]
         q_T = self.E @ q0
-        # swing-leg flexion: the stance-leg crouch, mirrored onto the swing leg
-        crouch = np.zeros(n)
         half = n // 2
-        for i, name in enumerate(robot.joint_names[:half]):
-            if "knee" in name:
-                crouch[i] = -0.5
-            elif name.endswith("ankle_pitch") or name == "r_ankle":
-                crouch[i] = 0.25
-            elif name.endswith("hip_pitch") or name == "r_hip":
-                crouch[i] = 0.25
-        lift = np.zeros(n)
-        lift[half:] = (self.E @ crouch)[half:]
+        lift = crouch(robot, 0.5, legs="swing")  # swing-leg flexion clears the foot
         q_int = [q0 + (k / m) * (q_T - q0) + lift for k in range(1, m)]
         # pre-impact rates: the stance leg at its mean rate; the swing leg such that its foot comes down
         # flat onto the ground (a tenth of the leg length per Ts, no slip, no rotation), so that the

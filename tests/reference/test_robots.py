@@ -3,7 +3,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from reference.kinematics import (KinematicsError, center_of_mass, flat_foot_pose, forward_kinematics,
+from reference.kinematics import (KinematicsError, center_of_mass, crouch, flat_foot_pose, forward_kinematics,
                                   link_com_positions, mirror_points, solve_swing_leg, swing_foot_pose)
 from reference.robots import ROBOT_NAMES, get_robot
 from reference.robots.parameters import parameter_table
@@ -118,19 +118,8 @@ def test_exchange_mirrors_any_configuration(robot):
 
 
 def crouched(robot):
-    """A bent-knee standing configuration (stance chain signs: ankle +, knee -, hip +), mirrored onto the
-    swing leg through E, so that q = E q."""
-    q = np.zeros(robot.n_joints)
-    half = robot.n_joints // 2
-    for i, name in enumerate(robot.joint_names[:half]):
-        if "knee" in name:
-            q[i] = -0.8
-        elif name.endswith("ankle_pitch") or name == "r_ankle":
-            q[i] = 0.4
-        elif name.endswith("hip_pitch") or name == "r_hip":
-            q[i] = 0.4
-    q[half:] = (robot.leg_exchange @ q)[half:]
-    return q
+    """A bent-knee standing configuration, mirrored onto the swing leg through E, so that q = E q."""
+    return crouch(robot, 0.8)
 
 
 def test_exchange_mirrors_double_support(robot):
@@ -218,3 +207,14 @@ def test_helpers_accept_robot_names_and_check_targets():
         solve_swing_leg("spejbl", q, np.full((4, 4), np.nan))
     with pytest.raises(ValueError, match="robot name must be one of"):
         get_robot(["spejbl"])
+
+
+def test_crouch_is_mirror_symmetric_and_keeps_the_torso_upright(robot):
+    q = crouch(robot, 0.6)
+    assert np.array_equal(robot.leg_exchange @ q, q)
+    T = forward_kinematics(robot, q)
+    assert np.allclose(T[robot.torso_link, :3, :3], forward_kinematics(robot, np.zeros(robot.n_joints))[robot.torso_link, :3, :3])
+    F = swing_foot_pose(robot, q)
+    assert abs(F[0, 3]) < 1e-12  # both feet still flat on the ground
+    with pytest.raises(ValueError, match="legs"):
+        crouch(robot, 0.6, legs="arms")
