@@ -139,6 +139,13 @@ class ReferenceGait(ABC):
     # ----------------------------------------------------------------- placement in the world
     def _footprint_transforms(self):
         """(T_w0, A, G): the first right footprint, right->left footprint, right->next right footprint."""
+        cached = getattr(self, "_footprints_cache", None)
+        if cached is None:
+            cached = self._compute_footprint_transforms()
+            self._footprints_cache = cached
+        return cached
+
+    def _compute_footprint_transforms(self):
         robot = self.robot
         W = np.eye(4)
         W[:3, :3] = robot.world_from_base

@@ -1,0 +1,52 @@
+"""Reference gaits for the environments: the planners' output, shipped with the package.
+
+Solving the optimal gait takes 3-30 s per robot, too long for every ``gym.make``: the default gaits
+are solved once by ``python -m biped_envs.assets --gaits`` and committed under ``assets/gaits``.
+Loading one re-evaluates it from its parameters and checks its cost and its robot description, and
+the tests re-check every constraint; a stale or foreign file is refused, never used.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from reference.gait import ReferenceGait
+from reference.robots import ROBOT_NAMES
+
+GAIT_DIR = Path(__file__).resolve().parent / "assets" / "gaits"
+PLANNERS = ("optimal",)
+"""Planners whose gaits the environments can take by name (the LIPM and cubic planners come later)."""
+
+
+def gait_path(robot_name: str, planner: str) -> Path:
+    return GAIT_DIR / f"{robot_name}_{planner}.npz"
+
+
+@lru_cache(maxsize=None)
+def reference_gait(robot_name: str, planner: str = "optimal") -> ReferenceGait:
+    """The shipped reference gait of ``planner`` for robot ``robot_name``."""
+    if robot_name not in ROBOT_NAMES:
+        raise ValueError(f"robot must be one of {ROBOT_NAMES}, got {robot_name!r}")
+    if planner not in PLANNERS:
+        raise ValueError(f"planner must be one of {PLANNERS} or a ReferenceGait, got {planner!r}")
+    from reference.optimal import OptimalGait
+
+    path = gait_path(robot_name, planner)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path} is missing: run `python -m biped_envs.assets --gaits`")
+    return OptimalGait.load(path)
+
+
+def write_gaits(directory: Path | None = None) -> list[Path]:
+    """Solve and write the default gait of every robot (``python -m biped_envs.assets --gaits``)."""
+    from reference.optimal import optimize_gait
+
+    directory = Path(directory) if directory is not None else GAIT_DIR
+    directory.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name in ROBOT_NAMES:
+        gait = optimize_gait(name)
+        path = directory / f"{name}_optimal.npz"
+        gait.save(path)
+        paths.append(path)
+    return paths

@@ -1,0 +1,221 @@
+"""The walking environments: Gymnasium and SB3 checkers, determinism, reward bookkeeping, bad actions."""
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import biped_envs  # noqa: F401  (registers the ids)
+from biped_envs.gaits import reference_gait
+
+IDS = ["biped_envs/SpejblWalk-v0", "biped_envs/DanyWalkerWalk-v0"]
+CONTROLS = ["torque", "pd", "residual"]
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_shipped_reference_gaits_are_feasible(env_id):
+    gait = reference_gait(gym.spec(env_id).kwargs["robot"])
+    assert min(gait.constraint_margins.values()) >= -gait.solver.check_tolerance
+    assert gait.step_length > 0
+
+
+@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("control", CONTROLS)
+def test_gymnasium_and_sb3_checkers_pass_without_warnings(env_id, control):
+    from gymnasium.utils.env_checker import check_env as gym_check
+    from stable_baselines3.common.env_checker import check_env as sb3_check
+
+    env = gym.make(env_id, control=control)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        gym_check(env.unwrapped, skip_render_check=True)
+        sb3_check(env.unwrapped, warn=True)
+    env.close()
+
+
+def _rollout(env_id, seed, steps=200):
+    env = gym.make(env_id)
+    obs, _ = env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    out = [obs]
+    rewards, flags = [], []
+    for _ in range(steps):
+        obs, r, term, trunc, _ = env.step(rng.uniform(-1, 1, env.action_space.shape).astype(np.float32))
+        out.append(obs)
+        rewards.append(r)
+        flags.append(term)
+        if term or trunc:
+            obs, _ = env.reset()
+    env.close()
+    return np.array(out), np.array(rewards), np.array(flags)
+
+
+def test_same_seed_same_rollout():
+    a = _rollout(IDS[0], seed=3)
+    b = _rollout(IDS[0], seed=3)
+    for x, y in zip(a, b):
+        assert np.array_equal(x, y)
+    c = _rollout(IDS[0], seed=4)
+    assert not np.array_equal(a[0], c[0])
+
+
+def test_seeded_reset_is_independent_of_the_past():
+    env = gym.make(IDS[0])
+    first, _ = env.reset(seed=7)
+    for _ in range(20):
+        env.step(env.action_space.sample())
+    again, _ = env.reset(seed=7)
+    assert np.array_equal(first, again)
+    env.close()
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_reward_is_the_sum_of_its_terms_and_types_are_plain(env_id):
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    for _ in range(30):
+        obs, reward, term, trunc, info = env.step(env.action_space.sample())
+        assert type(reward) is float and type(term) is bool and type(trunc) is bool
+        assert obs.dtype == np.float32 and np.all(np.isfinite(obs))
+        assert reward == sum(info["reward_terms"].values())
+        assert all(k.startswith(("reward_", "cost_")) for k in info["reward_terms"])
+        if term:
+            env.reset()
+    env.close()
+
+
+def test_bad_actions_raise_before_touching_the_simulation():
+    env = gym.make(IDS[0])
+    env.reset(seed=0)
+    state = env.unwrapped.sim.joint_state()
+    with pytest.raises(ValueError, match=r"shape \(12,\)"):
+        env.step(np.zeros(11))
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.full(12, np.nan))
+    after = env.unwrapped.sim.joint_state()
+    assert all(np.array_equal(a, b) for a, b in zip(state, after))
+    # an out-of-range action acts exactly like the clipped one
+    env.reset(seed=1)
+    o1 = env.step(np.full(12, 5.0))[0]
+    env.reset(seed=1)
+    o2 = env.step(np.ones(12))[0]
+    assert np.array_equal(o1, o2)
+    env.close()
+
+
+def test_bad_arguments_name_themselves():
+    with pytest.raises(ValueError, match="control"):
+        gym.make(IDS[0], control="position")
+    with pytest.raises(ValueError, match="unknown keyword"):
+        gym.make(IDS[0], tracking_everything=1.0)
+    with pytest.raises(ValueError, match="planner"):
+        gym.make(IDS[0], planner="lipm")
+
+
+def test_rgb_array_render():
+    env = gym.make(IDS[0], render_mode="rgb_array", width=64, height=48)
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (48, 64, 3) and frame.dtype == np.uint8 and frame.std() > 0
+    env.close()
+    env.close()  # twice is harmless
+
+
+def test_same_seed_same_rollout_in_a_fresh_process():
+    import subprocess
+    import sys
+
+    code = ("import numpy as np, tests.biped_envs.test_walk_env as t;"
+            "o, r, f = t._rollout(t.IDS[0], seed=3, steps=100);"
+            "print(repr(float(o.sum())), repr(float(r.sum())), int(f.sum()))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    o, r, f = _rollout(IDS[0], seed=3, steps=100)
+    assert out.stdout.split() == [repr(float(o.sum())), repr(float(r.sum())), str(int(f.sum()))]
+
+
+def test_resets_do_not_leak_memory():
+    import resource
+
+    env = gym.make(IDS[0])
+    for _ in range(200):
+        env.reset()
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # kB
+    for i in range(10_000):
+        env.reset(seed=i)
+    grown = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before
+    env.close()
+    assert grown < 10 * 1024
+    for _ in range(100):
+        gym.make(IDS[1]).close()
+    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before < 20 * 1024
+
+
+def test_copied_env_is_independent():
+    import copy
+    import pickle
+
+    env = gym.make(IDS[0]).unwrapped
+    env.reset(seed=0)
+    twin = copy.deepcopy(env)
+    clone = pickle.loads(pickle.dumps(env))
+    assert twin.sim.client != env.sim.client != clone.sim.client
+    a, _ = env.reset(seed=5)
+    b, _ = twin.reset(seed=5)
+    env.step(np.ones(12, dtype=np.float32))
+    c = twin.step(np.zeros(12, dtype=np.float32))[0]
+    d = clone.reset(seed=5)[0]
+    assert np.array_equal(a, b) and np.array_equal(a, d)
+    assert np.all(np.isfinite(c))
+    for e in (env, twin, clone):
+        e.close()
+
+
+def _make_spejbl():
+    import biped_envs  # noqa: F401
+
+    return gym.make(IDS[0])
+
+
+def test_vector_envs_step():
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    vec = SubprocVecEnv([_make_spejbl, _make_spejbl], start_method="spawn")
+    obs = vec.reset()
+    assert obs.shape == (2, 63)
+    obs, rewards, dones, infos = vec.step(np.zeros((2, 12), dtype=np.float32))
+    assert obs.shape == (2, 63) and rewards.shape == (2,) and "reward_terms" in infos[0]
+    vec.close()
+    avec = gym.vector.AsyncVectorEnv([_make_spejbl, _make_spejbl])
+    obs, _ = avec.reset(seed=0)
+    obs, rewards, term, trunc, _ = avec.step(np.zeros((2, 12), dtype=np.float32))
+    assert obs.shape == (2, 63) and np.all(np.isfinite(obs))
+    avec.close()
+
+
+def test_contact_zmp_equals_the_dynamics_zmp_standing_still_on_one_foot():
+    """Held still on one foot (the joints locked by stiff position motors, on a single-support pose whose
+    CoM lies well inside the sole), the ZMP measured from PyBullet's contact forces equals the analytic
+    ZMP of the dynamics core, the CoM's ground projection (<= 1 mm)."""
+    import pybullet as pb
+
+    from reference.dynamics import inverse_dynamics, support_margin, zmp
+
+    env = gym.make(IDS[0], reference_state_init=False, reset_noise_scale=0.0).unwrapped
+    robot, gait, sim = env.robot, env.gait, env.sim
+    t = np.linspace(0.05, gait.single_support_duration - 0.05, 60)
+    q = gait.half_step(t)[0]
+    _, wrench = inverse_dynamics(robot, q, np.zeros_like(q), np.zeros_like(q))
+    k = int(np.argmax(support_margin(robot, zmp(robot, wrench))))
+    env.reset(seed=0)
+    sim.reset(q[k], np.zeros(12), gait.root_pose(np.array([t[k]]))[0])
+    pb.setJointMotorControlArray(sim.body, sim.joints, pb.POSITION_CONTROL, targetPositions=list(q[k]),
+                                 forces=[50.0] * 12, physicsClientId=sim.client)
+    for _ in range(1500):
+        pb.stepSimulation(physicsClientId=sim.client)
+    _, qd_now = sim.joint_state()
+    v, w = sim.link_velocity(-1)
+    assert np.abs(qd_now).max() < 1e-3 and np.linalg.norm(v) < 1e-3  # still
+    assert sim.foot_forces()[1] == 0.0  # on one foot
+    cop = env._status()["zmp"]
+    assert np.linalg.norm(cop - sim.center_of_mass()[:2]) <= 1e-3
+    env.close()
