@@ -12,7 +12,7 @@ import pybullet as pb
 import pybullet_data
 
 from reference.robots import Robot
-from reference.spatial import matrix_from_quaternion_xyzw, quaternion_xyzw_from_matrix
+from reference.spatial import inverse_transform, matrix_from_quaternion_xyzw, quaternion_xyzw_from_matrix
 
 from .bullet import connect, load_robot
 
@@ -53,6 +53,7 @@ class BipedSim:
         self.joints = list(range(robot.n_joints))
         info = pb.getDynamicsInfo(self.body, -1, physicsClientId=c)
         self._base_inertial = _pose(info[3], info[4])  # base link frame -> base CoM frame
+        self._base_inertial_inv = inverse_transform(self._base_inertial)
         self._disable_motors()
         self._baseline = pb.saveState(physicsClientId=c)
         self._closed = False
@@ -109,9 +110,9 @@ class BipedSim:
         """World pose (4, 4) of a link's URDF frame (-1: the base), in double precision."""
         if link == -1:
             pos, orn = pb.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
-            return _pose(pos, orn) @ np.linalg.inv(self._base_inertial)
+            return _pose(pos, orn) @ self._base_inertial_inv
         s = pb.getLinkState(self.body, link, computeForwardKinematics=True, physicsClientId=self.client)
-        return _pose(s[0], s[1]) @ np.linalg.inv(_pose(s[2], s[3]))
+        return _pose(s[0], s[1]) @ inverse_transform(_pose(s[2], s[3]))
 
     def link_velocity(self, link: int):
         """World linear velocity of a link's CoM [m/s] and its angular velocity [rad/s]."""

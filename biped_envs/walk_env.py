@@ -154,6 +154,11 @@ class BipedWalkEnv(gym.Env):
         self.observation_space = spaces.Box(self._obs_low, self._obs_high, (self.obs_dim,), np.float32)
         self._gains(pd_frequency, pd_damping, sim_timestep)
         self._leg = float(np.linalg.norm(self.robot.forward_kinematics(np.zeros(n))[self.robot.torso_link, :3, 3]))
+        self._upright = _upright(self)
+        # the reference hip height over one cycle, tabulated every physics step (it is periodic)
+        self._hip_table_t = np.linspace(0.0, self.gait.period, int(np.ceil(self.gait.period / sim_timestep)) + 1)
+        self._hip_table_z = np.array([_reference_hip(self, t, self.gait.sample(np.array([t]))[0][0])[2]
+                                      for t in self._hip_table_t])
         self.t = 0.0
         self._ref_height = None
 
@@ -194,8 +199,8 @@ class BipedWalkEnv(gym.Env):
         self.t = t0
         self._ref_height = None
         self._reference_now, self._reference_next = None, None
-        self._x_prev = self.sim.hip_centre()[0]
         obs = self._observation()
+        self._x_prev = self._frame["hip"][0]
         return obs, {"time": self.t}
 
     def step(self, action):
@@ -230,15 +235,26 @@ class BipedWalkEnv(gym.Env):
         return obs, reward, terminated, False, info
 
     # ------------------------------------------------------------------ task
+    def reference_hip_height(self, t) -> float:
+        """Height of the reference's hip centre at time t [m] (from the table made at construction)."""
+        return float(np.interp(np.mod(t, self.gait.period), self._hip_table_t, self._hip_table_z))
+
+    def _read_frame(self):
+        """The link poses this step needs, read once: torso frame and hip centre."""
+        sim = self.sim
+        k = self.robot.torso_link
+        torso, other = sim.link_pose(k - 1), sim.link_pose(k)
+        self._frame = {"torso": torso, "hip": 0.5 * (torso[:3, 3] + other[:3, 3])}
+
     def _observation(self) -> np.ndarray:
         sim = self.sim
+        self._read_frame()
         q, qd = sim.joint_state()
-        T = sim.torso_pose()
+        T = self._frame["torso"]
         quat = quaternion_xyzw_from_matrix(T[:3, :3])
         quat = quat if quat[3] >= 0 else -quat
-        _, w = sim.torso_velocity()
-        hip = sim.hip_centre()
-        v_hip = sim.link_velocity(self.robot.torso_link - 1)[0]
+        v_hip, w = sim.torso_velocity()
+        hip = self._frame["hip"]
         forces = sim.foot_forces() / (self.robot.total_mass * 9.81)
         phase = 2 * np.pi * self.gait.phase(np.array(self.t + self.dt))
         if getattr(self, "_reference_next", None) is None:
@@ -266,18 +282,18 @@ class BipedWalkEnv(gym.Env):
         polygon = support_polygon([sim.sole_corners_world(0), sim.sole_corners_world(1)], down)
         cop = contact_cop(contacts, feet)
         margin = zmp_margin(cop, polygon) if cop is not None and polygon is not None and len(polygon) >= 3 else None
-        hip = sim.hip_centre()
+        hip = self._frame["hip"]
         q_ref = self._reference_now[0] if getattr(self, "_reference_now", None) is not None else \
             self.gait.sample(np.array([self.t]))[0][0]
-        ref_hip = _reference_hip(self, self.t, q_ref)
-        T = sim.torso_pose()
-        tilt = float(rotation_angle(T[:3, :3].T @ _upright(self)))  # from the upright torso
+        ref_height = self.reference_hip_height(self.t)
+        T = self._frame["torso"]
+        tilt = float(rotation_angle(T[:3, :3].T @ self._upright))  # from the upright torso
         v_base, _ = sim.link_velocity(-1)
         diverged = bool(self._nonfinite or np.any(np.abs(qd) > 10 * robot.velocity_limits)
                         or np.linalg.norm(v_base) > 10.0 or not np.all(np.isfinite(q)))
-        fall = bool(hip[2] < self.fall_height * ref_hip[2] or tilt > self.fall_tilt)
+        fall = bool(hip[2] < self.fall_height * ref_height or tilt > self.fall_tilt)
         return {"fall": fall, "ground_contact": bool(ground_contact), "diverged": diverged, "zmp": cop,
-                "support_polygon": polygon, "zmp_margin": margin, "hip_centre": hip, "reference_hip": ref_hip,
+                "support_polygon": polygon, "zmp_margin": margin, "hip_centre": hip, "reference_hip_height": ref_height,
                 "q_error": float(np.sqrt(np.mean((q - q_ref) ** 2))), "foot_forces": forces, "torso_tilt": tilt}
 
     def _reward_terms(self, info, torque_cost) -> dict:
@@ -287,8 +303,8 @@ class BipedWalkEnv(gym.Env):
         q_ref, qd_ref = self._reference_now
         e_q = float(np.sum((q - q_ref) ** 2) / n)
         e_qd = float(np.sum((qd - qd_ref) ** 2) / n)
-        hip, ref = info["hip_centre"], info["reference_hip"]
-        e_torso = float(((hip[2] - ref[2]) / self._leg) ** 2 + info["torso_tilt"] ** 2)
+        hip = info["hip_centre"]
+        e_torso = float(((hip[2] - info["reference_hip_height"]) / self._leg) ** 2 + info["torso_tilt"] ** 2)
         x = hip[0]
         speed = (x - self._x_prev) / self.dt
         self._x_prev = x

@@ -62,11 +62,29 @@ class OptimalGait(ReferenceGait):
     def step_length(self) -> float:
         return self._step_length
 
+    def _coefficients(self):
+        """Per-piece cubic coefficients (m, 4, n) in u = (t - t_k) / h, from the knots (computed once)."""
+        if getattr(self, "_coef", None) is None:
+            m, T = self.settings.segments, self.settings.step_duration
+            h = T / m
+            knots = np.linspace(0.0, T, m + 1)
+            y, s, _ = SplineBasis(T, m, knots).evaluate(self._nodes)
+            y0, y1, s0, s1 = y[:-1], y[1:], h * s[:-1], h * s[1:]
+            self._coef = np.stack([y0, s0, 3 * (y1 - y0) - 2 * s0 - s1, 2 * (y0 - y1) + s0 + s1], axis=1)
+            self._h = h
+        return self._coef, self._h
+
     def half_step(self, tau):
         tau = np.asarray(tau, dtype=float)
+        coef, h = self._coefficients()
+        m = coef.shape[0]
         flat = np.clip(tau.reshape(-1), 0.0, self.settings.step_duration)
-        basis = SplineBasis(self.settings.step_duration, self.settings.segments, flat)
-        q, qd, qdd = basis.evaluate(self._nodes)
+        k = np.minimum((flat / h).astype(int), m - 1)
+        u = (flat / h - k)[:, None]
+        c0, c1, c2, c3 = (coef[k, i] for i in range(4))
+        q = c0 + u * (c1 + u * (c2 + u * c3))
+        qd = (c1 + u * (2 * c2 + 3 * u * c3)) / h
+        qdd = (2 * c2 + 6 * u * c3) / h ** 2
         shape = tau.shape + (self.robot.n_joints,)
         return q.reshape(shape), qd.reshape(shape), qdd.reshape(shape)
 

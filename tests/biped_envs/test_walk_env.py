@@ -219,3 +219,28 @@ def test_contact_zmp_equals_the_dynamics_zmp_standing_still_on_one_foot():
     cop = env._status()["zmp"]
     assert np.linalg.norm(cop - sim.center_of_mass()[:2]) <= 1e-3
     env.close()
+
+
+def test_human_render_without_a_display_raises_a_clear_error(monkeypatch):
+    from biped_envs.bullet import DisplayError
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(DisplayError, match="display"):
+        gym.make(IDS[0], render_mode="human")
+
+
+def test_ten_thousand_random_steps_stay_finite_inside_the_space_and_sum_exactly():
+    env = gym.make(IDS[0])
+    space = env.observation_space
+    env.reset(seed=11)
+    episodes = 0
+    for _ in range(10_000):
+        obs, reward, term, trunc, info = env.step(env.action_space.sample())
+        assert np.all(np.isfinite(obs)) and space.contains(obs)
+        assert reward == sum(info["reward_terms"].values())
+        if term or trunc:
+            episodes += 1
+            env.reset()
+    env.close()
+    assert episodes > 0
