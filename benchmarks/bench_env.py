@@ -38,9 +38,9 @@ def bare_loop(env, steps):
             pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c)
             pb.stepSimulation(physicsClientId=c)
         pb.getJointStates(body, joints, physicsClientId=c)
-        pb.getLinkState(body, robot.torso_link - 1, computeLinkVelocity=True, physicsClientId=c)
-        pb.getLinkState(body, robot.torso_link, physicsClientId=c)
-        pb.getBaseVelocity(body, physicsClientId=c)
+        pb.getLinkState(body, sim.link_id(robot.torso_link), computeLinkVelocity=True, physicsClientId=c)
+        pb.getLinkState(body, sim.link_id(robot.torso_link + 1), physicsClientId=c)
+        pb.getLinkState(body, sim.link_id(0), computeLinkVelocity=True, physicsClientId=c)
         pb.getContactPoints(bodyA=body, physicsClientId=c)
     rate = steps / (time.perf_counter() - t0)
     sim.close()
@@ -60,7 +60,7 @@ def env_loop(env, steps):
 
 def main(steps: int = 1000) -> None:
     print(f"{'env':<32} {'env steps/s':>12} {'bare loop steps/s':>18} {'ratio':>7}")
-    for env_id in ("biped_envs/SpejblWalk-v0", "biped_envs/DanyWalkerWalk-v0"):
+    for env_id in ("biped_envs/SpejblWalk-v0", "biped_envs/Planar7Walk-v0", "biped_envs/DanyWalkerWalk-v0"):
         env = gym.make(env_id).unwrapped
         rates = [(env_loop(env, steps), bare_loop(env, steps)) for _ in range(3)]
         e, b = np.median([r[0] for r in rates]), np.median([r[1] for r in rates])

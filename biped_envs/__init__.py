@@ -1,12 +1,15 @@
 """Floor 2 of the house: PyBullet simulation of the robots described in :mod:`reference`, and the
 Gymnasium environments in which they track the planners' reference gaits.
 
-``import biped_envs`` registers ``biped_envs/SpejblWalk-v0`` and ``biped_envs/DanyWalkerWalk-v0``.
+``import biped_envs`` registers ``biped_envs/SpejblWalk-v0``, ``biped_envs/Planar7Walk-v0`` (kept in the
+sagittal plane by a rig of two prismatic joints and a pitch joint) and ``biped_envs/DanyWalkerWalk-v0``.
 The generated URDF files live in ``biped_envs/assets`` (regenerate with ``python -m biped_envs.assets``).
 """
 from gymnasium.envs.registration import register
 
 register(id="biped_envs/SpejblWalk-v0", entry_point="biped_envs.walk_env:BipedWalkEnv",
          kwargs={"robot": "spejbl"}, max_episode_steps=1000)
+register(id="biped_envs/Planar7Walk-v0", entry_point="biped_envs.walk_env:BipedWalkEnv",
+         kwargs={"robot": "planar7"}, max_episode_steps=1000)
 register(id="biped_envs/DanyWalkerWalk-v0", entry_point="biped_envs.walk_env:BipedWalkEnv",
          kwargs={"robot": "dany_walker"}, max_episode_steps=1000)

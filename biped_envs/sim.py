@@ -15,6 +15,7 @@ from reference.robots import Robot
 from reference.spatial import inverse_transform, matrix_from_quaternion_xyzw, quaternion_xyzw_from_matrix
 
 from .bullet import connect, load_robot
+from .robot_files import urdf_path
 
 
 def _pose(position, quaternion) -> np.ndarray:
@@ -42,15 +43,23 @@ class BipedSim:
         pb.setGravity(0.0, 0.0, -9.81, physicsClientId=c)
         pb.setTimeStep(self.timestep, physicsClientId=c)
         self.plane = pb.loadURDF(str(Path(pybullet_data.getDataPath()) / "plane.urdf"), physicsClientId=c)
-        self.body = load_robot(c, robot, fixed_base=False, base_position=(0.0, 0.0, 0.0),
-                               base_rotation=robot.world_from_base)
+        self.planar = bool(robot.planar)
+        if self.planar:
+            # the sagittal-plane rig: a fixed world link, prismatic x and z, revolute pitch, then the robot
+            self.body = pb.loadURDF(str(urdf_path(robot, planar_rig=True)), useFixedBase=True,
+                                    flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
+            self.rig_joints, self.offset = [0, 1, 2], 3
+        else:
+            self.body = load_robot(c, robot, fixed_base=False, base_position=(0.0, 0.0, 0.0),
+                                   base_rotation=robot.world_from_base)
+            self.rig_joints, self.offset = [], 0
         mu = robot.friction_coefficient if friction is None else float(friction)
         self.friction = mu
         pb.changeDynamics(self.plane, -1, lateralFriction=mu, physicsClientId=c)
-        self.foot_links = (-1, robot.n_joints - 1)  # PyBullet link ids of the right and left feet
+        self.foot_links = (self.link_id(0), self.link_id(robot.n_joints))  # PyBullet ids of the two feet
         for link in self.foot_links:
             pb.changeDynamics(self.body, link, lateralFriction=mu, physicsClientId=c)
-        self.joints = list(range(robot.n_joints))
+        self.joints = [self.offset + j for j in range(robot.n_joints)]
         info = pb.getDynamicsInfo(self.body, -1, physicsClientId=c)
         self._base_inertial = _pose(info[3], info[4])  # base link frame -> base CoM frame
         self._base_inertial_inv = inverse_transform(self._base_inertial)
@@ -58,9 +67,14 @@ class BipedSim:
         self._baseline = pb.saveState(physicsClientId=c)
         self._closed = False
 
+    def link_id(self, j: int) -> int:
+        """PyBullet link index of the robot's link j (0: the right foot; -1 is the base of a free robot)."""
+        return j - 1 + self.offset
+
     # ------------------------------------------------------------------ lifecycle
     def _disable_motors(self) -> None:
-        pb.setJointMotorControlArray(self.body, self.joints, pb.VELOCITY_CONTROL, forces=[0.0] * len(self.joints),
+        joints = self.rig_joints + self.joints
+        pb.setJointMotorControlArray(self.body, joints, pb.VELOCITY_CONTROL, forces=[0.0] * len(joints),
                                      physicsClientId=self.client)
 
     def reset(self, q, qd, root_pose, root_velocity=None) -> None:
@@ -70,6 +84,19 @@ class BipedSim:
         pb.restoreState(self._baseline, physicsClientId=c)
         # restoreState keeps the contact manifolds (and their warm-start impulses) of the last episode:
         # lift the robot away and let the broadphase drop them, so that every episode starts alike
+        if self.planar:
+            pb.resetJointState(self.body, 1, 1e3, 0.0, physicsClientId=c)
+            pb.performCollisionDetection(physicsClientId=c)
+            T = np.asarray(root_pose)
+            M = T[:3, :3] @ np.asarray(self.robot.world_from_base).T  # Ry(pitch)
+            twist = np.zeros(6) if root_velocity is None else np.asarray(root_velocity, dtype=float)
+            rig = [(T[0, 3], twist[0]), (T[2, 3], twist[2]), (np.arctan2(M[0, 2], M[0, 0]), twist[4])]
+            for j, (value, rate) in zip(self.rig_joints, rig):
+                pb.resetJointState(self.body, j, float(value), float(rate), physicsClientId=c)
+            for j, qj, vj in zip(self.joints, q, qd):
+                pb.resetJointState(self.body, j, float(qj), float(vj), physicsClientId=c)
+            self._disable_motors()
+            return
         pb.resetBasePositionAndOrientation(self.body, [0.0, 0.0, 1e3], [0.0, 0.0, 0.0, 1.0], physicsClientId=c)
         pb.performCollisionDetection(physicsClientId=c)
         T_com = np.asarray(root_pose) @ self._base_inertial
@@ -79,8 +106,8 @@ class BipedSim:
             v, w = np.asarray(root_velocity[:3]), np.asarray(root_velocity[3:])
             v_com = v + np.cross(w, T_com[:3, 3] - np.asarray(root_pose)[:3, 3])
             pb.resetBaseVelocity(self.body, v_com.tolist(), w.tolist(), physicsClientId=c)
-        for j in self.joints:
-            pb.resetJointState(self.body, j, float(q[j]), float(qd[j]), physicsClientId=c)
+        for j, qj, vj in zip(self.joints, q, qd):
+            pb.resetJointState(self.body, j, float(qj), float(vj), physicsClientId=c)
         self._disable_motors()
 
     def step(self, torques) -> None:
@@ -124,21 +151,21 @@ class BipedSim:
         return np.asarray(v), np.asarray(w)
 
     def torso_pose(self) -> np.ndarray:
-        """World pose of the torso link's frame (PyBullet link torso_link - 1)."""
-        return self.link_pose(self.robot.torso_link - 1)
+        """World pose of the torso link's frame."""
+        return self.link_pose(self.link_id(self.robot.torso_link))
 
     def torso_velocity(self):
-        return self.link_velocity(self.robot.torso_link - 1)
+        return self.link_velocity(self.link_id(self.robot.torso_link))
 
     def hip_centre(self) -> np.ndarray:
         """World position of the midpoint of the two hip joints [m]."""
         k = self.robot.torso_link
-        return 0.5 * (self.link_pose(k - 1)[:3, 3] + self.link_pose(k)[:3, 3])
+        return 0.5 * (self.link_pose(self.link_id(k))[:3, 3] + self.link_pose(self.link_id(k + 1))[:3, 3])
 
     def center_of_mass(self) -> np.ndarray:
         c = self.client
         total, acc = 0.0, np.zeros(3)
-        for link in range(-1, self.robot.n_joints):
+        for link in [self.link_id(j) for j in range(self.robot.n_links)]:
             m = pb.getDynamicsInfo(self.body, link, physicsClientId=c)[0]
             p = pb.getBasePositionAndOrientation(self.body, physicsClientId=c)[0] if link == -1 else \
                 pb.getLinkState(self.body, link, physicsClientId=c)[0]

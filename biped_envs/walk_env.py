@@ -130,8 +130,6 @@ class BipedWalkEnv(gym.Env):
             self.gait = planner
         else:
             self.gait = reference_gait(self.robot.name, planner)
-        if self.robot.planar:
-            raise ValueError("planar robots need the sagittal-plane constraint, which this version lacks")
         self.control, self.frame_skip = control, int(frame_skip)
         self.reset_noise_scale, self.reference_state_init = float(reset_noise_scale), bool(reference_state_init)
         self.residual_scale = float(residual_scale)
@@ -243,7 +241,7 @@ class BipedWalkEnv(gym.Env):
         """The link poses this step needs, read once: torso frame and hip centre."""
         sim = self.sim
         k = self.robot.torso_link
-        torso, other = sim.link_pose(k - 1), sim.link_pose(k)
+        torso, other = sim.link_pose(sim.link_id(k)), sim.link_pose(sim.link_id(k + 1))
         self._frame = {"torso": torso, "hip": 0.5 * (torso[:3, 3] + other[:3, 3])}
 
     def _observation(self) -> np.ndarray:
@@ -288,7 +286,7 @@ class BipedWalkEnv(gym.Env):
         ref_height = self.reference_hip_height(self.t)
         T = self._frame["torso"]
         tilt = float(rotation_angle(T[:3, :3].T @ self._upright))  # from the upright torso
-        v_base, _ = sim.link_velocity(-1)
+        v_base, _ = sim.link_velocity(sim.link_id(0))
         diverged = bool(self._nonfinite or np.any(np.abs(qd) > 10 * robot.velocity_limits)
                         or np.linalg.norm(v_base) > 10.0 or not np.all(np.isfinite(q)))
         fall = bool(hip[2] < self.fall_height * ref_height or tilt > self.fall_tilt)

@@ -234,11 +234,12 @@ class Robot:
         return self.n_links - 1 - j
 
     # ----------------------------------------------------------------- models
-    def urdf(self) -> str:
-        """The URDF XML text generated from this description (the file PyBullet loads)."""
+    def urdf(self, planar_rig: bool = False) -> str:
+        """The URDF XML text generated from this description (the file PyBullet loads); ``planar_rig``
+        adds the sagittal-plane rig of :func:`reference.robots.urdf.robot_to_urdf`."""
         from .urdf import robot_to_urdf
 
-        return robot_to_urdf(self)
+        return robot_to_urdf(self, planar_rig)
 
     def forward_kinematics(self, q):
         """Link frames T_{0, j}(q) for j = 0..n, shape (..., n+1, 4, 4); see :mod:`reference.kinematics`."""

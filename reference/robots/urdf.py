@@ -63,12 +63,46 @@ def _link(link, index: int) -> list[str]:
     return out
 
 
-def robot_to_urdf(robot) -> str:
-    """The URDF XML of ``robot`` as text (deterministic: the same description gives the same bytes)."""
+RIG_MASS = 1e-6
+"""[kg] of each of the two massless-in-spirit carriage links of the planar rig (PyBullet needs mass)."""
+
+
+def _rig(robot) -> list[str]:
+    """A world link and two carriages: prismatic world x, prismatic world z, then a revolute joint about
+    world y whose child is the stance foot (R0 placed by world_from_base): the sagittal plane."""
+    inertia = f'<inertia ixx="{_num(RIG_MASS * 1e-4)}" ixy="0" ixz="0" iyy="{_num(RIG_MASS * 1e-4)}" iyz="0" ' \
+              f'izz="{_num(RIG_MASS * 1e-4)}"/>'
+    out = ['  <link name="rig_world">', f'    <inertial><mass value="0"/>{inertia}</inertial>', "  </link>"]
+    for name in ("rig_x_carriage", "rig_z_carriage"):
+        out += [f'  <link name="{name}">', f'    <inertial><mass value="{_num(RIG_MASS)}"/>{inertia}</inertial>',
+                "  </link>"]
+    W = np.asarray(robot.world_from_base)
+    axis_in_R0 = W.T @ np.array([0.0, 1.0, 0.0])  # world y seen from R0
+    joints = [("rig_x", "prismatic", "rig_world", "rig_x_carriage", np.eye(4), (1.0, 0.0, 0.0)),
+              ("rig_z", "prismatic", "rig_x_carriage", "rig_z_carriage", np.eye(4), (0.0, 0.0, 1.0)),
+              ("rig_pitch", "revolute", "rig_z_carriage", robot.links[0].name, homogeneous(W, None),
+               tuple(axis_in_R0))]
+    for name, kind, parent, child, origin, axis in joints:
+        out += [f'  <joint name="{name}" type="{kind}">', f'    <parent link="{parent}"/>',
+                f'    <child link="{child}"/>', _origin(origin, "    "), f'    <axis xyz="{_vec(axis)}"/>',
+                '    <limit lower="-1000" upper="1000" effort="0" velocity="1000"/>',
+                '    <dynamics damping="0" friction="0"/>', "  </joint>"]
+    return out
+
+
+def robot_to_urdf(robot, planar_rig: bool = False) -> str:
+    """The URDF XML of ``robot`` as text (deterministic: the same description gives the same bytes).
+
+    ``planar_rig`` roots the robot on a fixed world link through a prismatic x, a prismatic z and a
+    revolute pitch joint (the first three joints), which keeps a planar robot in its sagittal plane.
+    """
+    suffix = " with its sagittal-plane rig" if planar_rig else ""
     lines = ['<?xml version="1.0"?>',
-             f"<!-- Generated from reference.robots ({robot.name}) by `python -m biped_envs.assets`;",
+             f"<!-- Generated from reference.robots ({robot.name}{suffix}) by `python -m biped_envs.assets`;",
              f"     source: {robot.source}. Do not edit: change the description and regenerate. -->",
              f'<robot name="{robot.name}">']
+    if planar_rig:
+        lines += _rig(robot)
     for j, link in enumerate(robot.links):
         lines += _link(link, j)
     for j, joint in enumerate(robot.joints):

@@ -21,9 +21,11 @@ def client():
 @pytest.mark.parametrize("name", ROBOT_NAMES)
 def test_committed_urdf_is_regenerated_byte_identically(name, tmp_path):
     written = {p.name: p.read_bytes() for p in write_assets(tmp_path)}
-    assert written[f"{name}.urdf"] == asset_path(name).read_bytes(), \
-        "stale URDF: run `python -m biped_envs.assets` and commit the result"
-    assert urdf_path(get_robot(name)) == asset_path(name)
+    rigs = (False, True) if get_robot(name).planar else (False,)
+    for rig in rigs:
+        assert written[asset_path(name, rig).name] == asset_path(name, rig).read_bytes(), \
+            "stale URDF: run `python -m biped_envs.assets` and commit the result"
+        assert urdf_path(get_robot(name), rig) == asset_path(name, rig)
 
 
 def test_total_mass_read_back(robot, client):

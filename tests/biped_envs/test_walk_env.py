@@ -8,7 +8,7 @@ import pytest
 import biped_envs  # noqa: F401  (registers the ids)
 from biped_envs.gaits import reference_gait
 
-IDS = ["biped_envs/SpejblWalk-v0", "biped_envs/DanyWalkerWalk-v0"]
+IDS = ["biped_envs/SpejblWalk-v0", "biped_envs/DanyWalkerWalk-v0", "biped_envs/Planar7Walk-v0"]
 CONTROLS = ["torque", "pd", "residual"]
 
 
@@ -244,3 +244,28 @@ def test_ten_thousand_random_steps_stay_finite_inside_the_space_and_sum_exactly(
             env.reset()
     env.close()
     assert episodes > 0
+
+
+def test_planar_robot_stays_in_its_sagittal_plane():
+    """planar7 on its rig: the placement matches the reference exactly, and after random actions the
+    robot has not left the plane (no lateral motion, roll or yaw of any link)."""
+    from reference.kinematics import forward_kinematics
+
+    env = gym.make("biped_envs/Planar7Walk-v0").unwrapped
+    env.reset(seed=0)
+    sim, robot = env.sim, env.robot
+    q, _ = sim.joint_state()
+    root = env.gait.root_pose(np.array([env.t]))[0]
+    frames = root @ forward_kinematics(robot, q)
+    assert max(np.abs(sim.link_pose(sim.link_id(j)) - frames[j]).max() for j in range(robot.n_links)) < 1e-9
+    start = [sim.link_pose(sim.link_id(j)) for j in range(robot.n_links)]
+    for _ in range(100):
+        _, _, term, _, _ = env.step(env.action_space.sample())
+        if term:
+            break
+    for j in range(robot.n_links):
+        T = sim.link_pose(sim.link_id(j))
+        assert abs(T[1, 3] - start[j][1, 3]) < 1e-6  # no lateral motion
+        turn = T[:3, :3] @ start[j][:3, :3].T
+        assert abs(turn[1, 1] - 1.0) < 1e-9  # turned about the lateral axis only: no roll, no yaw
+    env.close()
