@@ -40,7 +40,10 @@ def bare_loop(env, steps):
         pb.getJointStates(body, joints, physicsClientId=c)
         pb.getLinkState(body, sim.link_id(robot.torso_link), computeLinkVelocity=True, physicsClientId=c)
         pb.getLinkState(body, sim.link_id(robot.torso_link + 1), physicsClientId=c)
-        pb.getLinkState(body, sim.link_id(0), computeLinkVelocity=True, physicsClientId=c)
+        if sim.link_id(0) == -1:
+            pb.getBaseVelocity(body, physicsClientId=c)
+        else:
+            pb.getLinkState(body, sim.link_id(0), computeLinkVelocity=True, physicsClientId=c)
         pb.getContactPoints(bodyA=body, physicsClientId=c)
     rate = steps / (time.perf_counter() - t0)
     sim.close()
