@@ -12,7 +12,7 @@ from reference.dynamics import mass_matrix
 from reference.gait import ReferenceGait
 from reference.kinematics import crouch
 from reference.robots import get_robot
-from reference.spatial import quaternion_xyzw_from_matrix, rotation_angle
+from reference.spatial import quaternion_xyzw_from_matrix
 
 from .contact import contact_cop, support_polygon, zmp_margin
 from .gaits import reference_gait
@@ -28,9 +28,11 @@ class RewardWeights:
     tracking_joint_velocity: float = 0.1
     """exp(-scale ||qd - qd_ref||^2 / n)."""
     tracking_torso: float = 0.2
-    """exp(-scale (hip-height error^2 / l^2 + torso-orientation error^2)), l the leg length."""
-    progress: float = 0.5
-    """Forward speed of the hip centre divided by the reference speed."""
+    """exp(-scale (hip-height error^2 / l^2 + tilt^2)), l the leg length, tilt the angle between the
+    torso's upright axis and the reference torso's."""
+    progress: float = 0.3
+    """exp(-((v - v_ref) / v_ref)^2): the hip centre's forward speed v against the reference's mean
+    speed (rushing forward earns no more than standing still)."""
     alive: float = 0.2
     """Per control step while the episode goes on."""
     zmp_margin: float = 0.1
@@ -82,7 +84,7 @@ class BipedWalkEnv(gym.Env):
 
     ## Episode end
     ``terminated`` when the robot falls (hip height below ``fall_height`` x its reference, or torso
-    tilt above ``fall_tilt``), a non-foot link touches the ground, or the simulation diverges
+    tilt — the angle between its upright axis and the reference torso's — above ``fall_tilt``), a non-foot link touches the ground, or the simulation diverges
     (non-finite state, joint speed above 10x its limit, base speed above 10 m/s): ``info["fall"]``,
     ``info["ground_contact"]``, ``info["diverged"]`` say which. Truncation by ``TimeLimit``.
 
@@ -152,11 +154,14 @@ class BipedWalkEnv(gym.Env):
         self.observation_space = spaces.Box(self._obs_low, self._obs_high, (self.obs_dim,), np.float32)
         self._gains(pd_frequency, pd_damping, sim_timestep)
         self._leg = float(np.linalg.norm(self.robot.forward_kinematics(np.zeros(n))[self.robot.torso_link, :3, 3]))
-        self._upright = _upright(self)
+        # the torso's upright axis in its own frame: x0 (vertical) in the standing pose
+        R0 = self.robot.forward_kinematics(np.zeros(n))[self.robot.torso_link, :3, :3]
+        self._torso_up = R0.T @ np.array([1.0, 0.0, 0.0])
         # the reference hip height over one cycle, tabulated every physics step (it is periodic)
         self._hip_table_t = np.linspace(0.0, self.gait.period, int(np.ceil(self.gait.period / sim_timestep)) + 1)
-        self._hip_table_z = np.array([_reference_hip(self, t, self.gait.sample(np.array([t]))[0][0])[2]
-                                      for t in self._hip_table_t])
+        table = [_reference_torso(self, t, self.gait.sample(np.array([t]))[0][0]) for t in self._hip_table_t]
+        self._hip_table_z = np.array([hip[2] for hip, _ in table])
+        self._up_table = np.array([up for _, up in table])  # the reference torso's upright axis (world)
         self.t = 0.0
         self._ref_height = None
 
@@ -237,6 +242,12 @@ class BipedWalkEnv(gym.Env):
         """Height of the reference's hip centre at time t [m] (from the table made at construction)."""
         return float(np.interp(np.mod(t, self.gait.period), self._hip_table_t, self._hip_table_z))
 
+    def reference_torso_up(self, t) -> np.ndarray:
+        """The reference torso's upright axis in the world at time t (unit vector)."""
+        tt = np.mod(t, self.gait.period)
+        up = np.array([np.interp(tt, self._hip_table_t, self._up_table[:, i]) for i in range(3)])
+        return up / np.linalg.norm(up)
+
     def _read_frame(self):
         """The link poses this step needs, read once: torso frame and hip centre."""
         sim = self.sim
@@ -285,7 +296,9 @@ class BipedWalkEnv(gym.Env):
             self.gait.sample(np.array([self.t]))[0][0]
         ref_height = self.reference_hip_height(self.t)
         T = self._frame["torso"]
-        tilt = float(rotation_angle(T[:3, :3].T @ self._upright))  # from the upright torso
+        # tilt: the angle of the torso's upright axis from the reference torso's (a yaw is no tilt)
+        up = T[:3, :3] @ self._torso_up
+        tilt = float(np.arccos(np.clip(up @ self.reference_torso_up(self.t), -1.0, 1.0)))
         v_base, _ = sim.link_velocity(sim.link_id(0))
         diverged = bool(self._nonfinite or np.any(np.abs(qd) > 10 * robot.velocity_limits)
                         or np.linalg.norm(v_base) > 10.0 or not np.all(np.isfinite(q)))
@@ -307,11 +320,12 @@ class BipedWalkEnv(gym.Env):
         speed = (x - self._x_prev) / self.dt
         self._x_prev = x
         margin = -1.0 if info["zmp_margin"] is None else info["zmp_margin"] / robot.foot_length
+        v_ref = max(self.gait.speed, 1e-6)
         return {
             "reward_tracking_joint_position": w.tracking_joint_position * float(np.exp(-TRACKING_SCALES["q"] * e_q)),
             "reward_tracking_joint_velocity": w.tracking_joint_velocity * float(np.exp(-TRACKING_SCALES["qd"] * e_qd)),
             "reward_tracking_torso": w.tracking_torso * float(np.exp(-TRACKING_SCALES["torso"] * e_torso)),
-            "reward_progress": w.progress * speed / max(self.gait.speed, 1e-6),
+            "reward_progress": w.progress * float(np.exp(-((speed - v_ref) / v_ref) ** 2)),
             "reward_alive": w.alive,
             "reward_zmp_margin": w.zmp_margin * float(margin),
             "cost_torque": -w.torque * torque_cost,
@@ -349,17 +363,10 @@ def _angular_rate(T0, T1, dt):
     return np.array([W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1]]) / 2
 
 
-def _upright(env):
-    """World orientation of the torso link in the upright standing pose."""
-    robot = env.robot
-    R0 = robot.forward_kinematics(np.zeros(robot.n_joints))[robot.torso_link, :3, :3]
-    return robot.world_from_base @ R0
-
-
-def _reference_hip(env, t, q):
-    """World hip centre of the reference at time t (q: the reference configuration at t)."""
+def _reference_torso(env, t, q):
+    """World hip centre and torso upright axis of the reference at time t (q: its configuration)."""
     robot = env.robot
     root = env.gait.root_pose(np.array([t]))[0]
     frames = root @ robot.forward_kinematics(q)
     k = robot.torso_link
-    return 0.5 * (frames[k, :3, 3] + frames[k + 1, :3, 3])
+    return 0.5 * (frames[k, :3, 3] + frames[k + 1, :3, 3]), frames[k, :3, :3] @ env._torso_up

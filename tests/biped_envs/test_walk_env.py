@@ -269,3 +269,49 @@ def test_planar_robot_stays_in_its_sagittal_plane():
         turn = T[:3, :3] @ start[j][:3, :3].T
         assert abs(turn[1, 1] - 1.0) < 1e-9  # turned about the lateral axis only: no roll, no yaw
     env.close()
+
+
+def _episode_return(env_id, policy, steps=400, seed=0):
+    env = gym.make(env_id).unwrapped
+    obs, _ = env.reset(seed=seed)
+    n = env.robot.n_joints
+    q_start, total = obs[:n].copy(), 0.0
+    for k in range(steps):
+        q_ref = obs[2 * n + 15: 3 * n + 15]  # the reference q in the observation
+        obs, reward, term, _, _ = env.step(np.clip(policy(env, q_start, q_ref, k), -1, 1).astype(np.float32))
+        total += reward
+        if term:
+            break
+    env.close()
+    return total
+
+
+def _replay(env, q0, q_ref, k):
+    return np.zeros(env.robot.n_joints)  # residual 0: PD on the reference
+
+
+def _stand(env, q0, q_ref, k):
+    return (q0 - q_ref) / env.residual_scale  # hold the first pose
+
+
+def _dive(env, q0, q_ref, k):
+    a = np.zeros(env.robot.n_joints)
+    for i, name in enumerate(env.robot.joint_names):
+        if name in ("r_hip", "l_hip") or name.endswith(("hip_pitch", "ankle_pitch")) or name in ("r_ankle", "l_ankle"):
+            a[i] = 1.0 if name.startswith("r") else -1.0  # lean everything forward
+    return a
+
+
+def _hop(env, q0, q_ref, k):
+    a = (q0 - q_ref) / env.residual_scale
+    for i, name in enumerate(env.robot.joint_names):
+        if "knee" in name:
+            a[i] = 1.0 if name.startswith("l") else np.sin(0.6 * k)  # left leg tucked, right knee pumping
+    return a
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_exploits_earn_less_than_replaying_the_reference(env_id):
+    reference = _episode_return(env_id, _replay)
+    for policy in (_stand, _dive, _hop):
+        assert _episode_return(env_id, policy) < reference, policy.__name__
