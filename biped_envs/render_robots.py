@@ -46,12 +46,31 @@ def render_standing(name: str, width: int = 480, height: int = 480, q=None) -> n
         pb.disconnect(physicsClientId=client)
 
 
+def render_env(name: str, width: int, height: int) -> np.ndarray:
+    """A frame of the robot's walking env (rgb_array), a quarter of a half step after the reset."""
+    import gymnasium as gym
+
+    import biped_envs  # noqa: F401
+
+    ids = {"spejbl": "SpejblWalk-v0", "planar7": "Planar7Walk-v0", "dany_walker": "DanyWalkerWalk-v0"}
+    env = gym.make(f"biped_envs/{ids[name]}", render_mode="rgb_array", width=width, height=height,
+                   reference_state_init=False, reset_noise_scale=0.0)
+    env.reset(seed=0)
+    for _ in range(int(0.25 * env.unwrapped.gait.half_period / env.unwrapped.dt)):
+        env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+    frame = env.render()
+    env.close()
+    return frame
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=Path("docs"), help="output directory (default: docs)")
     parser.add_argument("--robot", choices=ROBOT_NAMES, action="append",
                         help="robot to render (repeatable; default: all)")
     parser.add_argument("--size", type=int, default=480, help="image width and height [pixels]")
+    parser.add_argument("--env", action="store_true",
+                        help="also render each robot's walking env at mid-stance to <out>/env_<robot>.png")
     args = parser.parse_args(argv)
     import matplotlib
 
@@ -64,6 +83,10 @@ def main(argv=None) -> None:
         path = args.out / f"{name}.png"
         plt.imsave(path, image)
         print(f"wrote {path}")
+        if args.env:
+            path = args.out / f"env_{name}.png"
+            plt.imsave(path, render_env(name, args.size, int(args.size * 0.75)))
+            print(f"wrote {path}")
 
 
 if __name__ == "__main__":

@@ -55,7 +55,8 @@ class BipedWalkEnv(gym.Env):
     |---|---|
     | ``"torque"`` | a * tau_max |
     | ``"pd"`` | PD towards q_des = mid-range + a * half-range of the joint limits |
-    | ``"residual"`` | PD towards the reference q_ref(t) + a * ``residual_scale`` [rad], with qd_ref |
+    | ``"residual"`` | PD towards the reference q_ref(t) + a * ``residual_scale`` [rad], with qd_ref, plus the
+    planned torques when ``feedforward`` (the planner's inverse dynamics, stance foot flat) |
 
     PD gains are per joint, from the robot's inertia (kp = D_jj w^2, kd = 2 zeta D_jj w), recomputed
     every physics substep; torques are clipped to the robot's limits.
@@ -93,7 +94,8 @@ class BipedWalkEnv(gym.Env):
     ``sim_timestep`` [s], ``frame_skip`` (physics steps per action), ``reset_noise_scale`` (uniform joint
     noise [rad] and rate noise [rad/s] x this), ``reference_state_init`` (start at a random phase of the
     reference), ``residual_scale`` [rad], ``pd_frequency`` [rad/s], ``pd_damping``, ``fall_height``,
-    ``fall_tilt`` [rad], every :class:`RewardWeights` field, ``render_mode`` ("rgb_array", "human").
+    ``fall_tilt`` [rad], ``feedforward`` (add the planned torques in residual control), every
+    :class:`RewardWeights` field, ``render_mode`` ("rgb_array", "human").
 
     ## Version history
     * v0: first version.
@@ -105,12 +107,14 @@ class BipedWalkEnv(gym.Env):
                  sim_timestep: float = 0.001, frame_skip: int = 10, reset_noise_scale: float = 0.01,
                  reference_state_init: bool = True, residual_scale: float = 0.3, pd_frequency: float = 30.0,
                  pd_damping: float = 1.0, fall_height: float = 0.6, fall_tilt: float = 0.8,
+                 feedforward: bool = False,
                  render_mode: str | None = None, width: int = 320, height: int = 240, **reward_weights):
         self._init_kwargs = dict(robot=robot, planner=planner, control=control, sim_timestep=sim_timestep,
                                  frame_skip=frame_skip, reset_noise_scale=reset_noise_scale,
                                  reference_state_init=reference_state_init, residual_scale=residual_scale,
                                  pd_frequency=pd_frequency, pd_damping=pd_damping, fall_height=fall_height,
-                                 fall_tilt=fall_tilt, render_mode=render_mode, width=width, height=height,
+                                 fall_tilt=fall_tilt, feedforward=feedforward, render_mode=render_mode,
+                                 width=width, height=height,
                                  **reward_weights)
         if control not in ("torque", "pd", "residual"):
             raise ValueError(f"control must be 'torque', 'pd' or 'residual', got {control!r}")
@@ -136,6 +140,7 @@ class BipedWalkEnv(gym.Env):
         self.reset_noise_scale, self.reference_state_init = float(reset_noise_scale), bool(reference_state_init)
         self.residual_scale = float(residual_scale)
         self.fall_height, self.fall_tilt = float(fall_height), float(fall_tilt)
+        self.feedforward = bool(feedforward)
         self.render_mode, self.width, self.height = render_mode, int(width), int(height)
         self.dt = sim_timestep * self.frame_skip
         self.sim = BipedSim(self.robot, sim_timestep, gui=(render_mode == "human"))
@@ -219,9 +224,15 @@ class BipedWalkEnv(gym.Env):
         times = np.concatenate([times, [self.t + self.dt, self.t + 2 * self.dt]])
         q_refs, qd_refs, _ = self.gait.sample(times)
         limits = self.robot.torque_limits
+        feedforward = None
+        if self.feedforward and self.control == "residual":
+            feedforward = self.gait.torques(times[:self.frame_skip])
         for k in range(self.frame_skip):
             q, qd = self.sim.joint_state()
-            tau = np.clip(self._torque(action, q, qd, q_refs[k], qd_refs[k]), -limits, limits)
+            tau = self._torque(action, q, qd, q_refs[k], qd_refs[k])
+            if feedforward is not None:
+                tau = tau + feedforward[k]
+            tau = np.clip(tau, -limits, limits)
             self.sim.step(tau)
             torque_cost += float(np.mean((tau / limits) ** 2)) / self.frame_skip
         self.t += self.dt
