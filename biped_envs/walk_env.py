@@ -249,6 +249,13 @@ class BipedWalkEnv(gym.Env):
         return obs, reward, terminated, False, info
 
     # ------------------------------------------------------------------ task
+    def contact_zmp(self):
+        """Read the simulation now: (measured CoP (x, y) [m] or None, support polygon (k, 2) or None,
+        signed margin [m] or None) — the ZMP from the contact forces over the feet."""
+        self._read_frame()
+        info = self._status()
+        return info["zmp"], info["support_polygon"], info["zmp_margin"]
+
     def reference_hip_height(self, t) -> float:
         """Height of the reference's hip centre at time t [m] (from the table made at construction)."""
         return float(np.interp(np.mod(t, self.gait.period), self._hip_table_t, self._hip_table_z))
@@ -260,22 +267,30 @@ class BipedWalkEnv(gym.Env):
         return up / np.linalg.norm(up)
 
     def _read_frame(self):
-        """The link poses this step needs, read once: torso frame and hip centre."""
+        """Everything this step reads from the simulation, read once: joint state, torso frame and
+        velocity, hip centre, contacts and the normal force on each foot."""
         sim = self.sim
         k = self.robot.torso_link
         torso, other = sim.link_pose(sim.link_id(k)), sim.link_pose(sim.link_id(k + 1))
-        self._frame = {"torso": torso, "hip": 0.5 * (torso[:3, 3] + other[:3, 3])}
+        q, qd = sim.joint_state()
+        contacts = sim.contacts()
+        forces = np.zeros(2)
+        for link, _, f in contacts:
+            if link in sim.foot_links:
+                forces[sim.foot_links.index(link)] += f
+        self._frame = {"torso": torso, "hip": 0.5 * (torso[:3, 3] + other[:3, 3]), "q": q, "qd": qd,
+                       "contacts": contacts, "foot_forces": forces, "torso_velocity": sim.torso_velocity()}
 
     def _observation(self) -> np.ndarray:
         sim = self.sim
         self._read_frame()
-        q, qd = sim.joint_state()
+        q, qd = self._frame["q"], self._frame["qd"]
         T = self._frame["torso"]
         quat = quaternion_xyzw_from_matrix(T[:3, :3])
         quat = quat if quat[3] >= 0 else -quat
-        v_hip, w = sim.torso_velocity()
+        v_hip, w = self._frame["torso_velocity"]
         hip = self._frame["hip"]
-        forces = sim.foot_forces() / (self.robot.total_mass * 9.81)
+        forces = self._frame["foot_forces"] / (self.robot.total_mass * 9.81)
         phase = 2 * np.pi * self.gait.phase(np.array(self.t + self.dt))
         if getattr(self, "_reference_next", None) is None:
             q_ref, qd_ref, _ = (a[0] for a in self.gait.sample(np.array([self.t + self.dt])))
@@ -293,13 +308,13 @@ class BipedWalkEnv(gym.Env):
 
     def _status(self) -> dict:
         sim, robot = self.sim, self.robot
-        q, qd = sim.joint_state()
-        contacts = sim.contacts()
+        q, qd = self._frame["q"], self._frame["qd"]
+        contacts = self._frame["contacts"]
         feet = sim.foot_links
         ground_contact = any(link not in feet for link, _, _ in contacts)
-        forces = sim.foot_forces()
+        forces = self._frame["foot_forces"]
         down = forces > 0
-        polygon = support_polygon([sim.sole_corners_world(0), sim.sole_corners_world(1)], down)
+        polygon = support_polygon([sim.sole_corners_world(i) if down[i] else None for i in (0, 1)], down)
         cop = contact_cop(contacts, feet)
         margin = zmp_margin(cop, polygon) if cop is not None and polygon is not None and len(polygon) >= 3 else None
         hip = self._frame["hip"]
@@ -321,7 +336,7 @@ class BipedWalkEnv(gym.Env):
     def _reward_terms(self, info, torque_cost) -> dict:
         w = self.weights
         robot, n = self.robot, self.robot.n_joints
-        q, qd = self.sim.joint_state()
+        q, qd = self._frame["q"], self._frame["qd"]
         q_ref, qd_ref = self._reference_now
         e_q = float(np.sum((q - q_ref) ** 2) / n)
         e_qd = float(np.sum((qd - qd_ref) ** 2) / n)

@@ -216,8 +216,9 @@ def test_contact_zmp_equals_the_dynamics_zmp_standing_still_on_one_foot():
     v, w = sim.link_velocity(-1)
     assert np.abs(qd_now).max() < 1e-3 and np.linalg.norm(v) < 1e-3  # still
     assert sim.foot_forces()[1] == 0.0  # on one foot
-    cop = env._status()["zmp"]
+    cop, polygon, margin = env.contact_zmp()
     assert np.linalg.norm(cop - sim.center_of_mass()[:2]) <= 1e-3
+    assert margin > 0 and len(polygon) == 4
     env.close()
 
 
