@@ -50,3 +50,17 @@ def write_gaits(directory: Path | None = None) -> list[Path]:
         gait.save(path)
         paths.append(path)
     return paths
+
+
+@lru_cache(maxsize=None)
+def solved_gait(robot_name: str, planner: str, step_duration: float | None, speed: float | None) -> ReferenceGait:
+    """A gait solved on demand for other planner parameters (Ts [s], speed [m/s]); cached per process.
+    The optimal planner takes 3-30 s."""
+    if planner != "optimal":
+        raise ValueError(f"planner must be one of {PLANNERS} or a ReferenceGait, got {planner!r}")
+    from reference.optimal import SolverSettings, optimize_gait
+
+    start = reference_gait(robot_name, planner)
+    same_duration = step_duration is None or step_duration == start.settings.step_duration
+    return optimize_gait(robot_name, step_duration, speed, initial=start if same_duration else None,
+                         solver=SolverSettings(verbose=False))

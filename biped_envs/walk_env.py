@@ -15,7 +15,7 @@ from reference.robots import get_robot
 from reference.spatial import quaternion_xyzw_from_matrix
 
 from .contact import contact_cop, support_polygon, zmp_margin
-from .gaits import reference_gait
+from .gaits import reference_gait, solved_gait
 from .sim import BipedSim
 
 
@@ -90,7 +90,9 @@ class BipedWalkEnv(gym.Env):
     ``info["ground_contact"]``, ``info["diverged"]`` say which. Truncation by ``TimeLimit``.
 
     ## Arguments
-    ``robot`` (name), ``planner`` ("optimal" or a :class:`~reference.gait.ReferenceGait`), ``control``,
+    ``robot`` (name), ``planner`` ("optimal" or a :class:`~reference.gait.ReferenceGait`), the planner
+    parameters ``step_duration`` [s] and ``speed`` [m/s] (None: the shipped gait; otherwise the planner
+    solves at construction, 3-30 s, cached per process), ``control``,
     ``sim_timestep`` [s], ``frame_skip`` (physics steps per action), ``reset_noise_scale`` (uniform joint
     noise [rad] and rate noise [rad/s] x this), ``reference_state_init`` (start at a random phase of the
     reference), ``residual_scale`` [rad], ``pd_frequency`` [rad/s], ``pd_damping``, ``fall_height``,
@@ -104,12 +106,14 @@ class BipedWalkEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 50}
 
     def __init__(self, robot: str = "spejbl", planner="optimal", control: str = "residual",
+                 step_duration: float | None = None, speed: float | None = None,
                  sim_timestep: float = 0.001, frame_skip: int = 10, reset_noise_scale: float = 0.01,
                  reference_state_init: bool = True, residual_scale: float = 0.3, pd_frequency: float = 30.0,
                  pd_damping: float = 1.0, fall_height: float = 0.6, fall_tilt: float = 0.8,
                  feedforward: bool = False,
                  render_mode: str | None = None, width: int = 320, height: int = 240, **reward_weights):
-        self._init_kwargs = dict(robot=robot, planner=planner, control=control, sim_timestep=sim_timestep,
+        self._init_kwargs = dict(robot=robot, planner=planner, control=control, step_duration=step_duration,
+                                 speed=speed, sim_timestep=sim_timestep,
                                  frame_skip=frame_skip, reset_noise_scale=reset_noise_scale,
                                  reference_state_init=reference_state_init, residual_scale=residual_scale,
                                  pd_frequency=pd_frequency, pd_damping=pd_damping, fall_height=fall_height,
@@ -133,9 +137,13 @@ class BipedWalkEnv(gym.Env):
         if isinstance(planner, ReferenceGait):
             if planner.robot.name != self.robot.name:
                 raise ValueError(f"planner gait is for {planner.robot.name!r}, not {self.robot.name!r}")
+            if step_duration is not None or speed is not None:
+                raise ValueError("step_duration and speed are planner parameters: give them with a planner name")
             self.gait = planner
-        else:
+        elif step_duration is None and speed is None:
             self.gait = reference_gait(self.robot.name, planner)
+        else:
+            self.gait = solved_gait(self.robot.name, planner, step_duration, speed)
         self.control, self.frame_skip = control, int(frame_skip)
         self.reset_noise_scale, self.reference_state_init = float(reset_noise_scale), bool(reference_state_init)
         self.residual_scale = float(residual_scale)

@@ -316,3 +316,14 @@ def test_exploits_earn_less_than_replaying_the_reference(env_id):
     reference = _episode_return(env_id, _replay)
     for policy in (_stand, _dive, _hop):
         assert _episode_return(env_id, policy) < reference, policy.__name__
+
+
+@pytest.mark.slow
+def test_planner_parameters_are_solved_at_construction():
+    env = gym.make("biped_envs/DanyWalkerWalk-v0", speed=0.12).unwrapped
+    assert env.gait.speed == pytest.approx(0.12, rel=1e-6)
+    env.reset(seed=0)
+    env.step(np.zeros(10, dtype=np.float32))
+    env.close()
+    with pytest.raises(ValueError, match="planner parameters"):
+        gym.make("biped_envs/DanyWalkerWalk-v0", planner=env.gait, speed=0.1)
