@@ -178,10 +178,11 @@ class BipedSim:
         pts = pb.getContactPoints(bodyA=self.body, bodyB=self.plane, physicsClientId=self.client)
         return [(p[3], np.asarray(p[6]), float(p[9])) for p in pts]
 
-    def foot_forces(self) -> np.ndarray:
-        """Normal ground force on the right and the left foot [N]."""
+    def foot_forces(self, contacts=None) -> np.ndarray:
+        """Normal ground force on the right and the left foot [N], from ``contacts`` (as returned by
+        :meth:`contacts`) or read now."""
         forces = np.zeros(2)
-        for link, _, f in self.contacts():
+        for link, _, f in (self.contacts() if contacts is None else contacts):
             if link in self.foot_links:
                 forces[self.foot_links.index(link)] += f
         return forces

@@ -176,7 +176,6 @@ class BipedWalkEnv(gym.Env):
         self._hip_table_z = np.array([hip[2] for hip, _ in table])
         self._up_table = np.array([up for _, up in table])  # the reference torso's upright axis (world)
         self.t = 0.0
-        self._ref_height = None
 
     # ------------------------------------------------------------------ control
     def _gains(self, frequency, damping, dt):
@@ -213,7 +212,6 @@ class BipedWalkEnv(gym.Env):
         twist = np.concatenate([(poses[1, :3, 3] - poses[0, :3, 3]) / eps, _angular_rate(poses[0], poses[1], eps)])
         self.sim.reset(q, qd, poses[0], twist)
         self.t = t0
-        self._ref_height = None
         self._reference_now, self._reference_next = None, None
         obs = self._observation()
         self._x_prev = self._frame["hip"][0]
@@ -282,15 +280,11 @@ class BipedWalkEnv(gym.Env):
         torso, other = sim.link_pose(sim.link_id(k)), sim.link_pose(sim.link_id(k + 1))
         q, qd = sim.joint_state()
         contacts = sim.contacts()
-        forces = np.zeros(2)
-        for link, _, f in contacts:
-            if link in sim.foot_links:
-                forces[sim.foot_links.index(link)] += f
+        forces = sim.foot_forces(contacts)
         self._frame = {"torso": torso, "hip": 0.5 * (torso[:3, 3] + other[:3, 3]), "q": q, "qd": qd,
                        "contacts": contacts, "foot_forces": forces, "torso_velocity": sim.torso_velocity()}
 
     def _observation(self) -> np.ndarray:
-        sim = self.sim
         self._read_frame()
         q, qd = self._frame["q"], self._frame["qd"]
         T = self._frame["torso"]

@@ -51,10 +51,3 @@ def _chain_arrays_cached(robot_id: int, robot) -> ChainArrays:
 
 def chain_arrays(robot) -> ChainArrays:
     return _chain_arrays_cached(id(robot), robot)
-
-
-def cross(a, b):
-    """Cross product over the last axis (faster than np.cross for small batched arrays)."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)

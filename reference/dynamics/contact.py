@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..validation import check_array, resolve_robot
-from ..chain import chain_arrays, cross
-from .newton_euler import _prepare, link_motion
+from ..chain import chain_arrays
+from .newton_euler import _prepare, link_motion, link_wrenches
 
 
 def _full_wrench(robot, wrench):
@@ -85,9 +85,7 @@ def multibody_zmp(robot, q, qd, qdd) -> np.ndarray:
     g = -robot.gravity_in_base[0]
     m = ch.mass[None, :]
     c, a = motion.com, motion.com_acceleration
-    inertia = motion.R @ ch.inertia[None] @ np.swapaxes(motion.R, -1, -2)
-    H = np.einsum("bjik,bjk->bji", inertia, motion.omega_dot) + cross(
-        motion.omega, np.einsum("bjik,bjk->bji", inertia, motion.omega))
+    _, H = link_wrenches(robot, motion)  # N_j of eq 8: the rate of each link's angular momentum about its CoM
     normal = np.sum(m * (a[..., 0] + g), axis=1)
     _check_normal_force(robot, normal, "q, qd, qdd (the vertical ground force they need)")
     z = (np.sum(m * (a[..., 0] + g) * c[..., 2], axis=1) - np.sum(m * a[..., 2] * c[..., 0], axis=1)

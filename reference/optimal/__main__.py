@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..robots import ROBOT_NAMES
-from . import DEFAULT_STEP_DURATION, SolverSettings, optimize_gait
+from . import optimize_gait
 from .figures import cost_against_speed, write_all
 from .sweep import maximum_speed, speed_sweep
 

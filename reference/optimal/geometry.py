@@ -100,7 +100,6 @@ def _residual_and_jacobian(robot, q, centre_des, R_des, foot_des):
     r = np.concatenate([(centre - centre_des)[:, pos], _rotation_error(R_torso, R_des)[:, rot],
                         (foot[:, :3, 3] - foot_des[:, :3, 3])[:, pos],
                         _rotation_error(foot[:, :3, :3], foot_des[:, :3, :3])[:, rot]], axis=1)
-    n = robot.n_joints
     axes = frames[:, 1:, :3, 2]  # z_j (K, n, 3)
     origins = frames[:, 1:, :3, 3]
     k = robot.torso_link

@@ -19,7 +19,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..dynamics import impact as impact_map
-from ..dynamics.newton_euler import PLANAR_WRENCH, _inverse_dynamics_flat
+from ..dynamics.floating import swing_foot_jacobian
+from ..dynamics.newton_euler import _inverse_dynamics_flat
 from ..kinematics import crouch, forward_kinematics
 from .geometry import double_support_configuration, layout
 from .spline import SplineBasis, extreme_values
@@ -208,19 +209,19 @@ class HalfStepProblem:
         corners = np.einsum("nkab,cb->nkca", foot[..., :3, :3], robot.sole_corners()) + foot[..., None, :3, 3]
         in_air = (foot_times > 0) & (foot_times < Ts)
         corners_air = corners[in_air]
-        # landing: every swing-sole corner comes down onto the ground (vertical velocity <= 0 at Ts-)
-        from ..dynamics.floating import swing_foot_jacobian
-
-        twist = np.einsum("kij,kj->ki", swing_foot_jacobian(robot, q_T)[:, :, 6:], qd_T)
+        # the two double-support configurations, once: swing-foot tip frames at landing (q_T) and at
+        # take-off (q0), and q0's link frames for eq 28
+        frames_0 = forward_kinematics(robot, q0)
         F_T = forward_kinematics(robot, q_T)[:, -1] @ robot.swing_foot_frame
+        F_0 = frames_0[:, -1] @ robot.swing_foot_frame
+        # landing: every swing-sole corner comes down onto the ground (vertical velocity <= 0 at Ts-)
+        twist = np.einsum("kij,kj->ki", swing_foot_jacobian(robot, q_T)[:, :, 6:], qd_T)
         lever = np.einsum("kab,cb->kca", F_T[:, :3, :3], robot.sole_corners())
         corner_speed = twist[:, None, :3] + np.cross(twist[:, None, 3:], lever)
         # half-step length d: half the stride, the forward displacement of a footprint over a cycle.
-        # A = right -> left footprint at landing; the next right footprint is A inv(T(E q_T)) = A inv(T(q0))
+        # F_T: right -> left footprint at landing; the next right footprint is F_T inv(T(E q_T)) = F_T inv(F_0)
         # (with a swing-foot yaw the two half steps advance the toes by different amounts; their mean is d)
-        A = forward_kinematics(robot, q_T)[:, -1] @ robot.swing_foot_frame
-        B = forward_kinematics(robot, q0)[:, -1] @ robot.swing_foot_frame
-        stride = A @ np.linalg.inv(B)
+        stride = F_T @ np.linalg.inv(F_0)
         # (a swing-foot yaw makes the stride slightly oblique to z0: the walking direction is the stride's)
         d = 0.5 * np.hypot(stride[:, 1, 3], stride[:, 2, 3]) * np.sign(stride[:, 2, 3])
         # Step 6: cost (eq 44), trapezoidal rule
@@ -247,7 +248,7 @@ class HalfStepProblem:
             c[name] = np.moveaxis(c[name], 0, 1).reshape(K, -1)
         self.kinematic_times = kin_times
         # eq 28 at q0 (and so at q_Ts by symmetry): both legs
-        f0 = forward_kinematics(robot, q0)
+        f0 = frames_0
         reach = s.leg_extension * self.leg_reach
         dist = np.stack([np.linalg.norm(f0[:, h, :3, 3] - f0[:, a, :3, 3], axis=-1)
                          for h, a in zip(self.hip_links, self.ankle_links)], axis=-1)
@@ -318,8 +319,6 @@ class HalfStepProblem:
         # flat onto the ground (a tenth of the leg length per Ts, no slip, no rotation), so that the
         # impact pushes up on it and the rear foot can take off
         qd_T = (q_T - q0) / s.step_duration
-        from ..dynamics.floating import swing_foot_jacobian
-
         rows = [0, 2, 4] if robot.planar else ([0, 1, 2, 4, 5] if half == 5 else list(range(6)))
         J = swing_foot_jacobian(robot, q_T)[rows]
         target = np.zeros(6)

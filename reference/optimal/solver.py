@@ -9,13 +9,12 @@ times denser, and the solver's own status is never taken on trust.
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import Bounds, minimize
 
-from ..errors import InfeasibleGaitError
-from .problem import CONSTRAINT_DOCS, HalfStepProblem, ProblemSettings
+from .problem import CONSTRAINT_DOCS, HalfStepProblem
 
 
 @dataclass(frozen=True)
