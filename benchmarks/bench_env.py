@@ -1,13 +1,23 @@
 """env.step throughput against a bare PyBullet loop doing the same substeps and state reads.
 
-    python benchmarks/bench_env.py
+    python benchmarks/bench_env.py [--steps 2000]
 
-The baseline, in the same process: the same robot in its own client, ``frame_skip`` physics steps per
-control step with a PD torque recomputed every substep, and per control step the reads an observation
-needs (joint states, two link states, base velocity, contact points). Ratio = env steps/s / baseline.
+Both loops run the same physics. A recording pass (untimed) runs the env with a zero action (residual
+control: PD on the reference) and saves, for every episode, the PyBullet state right after its reset,
+the episode's length and the PD set points of every substep. Then, in the same process and the env's
+own client:
+
+* **env**: ``env.reset(seed=0)`` and the same steps again (the env is deterministic);
+* **bare loop**: restore each episode's saved state, and per control step: ``frame_skip`` substeps of
+  read joint states -> PD torque from the recorded set points -> clip -> set torques -> step, then
+  the reads one observation needs (joint states, the torso and feet link states with velocities, the
+  base state, the contact points) — the env's own PyBullet calls, without its Python.
+
+Ratio = env steps/s / bare-loop steps/s: the share of the env's time that is physics and reading.
 """
 from __future__ import annotations
 
+import argparse
 import os
 import time
 
@@ -18,36 +28,30 @@ import numpy as np  # noqa: E402
 import pybullet as pb  # noqa: E402
 
 import biped_envs  # noqa: E402,F401
-from biped_envs.sim import BipedSim  # noqa: E402
+
+IDS = ("biped_envs/SpejblWalk-v0", "biped_envs/Planar7Walk-v0", "biped_envs/DanyWalkerWalk-v0")
 
 
-def bare_loop(env, steps):
-    robot = env.robot
-    sim = BipedSim(robot, env.sim.timestep)
-    q0, _, _ = env.gait.sample(np.array([0.0]))
-    sim.reset(q0[0], np.zeros(robot.n_joints), env.gait.root_pose(np.array([0.0]))[0])
-    c, body, joints = sim.client, sim.body, sim.joints
-    kp, kd, target = env.kp, env.kd, q0[0]
-    t0 = time.perf_counter()
+def record(env, steps):
+    """Episode start states, lengths and per-substep PD bias kp q_ref + kd qd_ref (steps, fs, n)."""
+    c, fs = env.sim.client, env.frame_skip
+    starts, lengths, biases = [], [], []
+    env.reset(seed=0)
+    starts.append(pb.saveState(physicsClientId=c))
+    length = 0
+    action = np.zeros(env.action_space.shape, dtype=np.float32)
     for _ in range(steps):
-        for _ in range(env.frame_skip):
-            states = pb.getJointStates(body, joints, physicsClientId=c)
-            q = np.array([s[0] for s in states])
-            qd = np.array([s[1] for s in states])
-            tau = np.clip(kp * (target - q) - kd * qd, -robot.torque_limits, robot.torque_limits)
-            pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c)
-            pb.stepSimulation(physicsClientId=c)
-        pb.getJointStates(body, joints, physicsClientId=c)
-        pb.getLinkState(body, sim.link_id(robot.torso_link), computeLinkVelocity=True, physicsClientId=c)
-        pb.getLinkState(body, sim.link_id(robot.torso_link + 1), physicsClientId=c)
-        if sim.link_id(0) == -1:
-            pb.getBaseVelocity(body, physicsClientId=c)
-        else:
-            pb.getLinkState(body, sim.link_id(0), computeLinkVelocity=True, physicsClientId=c)
-        pb.getContactPoints(bodyA=body, physicsClientId=c)
-    rate = steps / (time.perf_counter() - t0)
-    sim.close()
-    return rate
+        q_refs, qd_refs, _ = env._track.window(env._tick, fs)
+        biases.append(env.kp * q_refs + env.kd * qd_refs)
+        _, _, term, _, _ = env.step(action)
+        length += 1
+        if term:
+            lengths.append(length)
+            length = 0
+            env.reset()
+            starts.append(pb.saveState(physicsClientId=c))
+    lengths.append(length)
+    return starts, lengths, np.array(biases)
 
 
 def env_loop(env, steps):
@@ -61,13 +65,47 @@ def env_loop(env, steps):
     return steps / (time.perf_counter() - t0)
 
 
-def main(steps: int = 1000) -> None:
-    print(f"{'env':<32} {'env steps/s':>12} {'bare loop steps/s':>18} {'ratio':>7}")
-    for env_id in ("biped_envs/SpejblWalk-v0", "biped_envs/Planar7Walk-v0", "biped_envs/DanyWalkerWalk-v0"):
+def bare_loop(env, starts, lengths, biases):
+    sim = env.sim
+    c, body, joints, plane = sim.client, sim.body, sim.joints, sim.plane
+    kp, kd, limit = env.kp, env.kd, sim.torque_limits
+    links = sim._snapshot_links
+    free = sim.foot_links[0] == -1
+    step = 0
+    t0 = time.perf_counter()
+    for start, length in zip(starts, lengths):
+        pb.restoreState(start, physicsClientId=c)
+        for _ in range(length):
+            for bias in biases[step]:
+                states = pb.getJointStates(body, joints, physicsClientId=c)
+                q = np.array([s[0] for s in states])
+                qd = np.array([s[1] for s in states])
+                tau = np.minimum(np.maximum(bias - kp * q - kd * qd, -limit), limit)
+                pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c)
+                pb.stepSimulation(physicsClientId=c)
+            pb.getJointStates(body, joints, physicsClientId=c)
+            pb.getLinkStates(body, links, computeLinkVelocity=1, computeForwardKinematics=1, physicsClientId=c)
+            if free:
+                pb.getBasePositionAndOrientation(body, physicsClientId=c)
+                pb.getBaseVelocity(body, physicsClientId=c)
+            pb.getContactPoints(bodyA=body, bodyB=plane, physicsClientId=c)
+            step += 1
+    return step / (time.perf_counter() - t0)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=2000, help="control steps per timed loop")
+    parser.add_argument("--repeats", type=int, default=5, help="timed pairs per env; the median is printed")
+    args = parser.parse_args()
+    print(f"{'env':<32} {'env steps/s':>12} {'bare loop steps/s':>18} {'ratio':>7} {'episodes':>9}")
+    for env_id in IDS:
         env = gym.make(env_id).unwrapped
-        rates = [(env_loop(env, steps), bare_loop(env, steps)) for _ in range(3)]
-        e, b = np.median([r[0] for r in rates]), np.median([r[1] for r in rates])
-        print(f"{env_id:<32} {e:>12.0f} {b:>18.0f} {e / b:>7.2f}")
+        starts, lengths, biases = record(env, args.steps)
+        pairs = [(env_loop(env, args.steps), bare_loop(env, starts, lengths, biases)) for _ in range(args.repeats)]
+        ratios = [e / b for e, b in pairs]
+        e, b = np.median([p[0] for p in pairs]), np.median([p[1] for p in pairs])
+        print(f"{env_id:<32} {e:>12.0f} {b:>18.0f} {np.median(ratios):>7.2f} {len(lengths):>9}")
         env.close()
 
 

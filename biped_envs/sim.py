@@ -25,6 +25,85 @@ def _pose(position, quaternion) -> np.ndarray:
     return T
 
 
+def _pose_fast(position, quaternion) -> np.ndarray:
+    """_pose for a PyBullet (unit) quaternion, in plain float arithmetic: the env reads several per step."""
+    x, y, z, w = quaternion
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w), position[0]],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w), position[1]],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y), position[2]],
+        [0.0, 0.0, 0.0, 1.0]])
+
+
+def _quaternion_product(a, b):
+    """a b for quaternions (x, y, z, w), as a tuple."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
+
+
+def _rotation_fast(quaternion) -> np.ndarray:
+    """The rotation (3, 3) of a PyBullet (unit) quaternion (x, y, z, w)."""
+    x, y, z, w = quaternion
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+class Snapshot:
+    """What an environment step reads from the simulation (see :meth:`BipedSim.snapshot`); the link
+    poses are built on first use (a foot's only when it is needed)."""
+
+    __slots__ = ("q", "qd", "torso_com_position", "torso_com_rotation", "torso_quaternion", "torso_com_velocity",
+                 "root_com_velocity", "contacts", "_sim", "_feet_raw", "_feet", "_torso")
+
+    def __init__(self, sim, q, qd, torso_state, feet_raw, root_com_velocity, contacts):
+        self._sim = sim
+        self.q, self.qd = q, qd
+        """(n,) joint positions [rad] and velocities [rad/s]."""
+        self.torso_com_position = torso_state[0]
+        """World position of the torso's centre of mass (3,) [m]."""
+        self.torso_com_rotation = _rotation_fast(torso_state[1])
+        """World rotation (3, 3) of the torso's centre-of-mass (inertial) frame."""
+        self.torso_quaternion = _quaternion_product(torso_state[1], sim._torso_frame_in_com_quaternion)
+        """The torso link frame's orientation as a quaternion (x, y, z, w)."""
+        self.torso_com_velocity = (torso_state[6], torso_state[7])
+        """(v [m/s] of the torso's centre of mass, w [rad/s]), world axes."""
+        self.root_com_velocity = root_com_velocity
+        """(v, w) of the root link's (right foot's) centre of mass, world axes."""
+        self.contacts = contacts
+        """Ground contacts, as :meth:`BipedSim.contacts`: (PyBullet link id, world point on the ground
+        (3,) [m], normal force [N])."""
+        self._feet_raw, self._feet, self._torso = feet_raw, [None, None], None
+
+    @property
+    def torso(self) -> np.ndarray:
+        """(4, 4) world pose of the torso link's frame."""
+        if self._torso is None:
+            T = np.eye(4)
+            T[:3, :3] = self.torso_com_rotation
+            T[:3, 3] = self.torso_com_position
+            self._torso = T @ self._sim._frame_in_com[self._sim._torso_id]
+        return self._torso
+
+    def foot_points_xy(self, i: int, points_in_com) -> list:
+        """World (x, y) [m] of points (k, 3) given in the right (0) or left (1) foot's centre-of-mass
+        frame, as a list of pairs (plain floats: the env does this every step)."""
+        (px, py, _), (x, y, z, w) = self._feet_raw[i]
+        r00, r01, r02 = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
+        r10, r11, r12 = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
+        return [(px + r00 * a + r01 * b + r02 * c, py + r10 * a + r11 * b + r12 * c) for a, b, c in points_in_com]
+
+    def foot(self, i: int) -> np.ndarray:
+        """(4, 4) world pose of the right (0) or left (1) foot link's frame."""
+        if self._feet[i] is None:
+            position, quaternion = self._feet_raw[i]
+            self._feet[i] = _pose_fast(position, quaternion) @ self._sim._frame_in_com[self._sim.foot_links[i]]
+        return self._feet[i]
+
+
 class BipedSim:
     """A floating-base robot on a flat ground plane.
 
@@ -63,6 +142,20 @@ class BipedSim:
         info = pb.getDynamicsInfo(self.body, -1, physicsClientId=c)
         self._base_inertial = _pose(info[3], info[4])  # base link frame -> base CoM frame
         self._base_inertial_inv = inverse_transform(self._base_inertial)
+        # constant per link: the URDF frame in the link's centre-of-mass frame (link frame = com @ this)
+        self._frame_in_com = {}
+        for link in range(pb.getNumJoints(self.body, physicsClientId=c)):
+            info = pb.getDynamicsInfo(self.body, link, physicsClientId=c)
+            self._frame_in_com[link] = inverse_transform(_pose(info[3], info[4]))
+        self._frame_in_com[-1] = self._base_inertial_inv
+        self._torso_id = self.link_id(robot.torso_link)
+        x, y, z, w = pb.getDynamicsInfo(self.body, self._torso_id, physicsClientId=c)[4]
+        self._torso_frame_in_com_quaternion = (-x, -y, -z, w)
+        self._left_foot_id = self.foot_links[1]
+        self._root_id = self.foot_links[0]
+        self._snapshot_links = [self._torso_id, self._left_foot_id] + ([] if self._root_id == -1 else [self._root_id])
+        self.torque_limits = np.asarray(robot.torque_limits, dtype=float)
+        self._negative_torque_limits = -self.torque_limits
         self._disable_motors()
         self._baseline = pb.saveState(physicsClientId=c)
         self._closed = False
@@ -93,9 +186,7 @@ class BipedSim:
             rig = [(T[0, 3], twist[0]), (T[2, 3], twist[2]), (np.arctan2(M[0, 2], M[0, 0]), twist[4])]
             for j, (value, rate) in zip(self.rig_joints, rig):
                 pb.resetJointState(self.body, j, float(value), float(rate), physicsClientId=c)
-            for j, qj, vj in zip(self.joints, q, qd):
-                pb.resetJointState(self.body, j, float(qj), float(vj), physicsClientId=c)
-            self._disable_motors()
+            self._reset_joints(q, qd)
             return
         pb.resetBasePositionAndOrientation(self.body, [0.0, 0.0, 1e3], [0.0, 0.0, 0.0, 1.0], physicsClientId=c)
         pb.performCollisionDetection(physicsClientId=c)
@@ -106,18 +197,45 @@ class BipedSim:
             v, w = np.asarray(root_velocity[:3]), np.asarray(root_velocity[3:])
             v_com = v + np.cross(w, T_com[:3, 3] - np.asarray(root_pose)[:3, 3])
             pb.resetBaseVelocity(self.body, v_com.tolist(), w.tolist(), physicsClientId=c)
-        for j, qj, vj in zip(self.joints, q, qd):
-            pb.resetJointState(self.body, j, float(qj), float(vj), physicsClientId=c)
+        self._reset_joints(q, qd)
+
+    def _reset_joints(self, q, qd) -> None:
+        pb.resetJointStatesMultiDof(self.body, self.joints, targetValues=[[float(v)] for v in q],
+                                    targetVelocities=[[float(v)] for v in qd], physicsClientId=self.client)
         self._disable_motors()
 
-    def step(self, torques) -> None:
+    def step(self, torques) -> np.ndarray:
         """One physics step with joint torques [N m], clipped to the robot's limits (URDF effort limits
-        are not enforced in torque mode). Torque control lasts one step: send it every step."""
-        tau = np.clip(np.asarray(torques, dtype=float), -self.robot.torque_limits, self.robot.torque_limits)
+        are not enforced in torque mode); returns the clipped torques applied. Torque control lasts one
+        step: send it every step."""
+        limit = self.torque_limits
+        tau = np.minimum(np.maximum(torques, -limit), limit)
         pb.setJointMotorControlArray(self.body, self.joints, pb.TORQUE_CONTROL, forces=tau.tolist(),
                                      physicsClientId=self.client)
         pb.stepSimulation(physicsClientId=self.client)
         self.last_torques = tau
+        return tau
+
+    def step_pd(self, bias, kp, kd) -> np.ndarray:
+        """len(bias) physics steps under a joint PD law evaluated every step,
+        tau_k = clip(bias_k - kp q - kd qd), with bias_k = kp q_target,k + kd qd_target,k (+ feed-forward)
+        [N m] (k, n) and gains kp [N m/rad], kd [N m s/rad] (n,). Returns the applied torques (k, n).
+
+        The loop the envs' PD control modes run, kept tight: one state read and one torque write per step.
+        """
+        c, body, joints = self.client, self.body, self.joints
+        low, high = self._negative_torque_limits, self.torque_limits
+        taus = np.empty(np.shape(bias))
+        for k, b in enumerate(bias):
+            states = pb.getJointStates(body, joints, physicsClientId=c)
+            q = np.array([s[0] for s in states])
+            qd = np.array([s[1] for s in states])
+            tau = np.minimum(np.maximum(b - kp * q - kd * qd, low), high)
+            pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c)
+            pb.stepSimulation(physicsClientId=c)
+            taus[k] = tau
+        self.last_torques = tau
+        return taus
 
     def close(self) -> None:
         if not self._closed:
@@ -132,6 +250,30 @@ class BipedSim:
         """q [rad], qd [rad/s] in the robot's joint order."""
         states = pb.getJointStates(self.body, self.joints, physicsClientId=self.client)
         return np.array([s[0] for s in states]), np.array([s[1] for s in states])
+
+    def snapshot(self) -> Snapshot:
+        """Read, in four PyBullet calls, everything an env step needs: joint state, torso pose and
+        velocity, both foot poses, the root's velocity and the ground contacts. Poses are in double
+        precision (built from the centre-of-mass frames, as :meth:`link_pose`)."""
+        c, body = self.client, self.body
+        states = pb.getJointStates(body, self.joints, physicsClientId=c)
+        q = np.array([s[0] for s in states])
+        qd = np.array([s[1] for s in states])
+        links = pb.getLinkStates(body, self._snapshot_links, computeLinkVelocity=1, computeForwardKinematics=1,
+                                 physicsClientId=c)
+        if self._root_id == -1:
+            root = pb.getBasePositionAndOrientation(body, physicsClientId=c)
+            root_velocity = pb.getBaseVelocity(body, physicsClientId=c)
+        else:
+            root = (links[2][0], links[2][1])
+            root_velocity = (links[2][6], links[2][7])
+        pts = pb.getContactPoints(bodyA=body, bodyB=self.plane, physicsClientId=c)
+        contacts = [(p[3], p[6], p[9]) for p in pts]
+        return Snapshot(self, q, qd, links[0], (root, (links[1][0], links[1][1])), root_velocity, contacts)
+
+    def frame_in_com(self, link: int) -> np.ndarray:
+        """(4, 4) pose of a link's URDF frame in its centre-of-mass frame (-1: the base); constant."""
+        return self._frame_in_com[link].copy()
 
     def link_pose(self, link: int) -> np.ndarray:
         """World pose (4, 4) of a link's URDF frame (-1: the base), in double precision."""

@@ -1,6 +1,7 @@
 """Gymnasium environments in which a biped tracks a planner's reference gait in PyBullet."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 
 import gymnasium as gym
@@ -12,10 +13,10 @@ from reference.dynamics import mass_matrix
 from reference.gait import ReferenceGait
 from reference.kinematics import crouch
 from reference.robots import get_robot
-from reference.spatial import quaternion_xyzw_from_matrix
 
-from .contact import contact_cop, support_polygon, zmp_margin
+from .contact import foot_contact, support_polygon_points, zmp_margin
 from .gaits import reference_gait, solved_gait
+from .reference_track import ReferenceTrack
 from .sim import BipedSim
 
 
@@ -170,12 +171,35 @@ class BipedWalkEnv(gym.Env):
         # the torso's upright axis in its own frame: x0 (vertical) in the standing pose
         R0 = self.robot.forward_kinematics(np.zeros(n))[self.robot.torso_link, :3, :3]
         self._torso_up = R0.T @ np.array([1.0, 0.0, 0.0])
-        # the reference hip height over one cycle, tabulated every physics step (it is periodic)
-        self._hip_table_t = np.linspace(0.0, self.gait.period, int(np.ceil(self.gait.period / sim_timestep)) + 1)
-        table = [_reference_torso(self, t, self.gait.sample(np.array([t]))[0][0]) for t in self._hip_table_t]
-        self._hip_table_z = np.array([hip[2] for hip, _ in table])
-        self._up_table = np.array([up for _, up in table])  # the reference torso's upright axis (world)
-        self.t = 0.0
+        # the reference hip height and torso upright axis (world) over one cycle, tabulated about every
+        # physics step on a uniform grid (the gait is periodic)
+        times = np.linspace(0.0, self.gait.period, int(np.ceil(self.gait.period / sim_timestep)) + 1)
+        self._table_step = times[1] - times[0]
+        table = [_reference_torso(self, t, self.gait.sample(np.array([t]))[0][0]) for t in times]
+        self._torso_table = np.array([[hip[2], *up] for hip, up in table])
+        # the hip centre (midpoint of the hip joints) is fixed in the torso frame; so is its com
+        frames = self.robot.forward_kinematics(np.zeros(n))
+        k = self.robot.torso_link
+        T_torso = frames[k]
+        self._hip_in_torso = T_torso[:3, :3].T @ (0.5 * (frames[k, :3, 3] + frames[k + 1, :3, 3]) - T_torso[:3, 3])
+        com = np.asarray(self.robot.links[k].com, dtype=float)
+        # ... and in PyBullet's centre-of-mass frame of the torso (which the simulation reports)
+        R_link_in_com = self.sim.frame_in_com(self.sim.link_id(k))[:3, :3]
+        self._hip_in_torso_com = (R_link_in_com @ (self._hip_in_torso - com)).tolist()
+        self._up_in_torso_com = (R_link_in_com @ self._torso_up).tolist()
+        corners = np.asarray(self.robot.sole_corners(), dtype=float)
+        tip = np.asarray(self.robot.swing_foot_frame, dtype=float)
+        in_link = (corners, corners @ tip[:3, :3].T + tip[:3, 3])  # the sole corners in the right, left foot link
+        self._sole_corners_in_foot_com = [
+            (pts @ F[:3, :3].T + F[:3, 3]).tolist()
+            for pts, F in zip(in_link, (self.sim.frame_in_com(link) for link in self.sim.foot_links))]
+        self._inverse_torque_limits = 1.0 / np.asarray(self.robot.torque_limits, dtype=float)
+        self._inverse_weight = 1.0 / (self.robot.total_mass * 9.81)
+        self._reference_speed = max(float(self.gait.speed), 1e-6)  # [m/s], the progress term's target
+        self._track = ReferenceTrack(self.gait, sim_timestep, torques=self.feedforward and control == "residual",
+                                     extra=self._reference_torso_at)
+        self._tick = 0
+        self._reference_now, self._reference_next = None, None
 
     # ------------------------------------------------------------------ control
     def _gains(self, frequency, damping, dt):
@@ -199,20 +223,30 @@ class BipedWalkEnv(gym.Env):
         return self.kp * (q_ref + self.residual_scale * action - q) + self.kd * (qd_ref - qd)
 
     # ------------------------------------------------------------------ gym API
+    @property
+    def t(self) -> float:
+        """Reference time now [s]."""
+        return self._track.time(self._tick)
+
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
         gait = self.gait
         t0 = float(self.np_random.uniform(0.0, gait.period)) if self.reference_state_init else 0.0
-        q, qd, _ = (a[0] for a in gait.sample(np.array([t0])))
+        self._track.start(t0)
+        self._tick = 0
+        # the reference now and at the first observation's "next control step"
+        eps = 1e-5  # [s] for the root's velocity by a finite difference
+        times = np.array([t0, self._track.time(self.frame_skip), t0 + eps])
+        q_ref, qd_ref, _ = gait.sample(times)
         noise = self.reset_noise_scale
-        q = np.clip(q + self.np_random.uniform(-noise, noise, q.shape), self.robot.lower_limits, self.robot.upper_limits)
-        qd = qd + self.np_random.uniform(-noise, noise, qd.shape)
-        eps = 1e-5
-        poses = gait.root_pose(np.array([t0, t0 + eps]))
+        q = np.clip(q_ref[0] + self.np_random.uniform(-noise, noise, q_ref[0].shape), self.robot.lower_limits,
+                    self.robot.upper_limits)
+        qd = qd_ref[0] + self.np_random.uniform(-noise, noise, qd_ref[0].shape)
+        poses = gait.root_pose(times[[0, 2]], q_ref[[0, 2]])
         twist = np.concatenate([(poses[1, :3, 3] - poses[0, :3, 3]) / eps, _angular_rate(poses[0], poses[1], eps)])
         self.sim.reset(q, qd, poses[0], twist)
-        self.t = t0
-        self._reference_now, self._reference_next = None, None
+        self._reference_now = (q_ref[0], qd_ref[0])
+        self._reference_next = (q_ref[1], qd_ref[1])
         obs = self._observation()
         self._x_prev = self._frame["hip"][0]
         return obs, {"time": self.t}
@@ -221,29 +255,18 @@ class BipedWalkEnv(gym.Env):
         action = np.asarray(action, dtype=float)
         if action.shape != self.action_space.shape:
             raise ValueError(f"action must have shape {self.action_space.shape}, got {action.shape}")
-        if not np.all(np.isfinite(action)):
+        if not np.isfinite(action).all():
             raise ValueError(f"action must be finite, got {action}")
-        action = np.clip(action, -1.0, 1.0)
-        torque_cost = 0.0
-        # the reference at every substep, at the end of the step and one control step later, in one call
-        times = self.t + self.sim.timestep * np.arange(self.frame_skip)
-        times = np.concatenate([times, [self.t + self.dt, self.t + 2 * self.dt]])
-        q_refs, qd_refs, _ = self.gait.sample(times)
-        limits = self.robot.torque_limits
-        feedforward = None
-        if self.feedforward and self.control == "residual":
-            feedforward = self.gait.torques(times[:self.frame_skip])
-        for k in range(self.frame_skip):
-            q, qd = self.sim.joint_state()
-            tau = self._torque(action, q, qd, q_refs[k], qd_refs[k])
-            if feedforward is not None:
-                tau = tau + feedforward[k]
-            tau = np.clip(tau, -limits, limits)
-            self.sim.step(tau)
-            torque_cost += float(np.mean((tau / limits) ** 2)) / self.frame_skip
-        self.t += self.dt
-        self._reference_now = (q_refs[-2], qd_refs[-2])
-        self._reference_next = (q_refs[-1], qd_refs[-1])
+        action = np.minimum(np.maximum(action, -1.0), 1.0)
+        fs = self.frame_skip
+        # the reference at every substep, at the end of the step and one control step later
+        q_refs, qd_refs, tau_refs = self._track.window(self._tick, 2 * fs + 1)
+        taus = self._substeps(action, q_refs[:fs], qd_refs[:fs], tau_refs)
+        scaled = (taus * self._inverse_torque_limits).ravel()
+        torque_cost = float(scaled @ scaled) / scaled.size
+        self._tick += fs
+        self._reference_now = (q_refs[fs], qd_refs[fs])
+        self._reference_next = (q_refs[2 * fs], qd_refs[2 * fs])
         obs = self._observation()
         info = self._status()
         terms = self._reward_terms(info, torque_cost)
@@ -253,6 +276,26 @@ class BipedWalkEnv(gym.Env):
         if self.render_mode == "human":
             self.render()
         return obs, reward, terminated, False, info
+
+    def _substeps(self, action, q_refs, qd_refs, tau_refs) -> np.ndarray:
+        """Run the frame_skip physics steps of one action; returns the applied torques (frame_skip, n)."""
+        sim, fs = self.sim, self.frame_skip
+        taus = np.empty((fs, self.robot.n_joints))
+        if self.control == "torque":
+            for k in range(fs):
+                taus[k] = sim.step(action * sim.torque_limits)
+            return taus
+        kp, kd = self.kp, self.kd
+        # tau = kp (target - q) + kd (qd_target - qd) = bias_k - kp q - kd qd, bias_k per substep
+        if self.control == "pd":
+            mid = 0.5 * (self.robot.upper_limits + self.robot.lower_limits)
+            half = 0.5 * (self.robot.upper_limits - self.robot.lower_limits)
+            bias = np.broadcast_to(kp * (mid + action * half), taus.shape)
+        else:
+            bias = kp * (q_refs + self.residual_scale * action) + kd * qd_refs
+            if self.feedforward:
+                bias = bias + tau_refs
+        return sim.step_pd(bias, kp, kd)
 
     # ------------------------------------------------------------------ task
     def contact_zmp(self):
@@ -264,97 +307,113 @@ class BipedWalkEnv(gym.Env):
 
     def reference_hip_height(self, t) -> float:
         """Height of the reference's hip centre at time t [m] (from the table made at construction)."""
-        return float(np.interp(np.mod(t, self.gait.period), self._hip_table_t, self._hip_table_z))
+        return float(self._reference_torso_table(t)[0])
 
     def reference_torso_up(self, t) -> np.ndarray:
         """The reference torso's upright axis in the world at time t (unit vector)."""
-        tt = np.mod(t, self.gait.period)
-        up = np.array([np.interp(tt, self._hip_table_t, self._up_table[:, i]) for i in range(3)])
-        return up / np.linalg.norm(up)
+        up = self._reference_torso_table(t)[1:]
+        return up / math.sqrt(up @ up)
+
+    def _reference_torso_table(self, t) -> np.ndarray:
+        """(hip height, upright axis (3,)) of the reference at t, linear between the table's rows."""
+        return self._reference_torso_at(np.array([float(t)]))[0]
+
+    def _reference_torso_at(self, times) -> np.ndarray:
+        """(k, 4) rows (hip height [m], upright axis (3,)) of the reference at times (k,), linear
+        between the table's rows."""
+        x = np.mod(times, self.gait.period) / self._table_step
+        i = np.minimum(x.astype(np.int64), len(self._torso_table) - 2)
+        a = (x - i)[:, None]
+        return (1.0 - a) * self._torso_table[i] + a * self._torso_table[i + 1]
 
     def _read_frame(self):
-        """Everything this step reads from the simulation, read once: joint state, torso frame and
-        velocity, hip centre, contacts and the normal force on each foot."""
-        sim = self.sim
-        k = self.robot.torso_link
-        torso, other = sim.link_pose(sim.link_id(k)), sim.link_pose(sim.link_id(k + 1))
-        q, qd = sim.joint_state()
-        contacts = sim.contacts()
-        forces = sim.foot_forces(contacts)
-        self._frame = {"torso": torso, "hip": 0.5 * (torso[:3, 3] + other[:3, 3]), "q": q, "qd": qd,
-                       "contacts": contacts, "foot_forces": forces, "torso_velocity": sim.torso_velocity()}
+        """Everything this step reads from the simulation, read once (:meth:`BipedSim.snapshot`), and
+        the hip centre's position and velocity and the torso's upright axis from it."""
+        snap = self.sim.snapshot()
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = snap.torso_com_rotation.tolist()
+        # the hip centre is fixed in the torso: at r from its centre of mass, moving at v_com + w x r
+        a, b, c = self._hip_in_torso_com
+        rx, ry, rz = r00 * a + r01 * b + r02 * c, r10 * a + r11 * b + r12 * c, r20 * a + r21 * b + r22 * c
+        px, py, pz = snap.torso_com_position
+        (vx, vy, vz), w = snap.torso_com_velocity
+        wx, wy, wz = w
+        a, b, c = self._up_in_torso_com
+        forces, cop, other_link = foot_contact(snap.contacts, self.sim.foot_links)
+        self._frame = {
+            "snapshot": snap, "hip": (px + rx, py + ry, pz + rz),
+            "hip_velocity": (vx + wy * rz - wz * ry, vy + wz * rx - wx * rz, vz + wx * ry - wy * rx), "torso_w": w,
+            "torso_up": (r00 * a + r01 * b + r02 * c, r10 * a + r11 * b + r12 * c, r20 * a + r21 * b + r22 * c),
+            "q": snap.q, "qd": snap.qd, "contacts": snap.contacts, "foot_forces": forces, "ground_contact": other_link,
+            "cop": cop}
 
     def _observation(self) -> np.ndarray:
         self._read_frame()
-        q, qd = self._frame["q"], self._frame["qd"]
-        T = self._frame["torso"]
-        quat = quaternion_xyzw_from_matrix(T[:3, :3])
-        quat = quat if quat[3] >= 0 else -quat
-        v_hip, w = self._frame["torso_velocity"]
-        hip = self._frame["hip"]
-        forces = self._frame["foot_forces"] / (self.robot.total_mass * 9.81)
-        phase = 2 * np.pi * self.gait.phase(np.array(self.t + self.dt))
-        if getattr(self, "_reference_next", None) is None:
-            q_ref, qd_ref, _ = (a[0] for a in self.gait.sample(np.array([self.t + self.dt])))
-        else:
-            q_ref, qd_ref = self._reference_next
-        obs = np.concatenate([q, qd, quat, w, [hip[2]], v_hip, forces, [np.sin(phase), np.cos(phase)], q_ref, qd_ref])
-        obs = obs.astype(np.float32)
+        f = self._frame
+        quat = f["snapshot"].torso_quaternion
+        quat = quat if quat[3] >= 0 else tuple(-v for v in quat)
+        scale = self._inverse_weight
+        right, left = f["foot_forces"]
+        # gait phase at the next control step, as ReferenceGait.phase
+        phase = 2 * math.pi * ((self._track.time(self._tick + self.frame_skip) / self.gait.period) % 1.0)
+        q_ref, qd_ref = self._reference_next
+        middle = (*quat, *f["torso_w"], f["hip"][2], *f["hip_velocity"], right * scale, left * scale,
+                  math.sin(phase), math.cos(phase))
+        obs = np.concatenate([f["q"], f["qd"], middle, q_ref, qd_ref]).astype(np.float32)
         # a non-finite or out-of-bounds value means the simulation diverged: the episode ends (see
         # _status) and the observation is brought back inside its space
-        self._nonfinite = bool(not np.all(np.isfinite(obs)) or np.any(obs < self._obs_low)
-                               or np.any(obs > self._obs_high))
+        # (NaN fails both comparisons)
+        self._nonfinite = not bool(((obs >= self._obs_low) & (obs <= self._obs_high)).all())
         if self._nonfinite:
             obs = np.clip(np.nan_to_num(obs, nan=0.0), self._obs_low, self._obs_high)
         return obs
 
     def _status(self) -> dict:
-        sim, robot = self.sim, self.robot
-        q, qd = self._frame["q"], self._frame["qd"]
-        contacts = self._frame["contacts"]
-        feet = sim.foot_links
-        ground_contact = any(link not in feet for link, _, _ in contacts)
-        forces = self._frame["foot_forces"]
-        down = forces > 0
-        polygon = support_polygon([sim.sole_corners_world(i) if down[i] else None for i in (0, 1)], down)
-        cop = contact_cop(contacts, feet)
-        margin = zmp_margin(cop, polygon) if cop is not None and polygon is not None and len(polygon) >= 3 else None
-        hip = self._frame["hip"]
-        q_ref = self._reference_now[0] if getattr(self, "_reference_now", None) is not None else \
-            self.gait.sample(np.array([self.t]))[0][0]
-        ref_height = self.reference_hip_height(self.t)
-        T = self._frame["torso"]
+        robot, f = self.robot, self._frame
+        q, snap = f["q"], f["snapshot"]
+        ground_contact = f["ground_contact"]
+        forces = f["foot_forces"]
+        down = (forces[0] > 0, forces[1] > 0)
+        corners = [snap.foot_points_xy(i, self._sole_corners_in_foot_com[i]) if down[i] else None for i in (0, 1)]
+        points = support_polygon_points(corners, down)
+        cop = f["cop"]
+        margin = zmp_margin(cop, points) if cop is not None and points is not None and len(points) >= 3 else None
+        polygon = None if points is None else np.array(points)
+        hip = f["hip"]
+        q_ref = self._reference_now[0]
+        ref_height, ux, uy, uz = self._track.extra_at(self._tick).tolist()
         # tilt: the angle of the torso's upright axis from the reference torso's (a yaw is no tilt)
-        up = T[:3, :3] @ self._torso_up
-        tilt = float(np.arccos(np.clip(up @ self.reference_torso_up(self.t), -1.0, 1.0)))
-        v_base, _ = sim.link_velocity(sim.link_id(0))
-        diverged = bool(self._nonfinite or np.any(np.abs(qd) > 10 * robot.velocity_limits)
-                        or np.linalg.norm(v_base) > 10.0 or not np.all(np.isfinite(q)))
+        ax, ay, az = f["torso_up"]
+        tilt = math.acos(min(max((ax * ux + ay * uy + az * uz) / math.sqrt(ux * ux + uy * uy + uz * uz), -1.0), 1.0))
+        vx, vy, vz = snap.root_com_velocity[0]
+        # _nonfinite covers non-finite q and qd and joint speeds beyond their bounds in the space
+        diverged = bool(self._nonfinite or not vx * vx + vy * vy + vz * vz <= 100.0)
         fall = bool(hip[2] < self.fall_height * ref_height or tilt > self.fall_tilt)
         return {"fall": fall, "ground_contact": bool(ground_contact), "diverged": diverged, "zmp": cop,
-                "support_polygon": polygon, "zmp_margin": margin, "hip_centre": hip, "reference_hip_height": ref_height,
-                "q_error": float(np.sqrt(np.mean((q - q_ref) ** 2))), "foot_forces": forces, "torso_tilt": tilt}
+                "support_polygon": polygon, "zmp_margin": margin, "hip_centre": np.array(hip),
+                "reference_hip_height": ref_height,
+                "q_error": math.sqrt(float(np.dot(q - q_ref, q - q_ref)) / robot.n_joints), "foot_forces": np.array(forces),
+                "torso_tilt": tilt}
 
     def _reward_terms(self, info, torque_cost) -> dict:
         w = self.weights
         robot, n = self.robot, self.robot.n_joints
-        q, qd = self._frame["q"], self._frame["qd"]
-        q_ref, qd_ref = self._reference_now
-        e_q = float(np.sum((q - q_ref) ** 2) / n)
-        e_qd = float(np.sum((qd - qd_ref) ** 2) / n)
-        hip = info["hip_centre"]
-        e_torso = float(((hip[2] - info["reference_hip_height"]) / self._leg) ** 2 + info["torso_tilt"] ** 2)
+        qd = self._frame["qd"]
+        qd_ref = self._reference_now[1]
+        e_q = info["q_error"] ** 2
+        e_qd = float(np.dot(qd - qd_ref, qd - qd_ref) / n)
+        hip = self._frame["hip"]
+        e_torso = ((hip[2] - info["reference_hip_height"]) / self._leg) ** 2 + info["torso_tilt"] ** 2
         x = hip[0]
         speed = (x - self._x_prev) / self.dt
         self._x_prev = x
         margin = -1.0 if info["zmp_margin"] is None else info["zmp_margin"] / robot.foot_length
-        v_ref = max(self.gait.speed, 1e-6)
+        v_ref = self._reference_speed
         return {
-            "reward_tracking_joint_position": w.tracking_joint_position * float(np.exp(-TRACKING_SCALES["q"] * e_q)),
-            "reward_tracking_joint_velocity": w.tracking_joint_velocity * float(np.exp(-TRACKING_SCALES["qd"] * e_qd)),
-            "reward_tracking_torso": w.tracking_torso * float(np.exp(-TRACKING_SCALES["torso"] * e_torso)),
-            "reward_progress": w.progress * float(np.exp(-((speed - v_ref) / v_ref) ** 2)),
-            "reward_alive": w.alive,
+            "reward_tracking_joint_position": w.tracking_joint_position * math.exp(-TRACKING_SCALES["q"] * e_q),
+            "reward_tracking_joint_velocity": w.tracking_joint_velocity * math.exp(-TRACKING_SCALES["qd"] * e_qd),
+            "reward_tracking_torso": w.tracking_torso * math.exp(-TRACKING_SCALES["torso"] * e_torso),
+            "reward_progress": w.progress * math.exp(-((speed - v_ref) / v_ref) ** 2),
+            "reward_alive": float(w.alive),
             "reward_zmp_margin": w.zmp_margin * float(margin),
             "cost_torque": -w.torque * torque_cost,
         }

@@ -175,24 +175,24 @@ class ReferenceGait(ABC):
         T = W @ np.linalg.matrix_power(G, k // 2)
         return T @ A if k % 2 else T
 
-    def root_pose(self, t):
+    def root_pose(self, t, q=None):
         """World pose (..., 4, 4) of the URDF root link (the right foot) when the stance foot stays flat
-        on its footprint — the pose to place the simulated robot at time t."""
-        k, tau = self._split(t)
-        q, _, _ = self.sample(t)
+        on its footprint — the pose to place the simulated robot at time t. ``q``: the gait's
+        configurations at t (``sample(t)[0]``) when the caller has them already."""
+        k, _ = self._split(t)
+        q = self.sample(t)[0] if q is None else np.asarray(q, dtype=float)
         W, A, G = self._footprint_transforms()
-        out = np.empty(np.shape(k) + (4, 4))
-        tip = self.robot.swing_foot_frame
         flat_k, flat_q = np.ravel(k), q.reshape(-1, self.robot.n_joints)
-        flat = out.reshape(-1, 4, 4)
-        for i, (kk, qq) in enumerate(zip(flat_k, flat_q)):
-            right = W @ np.linalg.matrix_power(G, int(kk) // 2)
-            if kk % 2 == 0:
-                flat[i] = right
-            else:
-                left = right @ A
-                flat[i] = left @ inverse_transform(forward_kinematics(self.robot, qq)[-1] @ tip)
-        return out
+        out = np.empty((flat_k.size, 4, 4))
+        for cycle in np.unique(flat_k // 2):  # the right footprint of each cycle
+            out[flat_k // 2 == cycle] = W @ np.linalg.matrix_power(G, int(cycle))
+        left = flat_k % 2 == 1
+        if np.any(left):
+            # left stance: the root sits where the left foot's tip frame is on its footprint
+            tip = self.robot.swing_foot_frame
+            tips = forward_kinematics(self.robot, flat_q[left])[:, -1] @ tip
+            out[left] = out[left] @ A @ inverse_transform(tips)
+        return out.reshape(np.shape(k) + (4, 4))
 
     # ----------------------------------------------------------------- persistence
     @abstractmethod

@@ -1,0 +1,62 @@
+"""The reference gait sampled on one episode's physics-step grid, in chunks.
+
+An env step needs the reference at each of its ``frame_skip`` physics substeps and at two later
+instants; asking the planner for twelve samples every step costs more than the physics. The track asks
+for a few hundred physics steps at once (one vectorised call) and serves windows of them. The values
+are exactly the planner's at the grid times ``t0 + i dt`` — nothing is interpolated.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+class ReferenceTrack:
+    """Reference q [rad], qd [rad/s] (and the planned torques [N m] if asked) at t0 + i * timestep.
+
+    Args:
+        gait: any :class:`~reference.gait.ReferenceGait`.
+        timestep: the physics step [s].
+        chunk: physics steps sampled per planner call.
+        torques: also serve the planner's torques (``gait.torques``); an error if it plans none.
+        extra: optional function of times (k,) -> (k, m) array of derived reference quantities, served
+            alongside (the env's reference hip height and torso axis).
+    """
+
+    def __init__(self, gait, timestep: float, chunk: int = 640, torques: bool = False, extra=None):
+        self.gait, self.timestep, self.chunk = gait, float(timestep), int(chunk)
+        self.extra = extra
+        self.with_torques = bool(torques)
+        if self.with_torques and gait.torques(np.array([0.0])) is None:
+            raise ValueError(f"torques=True, but the {gait.planner!r} gait plans no torques")
+        self.start(0.0)
+
+    def start(self, t0: float) -> None:
+        """Begin an episode at reference time t0 [s] (tick 0)."""
+        self.t0 = float(t0)
+        self._first, self._q = 0, None
+
+    def time(self, tick: int) -> float:
+        """Reference time [s] of a physics tick."""
+        return self.t0 + tick * self.timestep
+
+    def window(self, tick: int, count: int):
+        """(q, qd, tau or None), each (count, n), at ticks tick .. tick + count - 1."""
+        self._fill(tick, count)
+        i = tick - self._first
+        tau = None if self._tau is None else self._tau[i:i + count]
+        return self._q[i:i + count], self._qd[i:i + count], tau
+
+    def extra_at(self, tick: int) -> np.ndarray:
+        """The ``extra`` quantities (m,) at one tick."""
+        self._fill(tick, 1)
+        return self._extra[tick - self._first]
+
+    def _fill(self, tick, count):
+        if self._q is None or tick < self._first or tick + count > self._first + self._q.shape[0]:
+            # short first chunks: many episodes end early; then up to ``chunk`` physics steps at a time
+            size = max(min(self.chunk, 64 + 2 * (tick + count)), count)
+            times = self.t0 + self.timestep * np.arange(tick, tick + size)
+            self._q, self._qd, _ = self.gait.sample(times)
+            self._tau = self.gait.torques(times) if self.with_torques else None
+            self._extra = None if self.extra is None else self.extra(times)
+            self._first = tick
