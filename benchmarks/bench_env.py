@@ -35,14 +35,15 @@ IDS = ("biped_envs/SpejblWalk-v0", "biped_envs/Planar7Walk-v0", "biped_envs/Dany
 def record(env, steps):
     """Episode start states, lengths and per-substep PD bias kp q_ref + kd qd_ref (steps, fs, n)."""
     c, fs = env.sim.client, env.frame_skip
-    starts, lengths, biases = [], [], []
+    starts, lengths, biases, gains = [], [], [], []
     env.reset(seed=0)
     starts.append(pb.saveState(physicsClientId=c))
     length = 0
     action = np.zeros(env.action_space.shape, dtype=np.float32)
     for _ in range(steps):
-        q_refs, qd_refs, _ = env._track.window(env._tick, fs)
-        biases.append(env.kp * q_refs + env.kd * qd_refs)
+        q_refs, qd_refs, _, stance = env._track.window(env._tick, fs)
+        biases.append(env.kp[stance] * q_refs + env.kd[stance] * qd_refs)
+        gains.append((env.kp[stance], env.kd[stance]))
         _, _, term, _, _ = env.step(action)
         length += 1
         if term:
@@ -51,7 +52,7 @@ def record(env, steps):
             env.reset()
             starts.append(pb.saveState(physicsClientId=c))
     lengths.append(length)
-    return starts, lengths, np.array(biases)
+    return starts, lengths, np.array(biases), gains
 
 
 def env_loop(env, steps):
@@ -65,10 +66,10 @@ def env_loop(env, steps):
     return steps / (time.perf_counter() - t0)
 
 
-def bare_loop(env, starts, lengths, biases):
+def bare_loop(env, starts, lengths, biases, gains):
     sim = env.sim
     c, body, joints, plane = sim.client, sim.body, sim.joints, sim.plane
-    kp, kd, limit = env.kp, env.kd, sim.torque_limits
+    limit = sim.torque_limits
     links = sim._snapshot_links
     free = sim.foot_links[0] == -1
     step = 0
@@ -76,11 +77,12 @@ def bare_loop(env, starts, lengths, biases):
     for start, length in zip(starts, lengths):
         pb.restoreState(start, physicsClientId=c)
         for _ in range(length):
-            for bias in biases[step]:
+            kp, kd = gains[step]
+            for bias, kp_k, kd_k in zip(biases[step], kp, kd):
                 states = pb.getJointStates(body, joints, physicsClientId=c)
                 q = np.array([s[0] for s in states])
                 qd = np.array([s[1] for s in states])
-                tau = np.minimum(np.maximum(bias - kp * q - kd * qd, -limit), limit)
+                tau = np.minimum(np.maximum(bias - kp_k * q - kd_k * qd, -limit), limit)
                 pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c)
                 pb.stepSimulation(physicsClientId=c)
             pb.getJointStates(body, joints, physicsClientId=c)
@@ -101,8 +103,9 @@ def main() -> None:
     print(f"{'env':<32} {'env steps/s':>12} {'bare loop steps/s':>18} {'ratio':>7} {'episodes':>9}")
     for env_id in IDS:
         env = gym.make(env_id).unwrapped
-        starts, lengths, biases = record(env, args.steps)
-        pairs = [(env_loop(env, args.steps), bare_loop(env, starts, lengths, biases)) for _ in range(args.repeats)]
+        recorded = record(env, args.steps)
+        starts, lengths = recorded[:2]
+        pairs = [(env_loop(env, args.steps), bare_loop(env, *recorded)) for _ in range(args.repeats)]
         ratios = [e / b for e, b in pairs]
         e, b = np.median([p[0] for p in pairs]), np.median([p[1] for p in pairs])
         print(f"{env_id:<32} {e:>12.0f} {b:>18.0f} {np.median(ratios):>7.2f} {len(lengths):>9}")

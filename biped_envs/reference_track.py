@@ -17,17 +17,15 @@ class ReferenceTrack:
         gait: any :class:`~reference.gait.ReferenceGait`.
         timestep: the physics step [s].
         chunk: physics steps sampled per planner call.
-        torques: also serve the planner's torques (``gait.torques``); an error if it plans none.
-        extra: optional function of times (k,) -> (k, m) array of derived reference quantities, served
-            alongside (the env's reference hip height and torso axis).
+        torques: also serve the planner's torques (``gait.torques``).
+        extras: optional {name: function of times (k,) -> array (k, ...)} of derived reference
+            quantities, served alongside (the env's reference torso, its PD gain rows).
     """
 
-    def __init__(self, gait, timestep: float, chunk: int = 640, torques: bool = False, extra=None):
+    def __init__(self, gait, timestep: float, chunk: int = 640, torques: bool = False, extras=None):
         self.gait, self.timestep, self.chunk = gait, float(timestep), int(chunk)
-        self.extra = extra
+        self.extras = dict(extras or {})
         self.with_torques = bool(torques)
-        if self.with_torques and gait.torques(np.array([0.0])) is None:
-            raise ValueError(f"torques=True, but the {gait.planner!r} gait plans no torques")
         self.start(0.0)
 
     def start(self, t0: float) -> None:
@@ -40,16 +38,17 @@ class ReferenceTrack:
         return self.t0 + tick * self.timestep
 
     def window(self, tick: int, count: int):
-        """(q, qd, tau or None), each (count, n), at ticks tick .. tick + count - 1."""
+        """(q, qd, tau or None) (count, n) at ticks tick .. tick + count - 1."""
         self._fill(tick, count)
         i = tick - self._first
         tau = None if self._tau is None else self._tau[i:i + count]
         return self._q[i:i + count], self._qd[i:i + count], tau
 
-    def extra_at(self, tick: int) -> np.ndarray:
-        """The ``extra`` quantities (m,) at one tick."""
-        self._fill(tick, 1)
-        return self._extra[tick - self._first]
+    def extra(self, name: str, tick: int, count: int = 1):
+        """The extra quantity ``name`` at ticks tick .. tick + count - 1."""
+        self._fill(tick, count)
+        i = tick - self._first
+        return self._extras[name][i:i + count]
 
     def _fill(self, tick, count):
         if self._q is None or tick < self._first or tick + count > self._first + self._q.shape[0]:
@@ -58,5 +57,5 @@ class ReferenceTrack:
             times = self.t0 + self.timestep * np.arange(tick, tick + size)
             self._q, self._qd, _ = self.gait.sample(times)
             self._tau = self.gait.torques(times) if self.with_torques else None
-            self._extra = None if self.extra is None else self.extra(times)
+            self._extras = {name: f(times) for name, f in self.extras.items()}
             self._first = tick

@@ -121,6 +121,10 @@ class BipedSim:
         c = self.client
         pb.setGravity(0.0, 0.0, -9.81, physicsClientId=c)
         pb.setTimeStep(self.timestep, physicsClientId=c)
+        # contacts: penetration recovered gently (contactERP 0.01; the default 0.2 pops a landing foot
+        # back out of the ground and bounces a 70 kg robot off its new stance foot), and 150 solver
+        # iterations for the landing impulses (measured: tests/biped_envs/test_experts.py)
+        pb.setPhysicsEngineParameter(contactERP=0.01, numSolverIterations=150, physicsClientId=c)
         self.plane = pb.loadURDF(str(Path(pybullet_data.getDataPath()) / "plane.urdf"), physicsClientId=c)
         self.planar = bool(robot.planar)
         if self.planar:
@@ -135,6 +139,10 @@ class BipedSim:
         mu = robot.friction_coefficient if friction is None else float(friction)
         self.friction = mu
         pb.changeDynamics(self.plane, -1, lateralFriction=mu, physicsClientId=c)
+        # PyBullet damps every link's velocity by default (0.04): the planned robot has no such damping
+        for link in range(-1, pb.getNumJoints(self.body, physicsClientId=c)):
+            pb.changeDynamics(self.body, link, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,
+                              physicsClientId=c)
         self.foot_links = (self.link_id(0), self.link_id(robot.n_joints))  # PyBullet ids of the two feet
         for link in self.foot_links:
             pb.changeDynamics(self.body, link, lateralFriction=mu, physicsClientId=c)
@@ -216,21 +224,23 @@ class BipedSim:
         self.last_torques = tau
         return tau
 
-    def step_pd(self, bias, kp, kd) -> np.ndarray:
+    def step_pd(self, bias, gains) -> np.ndarray:
         """len(bias) physics steps under a joint PD law evaluated every step,
-        tau_k = clip(bias_k - kp q - kd qd), with bias_k = kp q_target,k + kd qd_target,k (+ feed-forward)
-        [N m] (k, n) and gains kp [N m/rad], kd [N m s/rad] (n,). Returns the applied torques (k, n).
+        tau_k = clip(bias_k - Kp q - Kd qd), with bias_k = Kp q_target,k + Kd qd_target,k (+ feed-forward)
+        [N m] (k, n) and the gain matrices ``gains`` = [Kp | Kd] (n, 2n) [N m/rad | N m s/rad], one for
+        all steps or one per step (k, n, 2n) (diagonal blocks for independent joints). Returns the
+        applied torques (k, n).
 
         The loop the envs' PD control modes run, kept tight: one state read and one torque write per step.
         """
         c, body, joints = self.client, self.body, self.joints
         low, high = self._negative_torque_limits, self.torque_limits
         taus = np.empty(np.shape(bias))
+        gains = np.broadcast_to(gains, taus.shape[:1] + np.shape(gains)[-2:])
         for k, b in enumerate(bias):
             states = pb.getJointStates(body, joints, physicsClientId=c)
-            q = np.array([s[0] for s in states])
-            qd = np.array([s[1] for s in states])
-            tau = np.minimum(np.maximum(b - kp * q - kd * qd, low), high)
+            x = np.array([s[0] for s in states] + [s[1] for s in states])
+            tau = np.minimum(np.maximum(b - gains[k] @ x, low), high)
             pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c)
             pb.stepSimulation(physicsClientId=c)
             taus[k] = tau

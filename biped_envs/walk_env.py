@@ -11,7 +11,7 @@ from gymnasium import spaces
 
 from reference.dynamics import mass_matrix
 from reference.gait import ReferenceGait
-from reference.kinematics import crouch
+from reference.kinematics import swing_foot_pose
 from reference.robots import get_robot
 
 from .contact import foot_contact, support_polygon_points, zmp_margin
@@ -110,14 +110,15 @@ class BipedWalkEnv(gym.Env):
                  step_duration: float | None = None, speed: float | None = None,
                  sim_timestep: float = 0.001, frame_skip: int = 10, reset_noise_scale: float = 0.01,
                  reference_state_init: bool = True, residual_scale: float = 0.3, pd_frequency: float = 30.0,
-                 pd_damping: float = 1.0, fall_height: float = 0.6, fall_tilt: float = 0.8,
-                 feedforward: bool = False,
+                 pd_damping: float = 1.0, stance_ankle_gain: float = 0.05, fall_height: float = 0.6,
+                 fall_tilt: float = 0.8, feedforward: bool = True,
                  render_mode: str | None = None, width: int = 320, height: int = 240, **reward_weights):
         self._init_kwargs = dict(robot=robot, planner=planner, control=control, step_duration=step_duration,
                                  speed=speed, sim_timestep=sim_timestep,
                                  frame_skip=frame_skip, reset_noise_scale=reset_noise_scale,
                                  reference_state_init=reference_state_init, residual_scale=residual_scale,
-                                 pd_frequency=pd_frequency, pd_damping=pd_damping, fall_height=fall_height,
+                                 pd_frequency=pd_frequency, pd_damping=pd_damping,
+                                 stance_ankle_gain=stance_ankle_gain, fall_height=fall_height,
                                  fall_tilt=fall_tilt, feedforward=feedforward, render_mode=render_mode,
                                  width=width, height=height,
                                  **reward_weights)
@@ -166,7 +167,12 @@ class BipedWalkEnv(gym.Env):
         low[2 * n + 11:2 * n + 13] = 0.0  # foot forces are non-negative
         self._obs_low, self._obs_high = low.astype(np.float32), high.astype(np.float32)
         self.observation_space = spaces.Box(self._obs_low, self._obs_high, (self.obs_dim,), np.float32)
-        self._gains(pd_frequency, pd_damping, sim_timestep)
+        names = self.robot.joint_names
+        self._stance_ankles = tuple([i for i, name in enumerate(names) if name.startswith(side) and "ankle" in name]
+                                    for side in ("r_", "l_"))
+        if not (np.isfinite(stance_ankle_gain) and 0.0 <= stance_ankle_gain <= 1.0):
+            raise ValueError(f"stance_ankle_gain must be in [0, 1], got {stance_ankle_gain!r}")
+        self._gains(pd_frequency, pd_damping, sim_timestep, stance_ankle_gain)
         self._leg = float(np.linalg.norm(self.robot.forward_kinematics(np.zeros(n))[self.robot.torso_link, :3, 3]))
         # the torso's upright axis in its own frame: x0 (vertical) in the standing pose
         R0 = self.robot.forward_kinematics(np.zeros(n))[self.robot.torso_link, :3, :3]
@@ -197,30 +203,60 @@ class BipedWalkEnv(gym.Env):
         self._inverse_weight = 1.0 / (self.robot.total_mass * 9.81)
         self._reference_speed = max(float(self.gait.speed), 1e-6)  # [m/s], the progress term's target
         self._track = ReferenceTrack(self.gait, sim_timestep, torques=self.feedforward and control == "residual",
-                                     extra=self._reference_torso_at)
+                                     extras={"torso": self._reference_torso_at, "gain_row": self._gain_rows})
         self._tick = 0
         self._reference_now, self._reference_next = None, None
 
     # ------------------------------------------------------------------ control
-    def _gains(self, frequency, damping, dt):
-        robot = self.robot
-        q = crouch(robot, 0.4)
-        D = mass_matrix(robot, np.stack([q, robot.leg_exchange @ q]))[:, 6:, 6:]
-        inertia = np.diagonal(D, axis1=1, axis2=2).max(axis=0)
-        # explicit PD is stable while kd dt / inertia stays well below 2: cap the frequency per joint
-        w = np.minimum(frequency, 0.5 / (2 * damping * dt))
-        self.kp = inertia * w ** 2
-        self.kd = 2 * damping * inertia * w
+    def _gains(self, frequency, damping, dt, stance_ankle_gain):
+        """The PD gain matrices over one cycle of the reference: (K, n, 2n) rows [Kp | Kd] at the
+        phases k / K, with Kp = w^2 M, Kd = 2 zeta w M.
 
-    def _torque(self, action, q, qd, q_ref, qd_ref):
-        robot = self.robot
-        if self.control == "torque":
-            return action * robot.torque_limits
-        if self.control == "pd":
-            mid = 0.5 * (robot.upper_limits + robot.lower_limits)
-            half = 0.5 * (robot.upper_limits - robot.lower_limits)
-            return self.kp * (mid + action * half - q) - self.kd * qd
-        return self.kp * (q_ref + self.residual_scale * action - q) + self.kd * (qd_ref - qd)
+        M is the joint-space inertia matrix with the reference's stance foot held (the joint block of the
+        dynamics core's mass matrix rooted at the stance foot, mapped through E for the left stance),
+        at the reference configuration. The PD thus acts on accelerations, every joint error decaying at
+        w whatever inertia it moves — the swing ankle moving its foot, the stance ankle the whole robot —
+        and the explicit update stays stable at the physics step (2 zeta w dt << 2), which per-joint
+        diagonal gains are not: with gains from the diagonal of M, the light links' coupled modes have
+        eigenvalues of M^-1 Kd dt far above 2 and chatter.
+        """
+        if not (np.isfinite(frequency) and frequency > 0):
+            raise ValueError(f"pd_frequency must be a positive number [rad/s], got {frequency!r}")
+        if not (np.isfinite(damping) and damping > 0):
+            raise ValueError(f"pd_damping must be a positive number, got {damping!r}")
+        if 2 * damping * frequency * dt > 0.5:
+            raise ValueError(f"pd_frequency x pd_damping too high for sim_timestep {dt} s: 2 zeta w dt = "
+                             f"{2 * damping * frequency * dt:.3g} must stay below 0.5 for a stable explicit PD")
+        gait, robot = self.gait, self.robot
+        # one row per control step of a half step, at its start; rows K.. are the left stance's
+        count = max(int(np.ceil(gait.half_period / self.dt)), 2)
+        q_stance, _, _ = gait.half_step(gait.half_period * np.arange(count) / count)
+        M = mass_matrix(robot, q_stance)[:, 6:, 6:]  # rooted at the stance foot (stance convention)
+        E = np.asarray(robot.leg_exchange, dtype=float)
+        M = np.concatenate([M, E @ M @ E.T])  # physical joint order: right stance, then left stance
+        table = np.concatenate([frequency ** 2 * M, 2 * damping * frequency * M], axis=2)
+        # the stance ankle is the centre-of-pressure actuator: its torque must stay what the sole can
+        # hold, which the planned (feed-forward) torque is; an inertia-weighted PD on it would drive the
+        # whole robot through the foot and tip it. It keeps a compliant, uncoupled PD of its own.
+        n = robot.n_joints
+        for leg, rows in ((0, slice(0, count)), (1, slice(count, 2 * count))):
+            for j in self._stance_ankles[leg]:
+                kp, kd = table[rows, j, j].copy(), table[rows, j, n + j].copy()
+                table[rows, j, :] = 0.0
+                table[rows, j, j], table[rows, j, n + j] = stance_ankle_gain * kp, stance_ankle_gain * kd
+        self._gain_table = table
+        self._gain_rows_per_half = count
+
+    def _gain_rows(self, times) -> np.ndarray:
+        """Row of the gain table in force at each time: the latest row of the same half step."""
+        k, tau = self.gait._split(times)
+        count = self._gain_rows_per_half
+        row = np.minimum((tau / self.gait.half_period * count).astype(np.int64), count - 1)
+        return np.where(k % 2 == 1, count + row, row)
+
+    def gains(self, t) -> np.ndarray:
+        """The PD gain matrix [Kp | Kd] (n, 2n) [N m/rad, N m s/rad] in force at reference time t."""
+        return self._gain_table[int(self._gain_rows(np.array([float(t)]))[0])]
 
     # ------------------------------------------------------------------ gym API
     @property
@@ -235,14 +271,13 @@ class BipedWalkEnv(gym.Env):
         self._track.start(t0)
         self._tick = 0
         # the reference now and at the first observation's "next control step"
-        eps = 1e-5  # [s] for the root's velocity by a finite difference
-        times = np.array([t0, self._track.time(self.frame_skip), t0 + eps])
+        times = np.array([t0, self._track.time(self.frame_skip)])
         q_ref, qd_ref, _ = gait.sample(times)
-        noise = self.reset_noise_scale
-        q = np.clip(q_ref[0] + self.np_random.uniform(-noise, noise, q_ref[0].shape), self.robot.lower_limits,
-                    self.robot.upper_limits)
-        qd = qd_ref[0] + self.np_random.uniform(-noise, noise, qd_ref[0].shape)
-        poses = gait.root_pose(times[[0, 2]], q_ref[[0, 2]])
+        q, qd = self._perturbed(t0, q_ref[0], qd_ref[0])
+        # the root's pose and twist that keep the *stance* foot flat and still on its footprint for the
+        # perturbed q, qd (a finite difference along qd [s])
+        eps = 1e-6
+        poses = gait.root_pose(np.array([t0, t0]), np.stack([q, q + eps * qd]))
         twist = np.concatenate([(poses[1, :3, 3] - poses[0, :3, 3]) / eps, _angular_rate(poses[0], poses[1], eps)])
         self.sim.reset(q, qd, poses[0], twist)
         self._reference_now = (q_ref[0], qd_ref[0])
@@ -250,6 +285,24 @@ class BipedWalkEnv(gym.Env):
         obs = self._observation()
         self._x_prev = self._frame["hip"][0]
         return obs, {"time": self.t}
+
+    def _perturbed(self, t0, q_ref, qd_ref):
+        """q, qd: the reference plus the uniform reset noise; a draw that would put the swing sole into
+        the ground (the reference's clearance can be millimetres) is redrawn, up to 20 times, then none."""
+        noise, robot = self.reset_noise_scale, self.robot
+        leg = int(self.gait.stance_leg(np.array(t0)))
+        E = np.asarray(robot.leg_exchange)
+        for _ in range(20):
+            q = np.clip(q_ref + self.np_random.uniform(-noise, noise, q_ref.shape), robot.lower_limits,
+                        robot.upper_limits)
+            qd = qd_ref + self.np_random.uniform(-noise, noise, qd_ref.shape)
+            if noise == 0.0:
+                return q, qd
+            T = swing_foot_pose(robot, E @ q if leg == 1 else q)  # in the stance foot's R0 (x up)
+            height = (np.asarray(robot.sole_corners()) @ T[:3, :3].T + T[:3, 3])[:, 0]
+            if height.min() >= 0.0 or in_double_support_at_start(self.gait, t0):
+                return q, qd
+        return np.clip(q_ref, robot.lower_limits, robot.upper_limits), qd_ref.copy()
 
     def step(self, action):
         action = np.asarray(action, dtype=float)
@@ -261,7 +314,7 @@ class BipedWalkEnv(gym.Env):
         fs = self.frame_skip
         # the reference at every substep, at the end of the step and one control step later
         q_refs, qd_refs, tau_refs = self._track.window(self._tick, 2 * fs + 1)
-        taus = self._substeps(action, q_refs[:fs], qd_refs[:fs], tau_refs)
+        taus = self._substeps(action, q_refs[:fs], qd_refs[:fs], None if tau_refs is None else tau_refs[:fs])
         scaled = (taus * self._inverse_torque_limits).ravel()
         torque_cost = float(scaled @ scaled) / scaled.size
         self._tick += fs
@@ -285,17 +338,20 @@ class BipedWalkEnv(gym.Env):
             for k in range(fs):
                 taus[k] = sim.step(action * sim.torque_limits)
             return taus
-        kp, kd = self.kp, self.kd
-        # tau = kp (target - q) + kd (qd_target - qd) = bias_k - kp q - kd qd, bias_k per substep
+        # [Kp | Kd] of each substep (they switch with the stance leg at the half-step boundary)
+        G = self._gain_table[self._track.extra("gain_row", self._tick, fs)]
+        # tau = Kp (q_target - q) + Kd (qd_target - qd) = bias_k - G_k [q; qd], bias_k per substep
         if self.control == "pd":
             mid = 0.5 * (self.robot.upper_limits + self.robot.lower_limits)
             half = 0.5 * (self.robot.upper_limits - self.robot.lower_limits)
-            bias = np.broadcast_to(kp * (mid + action * half), taus.shape)
+            n = self.robot.n_joints
+            bias = G[:, :, :n] @ (mid + action * half)
         else:
-            bias = kp * (q_refs + self.residual_scale * action) + kd * qd_refs
+            targets = np.concatenate([q_refs + self.residual_scale * action, qd_refs], axis=1)
+            bias = np.einsum("kij,kj->ki", G, targets)
             if self.feedforward:
                 bias = bias + tau_refs
-        return sim.step_pd(bias, kp, kd)
+        return sim.step_pd(bias, G)
 
     # ------------------------------------------------------------------ task
     def contact_zmp(self):
@@ -380,7 +436,7 @@ class BipedWalkEnv(gym.Env):
         polygon = None if points is None else np.array(points)
         hip = f["hip"]
         q_ref = self._reference_now[0]
-        ref_height, ux, uy, uz = self._track.extra_at(self._tick).tolist()
+        ref_height, ux, uy, uz = self._track.extra("torso", self._tick)[0].tolist()
         # tilt: the angle of the torso's upright axis from the reference torso's (a yaw is no tilt)
         ax, ay, az = f["torso_up"]
         tilt = math.acos(min(max((ax * ux + ay * uy + az * uz) / math.sqrt(ux * ux + uy * uy + uz * uz), -1.0), 1.0))
@@ -443,6 +499,12 @@ class BipedWalkEnv(gym.Env):
 
     def __setstate__(self, state):
         self.__init__(**state["init_kwargs"])
+
+
+def in_double_support_at_start(gait, t) -> bool:
+    """At the very start of a half step the swing sole is on the ground by construction."""
+    _, tau = gait._split(np.array([float(t)]))
+    return bool(tau[0] < 1e-9 or tau[0] < gait.double_support_duration)
 
 
 def _angular_rate(T0, T1, dt):

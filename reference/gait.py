@@ -69,8 +69,19 @@ class ReferenceGait(ABC):
         """q, qd, qdd (..., n) in the stance convention at times tau (...) in [0, half_period)."""
 
     def half_step_dynamics(self, tau):
-        """Planned torques (..., n) and ground wrench (..., 6) in the stance convention, or None."""
-        return None
+        """Planned torques (..., n) and ground wrench (..., 6 or 3) in the stance convention.
+
+        By default the Newton-Euler inverse dynamics (Tlalolini section 2.3) of the half step's joint
+        motion with the stance foot flat on the ground — exact for single support; a planner with a
+        finite double support, where the feet share the load, overrides it.
+        """
+        from .dynamics import inverse_dynamics
+
+        q, qd, qdd = self.half_step(tau)
+        n = self.robot.n_joints
+        torques, wrench = inverse_dynamics(self.robot, q.reshape(-1, n), qd.reshape(-1, n), qdd.reshape(-1, n))
+        shape = np.shape(tau)
+        return torques.reshape(shape + (n,)), wrench.reshape(shape + wrench.shape[-1:])
 
     # ----------------------------------------------------------------- sampling
     def _split(self, t):
@@ -110,26 +121,19 @@ class ReferenceGait(ABC):
         return self._to_physical(k % 2, q, qd, qdd)
 
     def torques(self, t):
-        """Planned joint torques [N m], t.shape + (n,), physical joint order; None if not planned."""
+        """Planned joint torques [N m], t.shape + (n,), physical joint order."""
         k, tau = self._split(t)
-        dyn = self.half_step_dynamics(tau)
-        if dyn is None:
-            return None
-        return self._to_physical(k % 2, dyn[0])[0]
+        return self._to_physical(k % 2, self.half_step_dynamics(tau)[0])[0]
 
     def ground_wrench(self, t):
         """Planned ground wrench on the stance foot (..., 6), at its toe, in its stance-convention frame
-        (x up, y outward, z forward); None if not planned."""
+        (x up, y outward, z forward)."""
         _, tau = self._split(t)
-        dyn = self.half_step_dynamics(tau)
-        return None if dyn is None else dyn[1]
+        return self.half_step_dynamics(tau)[1]
 
     def zmp_in_sole(self, t):
-        """Planned CoP (..., 3) = (0, y, z) in the stance foot's frame (y outward, z forward); None if
-        not planned."""
+        """Planned CoP (..., 3) = (0, y, z) in the stance foot's frame (y outward, z forward)."""
         w = self.ground_wrench(t)
-        if w is None:
-            return None
         out = np.zeros(w.shape[:-1] + (3,))
         out[..., 2] = w[..., 4] / w[..., 0]
         if not self.robot.planar:

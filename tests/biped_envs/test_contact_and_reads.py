@@ -103,12 +103,14 @@ def test_hip_velocity_is_the_derivative_of_the_hip_position(env_id):
 def test_reference_track_serves_the_planner_values_exactly():
     env = gym.make("biped_envs/SpejblWalk-v0").unwrapped
     gait, dt = env.gait, 0.001
-    track = ReferenceTrack(gait, dt, chunk=50, torques=True)
+    track = ReferenceTrack(gait, dt, chunk=50, torques=True, extras={"stance": gait.stance_leg})
     track.start(0.3217)
     for tick in (0, 7, 45, 46, 120, 3):  # across chunk boundaries, and back
         q, qd, tau = track.window(tick, 21)
+        stance = track.extra("stance", tick, 21)
         times = 0.3217 + dt * np.arange(tick, tick + 21)
         q_ref, qd_ref, _ = gait.sample(times)
         assert np.array_equal(q, q_ref) and np.array_equal(qd, qd_ref)
         assert np.array_equal(tau, gait.torques(times))
+        assert np.array_equal(stance, gait.stance_leg(times))
     env.close()

@@ -256,7 +256,7 @@ def test_planar_robot_stays_in_its_sagittal_plane():
     env.reset(seed=0)
     sim, robot = env.sim, env.robot
     q, _ = sim.joint_state()
-    root = env.gait.root_pose(np.array([env.t]))[0]
+    root = env.gait.root_pose(np.array([env.t]), q[None])[0]  # the stance foot on its footprint
     frames = root @ forward_kinematics(robot, q)
     assert max(np.abs(sim.link_pose(sim.link_id(j)) - frames[j]).max() for j in range(robot.n_links)) < 1e-9
     start = [sim.link_pose(sim.link_id(j)) for j in range(robot.n_links)]
