@@ -5,11 +5,12 @@
 Both loops run the same physics. A recording pass (untimed) runs the env with a zero action (residual
 control: PD on the reference) and saves, for every episode, the PyBullet state right after its reset,
 the episode's length and the PD set points of every substep. Then, in the same process and the env's
-own client:
+own client (zero action: PD on the reference plus the planned torques):
 
 * **env**: ``env.reset(seed=0)`` and the same steps again (the env is deterministic);
 * **bare loop**: restore each episode's saved state, and per control step: ``frame_skip`` substeps of
-  read joint states -> PD torque from the recorded set points -> clip -> set torques -> step, then
+  read joint states -> PD torque from the recorded set points and gain matrices -> clip -> set
+  torques -> step, then
   the reads one observation needs (joint states, the torso and feet link states with velocities, the
   base state, the contact points) — the env's own PyBullet calls, without its Python.
 
@@ -41,9 +42,11 @@ def record(env, steps):
     length = 0
     action = np.zeros(env.action_space.shape, dtype=np.float32)
     for _ in range(steps):
-        q_refs, qd_refs, _, stance = env._track.window(env._tick, fs)
-        biases.append(env.kp[stance] * q_refs + env.kd[stance] * qd_refs)
-        gains.append((env.kp[stance], env.kd[stance]))
+        q_refs, qd_refs, tau_refs = env._track.window(env._tick, fs)
+        G = env._gain_table[env._track.extra("gain_row", env._tick, fs)]
+        bias = np.einsum("kij,kj->ki", G, np.concatenate([q_refs, qd_refs], axis=1))
+        biases.append(bias if tau_refs is None else bias + tau_refs)
+        gains.append(G)
         _, _, term, _, _ = env.step(action)
         length += 1
         if term:
@@ -77,12 +80,10 @@ def bare_loop(env, starts, lengths, biases, gains):
     for start, length in zip(starts, lengths):
         pb.restoreState(start, physicsClientId=c)
         for _ in range(length):
-            kp, kd = gains[step]
-            for bias, kp_k, kd_k in zip(biases[step], kp, kd):
+            for bias, G in zip(biases[step], gains[step]):
                 states = pb.getJointStates(body, joints, physicsClientId=c)
-                q = np.array([s[0] for s in states])
-                qd = np.array([s[1] for s in states])
-                tau = np.minimum(np.maximum(bias - kp_k * q - kd_k * qd, -limit), limit)
+                x = np.array([s[0] for s in states] + [s[1] for s in states])
+                tau = np.minimum(np.maximum(bias - G @ x, -limit), limit)
                 pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c)
                 pb.stepSimulation(physicsClientId=c)
             pb.getJointStates(body, joints, physicsClientId=c)

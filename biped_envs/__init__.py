@@ -16,3 +16,11 @@ register(id="biped_envs/Planar7Walk-v0", entry_point="biped_envs.walk_env:BipedW
          kwargs={"robot": "planar7", "pd_frequency": 20.0}, max_episode_steps=1000)
 register(id="biped_envs/DanyWalkerWalk-v0", entry_point="biped_envs.walk_env:BipedWalkEnv",
          kwargs={"robot": "dany_walker", "pd_frequency": 40.0}, max_episode_steps=1000)
+
+
+def make_expert(env, **kwargs):
+    """The planner's expert policy for an env made by ``gym.make``: ``predict(obs, deterministic=True)
+    -> (action, None)`` (see :mod:`biped_envs.experts`)."""
+    from .experts import PlannerExpert
+
+    return PlannerExpert(env, **kwargs)

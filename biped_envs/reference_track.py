@@ -17,7 +17,10 @@ class ReferenceTrack:
         gait: any :class:`~reference.gait.ReferenceGait`.
         timestep: the physics step [s].
         chunk: physics steps sampled per planner call.
-        torques: also serve the planner's torques (``gait.torques``).
+        torques: also serve the planner's torques (``gait.torques``), linear between the samples of a
+            table made once per half step at the physics step (the inverse dynamics costs more than
+            an env step). Exact at the samples; between them the error is second order, except on a
+            step across a jump of the planned torque (the optimal gait's spline knots).
         extras: optional {name: function of times (k,) -> array (k, ...)} of derived reference
             quantities, served alongside (the env's reference torso, its PD gain rows).
     """
@@ -26,6 +29,11 @@ class ReferenceTrack:
         self.gait, self.timestep, self.chunk = gait, float(timestep), int(chunk)
         self.extras = dict(extras or {})
         self.with_torques = bool(torques)
+        if self.with_torques:
+            count = max(int(np.ceil(gait.half_period / self.timestep)), 2)
+            self._tau_grid = gait.half_period * np.arange(count + 1) / count
+            # the end point is the half step's last instant, before the impact
+            self._tau_table = gait.half_step_dynamics(np.minimum(self._tau_grid, np.nextafter(gait.half_period, 0)))[0]
         self.start(0.0)
 
     def start(self, t0: float) -> None:
@@ -44,6 +52,16 @@ class ReferenceTrack:
         tau = None if self._tau is None else self._tau[i:i + count]
         return self._q[i:i + count], self._qd[i:i + count], tau
 
+    def torques(self, times) -> np.ndarray:
+        """Planned torques (k, n) [N m] at times (k,), physical joint order, from the half-step table."""
+        gait = self.gait
+        k, tau = gait._split(times)
+        x = tau / gait.half_period * (len(self._tau_grid) - 1)
+        i = np.minimum(x.astype(np.int64), len(self._tau_grid) - 2)
+        a = (x - i)[:, None]
+        stance = (1.0 - a) * self._tau_table[i] + a * self._tau_table[i + 1]
+        return gait._to_physical(k % 2, stance)[0]
+
     def extra(self, name: str, tick: int, count: int = 1):
         """The extra quantity ``name`` at ticks tick .. tick + count - 1."""
         self._fill(tick, count)
@@ -56,6 +74,6 @@ class ReferenceTrack:
             size = max(min(self.chunk, 64 + 2 * (tick + count)), count)
             times = self.t0 + self.timestep * np.arange(tick, tick + size)
             self._q, self._qd, _ = self.gait.sample(times)
-            self._tau = self.gait.torques(times) if self.with_torques else None
+            self._tau = self.torques(times) if self.with_torques else None
             self._extras = {name: f(times) for name, f in self.extras.items()}
             self._first = tick

@@ -151,6 +151,8 @@ class BipedWalkEnv(gym.Env):
         self.residual_scale = float(residual_scale)
         self.fall_height, self.fall_tilt = float(fall_height), float(fall_tilt)
         self.feedforward = bool(feedforward)
+        self.pd_frequency, self.pd_damping = float(pd_frequency), float(pd_damping)
+        self.stance_ankle_gain = float(stance_ankle_gain)
         self.render_mode, self.width, self.height = render_mode, int(width), int(height)
         self.dt = sim_timestep * self.frame_skip
         self.sim = BipedSim(self.robot, sim_timestep, gui=(render_mode == "human"))
@@ -325,7 +327,8 @@ class BipedWalkEnv(gym.Env):
         terms = self._reward_terms(info, torque_cost)
         reward = float(sum(terms.values()))
         terminated = bool(info["fall"] or info["ground_contact"] or info["diverged"])
-        info.update(reward_terms=terms, time=self.t)
+        info.update(reward_terms=terms, time=self.t, torques=taus[-1].copy(),
+                    torque_square_integral=float(np.sum(taus * taus)) * self.sim.timestep)
         if self.render_mode == "human":
             self.render()
         return obs, reward, terminated, False, info
@@ -338,17 +341,19 @@ class BipedWalkEnv(gym.Env):
             for k in range(fs):
                 taus[k] = sim.step(action * sim.torque_limits)
             return taus
-        # [Kp | Kd] of each substep (they switch with the stance leg at the half-step boundary)
-        G = self._gain_table[self._track.extra("gain_row", self._tick, fs)]
+        # [Kp | Kd] of each substep (one matrix, unless the stance leg changes within this step)
+        rows = self._track.extra("gain_row", self._tick, fs)
+        G = self._gain_table[rows[0]] if rows[0] == rows[-1] else self._gain_table[rows]
         # tau = Kp (q_target - q) + Kd (qd_target - qd) = bias_k - G_k [q; qd], bias_k per substep
         if self.control == "pd":
             mid = 0.5 * (self.robot.upper_limits + self.robot.lower_limits)
             half = 0.5 * (self.robot.upper_limits - self.robot.lower_limits)
             n = self.robot.n_joints
-            bias = G[:, :, :n] @ (mid + action * half)
+            targets = np.concatenate([mid + action * half, np.zeros(n)])
+            bias = np.broadcast_to(G @ targets, taus.shape)  # (n,) or one per substep (k, n)
         else:
             targets = np.concatenate([q_refs + self.residual_scale * action, qd_refs], axis=1)
-            bias = np.einsum("kij,kj->ki", G, targets)
+            bias = targets @ G.T if G.ndim == 2 else np.einsum("kij,kj->ki", G, targets)
             if self.feedforward:
                 bias = bias + tau_refs
         return sim.step_pd(bias, G)

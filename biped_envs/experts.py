@@ -1,0 +1,108 @@
+"""Expert policies from the planners: the env action that makes the robot follow the reference.
+
+The expert is a pure function of the observation (it reads the gait phase from it, so it runs in
+vectorised envs too) and of what it took from the env when it was made: the reference gait, the PD
+gain table and the control mode. Per control mode:
+
+| control | expert action |
+|---|---|
+| ``residual`` | 0 when the env adds the planned torques (its PD on the reference plus the inverse-dynamics feed-forward is the expert's law, run at every physics step); otherwise the residual that puts the planned torque into the PD, Kp^-1 tau_ff / residual_scale |
+| ``pd`` | the joint targets q_des = q_ref + Kp^-1 (Kd qd_ref + tau_ff) that make the env's PD towards q_des equal PD on the reference plus the feed-forward |
+| ``torque`` | tau_ff + PD on the reference, evaluated once per control step (held over the substeps), at a bandwidth stable at the control step: ``torque_frequency`` |
+
+The feed-forward is the planner's inverse dynamics with the stance foot flat (Tlalolini section 2.3,
+:meth:`reference.gait.ReferenceGait.torques`), tabulated over one cycle at the physics step when the
+expert is made. Actions are clipped to the action space; an expert action outside [-1, 1] before
+clipping is counted in ``clipped_fraction``.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+class PlannerExpert:
+    """The planner's expert for one env (see the module docstring).
+
+    Args:
+        env: a :class:`~biped_envs.walk_env.BipedWalkEnv` (or a wrapper of one, as ``gym.make`` returns).
+        torque_frequency: PD bandwidth [rad/s] of the torque-control expert (its PD runs at the control
+            step, so it must stay well below 1 / (2 zeta dt_control)).
+    """
+
+    def __init__(self, env, torque_frequency: float = 8.0):
+        env = env.unwrapped
+        self.control, self.robot, self.gait = env.control, env.robot, env.gait
+        self.n = self.robot.n_joints
+        self.observation_space, self.action_space = env.observation_space, env.action_space
+        self.dt, self.frame_skip = env.dt, env.frame_skip
+        self.residual_scale = env.residual_scale
+        self.env_feedforward = bool(env.feedforward)
+        self._env_frequency, self._env_damping = env.pd_frequency, env.pd_damping
+        self._gain_table, self._gain_rows = env._gain_table.copy(), env._gain_rows
+        self._kp_inverse = np.linalg.inv(self._gain_table[:, :, :env.robot.n_joints])
+        self._mid = 0.5 * (self.robot.upper_limits + self.robot.lower_limits)
+        self._half = 0.5 * (self.robot.upper_limits - self.robot.lower_limits)
+        if not (np.isfinite(torque_frequency) and 0 < torque_frequency < 0.25 / env.dt):
+            raise ValueError(f"torque_frequency must be in (0, {0.25 / env.dt:.0f}) rad/s, got {torque_frequency!r}")
+        self.torque_frequency = float(torque_frequency)
+        # the planned torques over one cycle, every physics step
+        count = int(np.ceil(self.gait.period / env.sim.timestep))
+        self._table_times = self.gait.period * np.arange(count) / count
+        self._tau_table = self.gait.torques(self._table_times)
+        self.clipped_fraction = 0.0
+        self._calls = 0
+
+    # ------------------------------------------------------------------ helpers
+    def reference_time(self, obs) -> float:
+        """Reference time [s] modulo the period at which the observation was taken (its gait phase is
+        the one of the next control step)."""
+        n = self.n
+        s, c = float(obs[2 * n + 13]), float(obs[2 * n + 14])
+        phase = (math.atan2(s, c) / (2 * math.pi)) % 1.0
+        return (phase * self.gait.period - self.dt) % self.gait.period
+
+    def _feedforward(self, t) -> np.ndarray:
+        i = int(round(t / self.gait.period * len(self._tau_table))) % len(self._tau_table)
+        return self._tau_table[i]
+
+    # ------------------------------------------------------------------ SB3-like interface
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+        """(action, None) for one observation (obs_dim,) or a batch (k, obs_dim), like an SB3 model."""
+        obs = np.asarray(obs, dtype=np.float64)
+        if obs.ndim == 2:
+            actions = np.stack([self._act(o) for o in obs])
+            return actions.astype(np.float32), None
+        if obs.shape != self.observation_space.shape:
+            raise ValueError(f"obs must have shape {self.observation_space.shape} or (k, {self.observation_space.shape[0]}),"
+                             f" got {obs.shape}")
+        return self._act(obs).astype(np.float32), None
+
+    def _act(self, obs) -> np.ndarray:
+        n = self.n
+        if self.control == "residual" and self.env_feedforward:
+            raw = np.zeros(n)  # the env's own law: PD on the reference plus the planned torques
+        else:
+            t = self.reference_time(obs)
+            tau_ff = self._feedforward(t)
+            row = int(self._gain_rows(np.array([t]))[0])
+            if self.control == "residual":
+                raw = self._kp_inverse[row] @ tau_ff / self.residual_scale
+            else:
+                q, qd = obs[:n], obs[n:2 * n]
+                q_ref, qd_ref, _ = (a[0] for a in self.gait.sample(np.array([t])))
+                G = self._gain_table[row]
+                Kp, Kd = G[:, :n], G[:, n:]
+                if self.control == "pd":
+                    q_des = q_ref + self._kp_inverse[row] @ (Kd @ qd_ref + tau_ff)
+                    raw = (q_des - self._mid) / self._half
+                else:
+                    # the env's gains scaled to the torque expert's bandwidth w (damping ratio 1):
+                    # Kp' = w^2 M = (w / w_env)^2 Kp, Kd' = 2 w M = (w / w_env) / zeta_env Kd
+                    ratio = self.torque_frequency / self._env_frequency
+                    tau = tau_ff + ratio ** 2 * (Kp @ (q_ref - q)) + ratio / self._env_damping * (Kd @ (qd_ref - qd))
+                    raw = tau / self.robot.torque_limits
+        self._calls += 1
+        self.clipped_fraction += (float(np.mean(np.abs(raw) > 1.0)) - self.clipped_fraction) / self._calls
+        return np.clip(raw, -1.0, 1.0)

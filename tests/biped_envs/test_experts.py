@@ -1,0 +1,101 @@
+"""The planners' expert policies walk in PyBullet: steps, speed, CoP, reaction and torques against the
+plan; the measured ZMP against the dynamics core's while the reference is replayed; determinism."""
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import biped_envs
+from biped_envs.expert_report import main as report_main
+from biped_envs.expert_report import run_expert, summarise
+
+ROBOTS = ["spejbl", "planar7", "dany_walker"]
+
+
+@pytest.fixture(scope="module")
+def expert_runs():
+    """22 half steps of each robot's optimal-gait expert (about 5 s of CPU each)."""
+    return {robot: summarise(run_expert(robot, "optimal", half_steps=22, progress=False)) for robot in ROBOTS}
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_expert_walks_twenty_steps_at_the_reference_speed_with_the_cop_inside(expert_runs, robot):
+    s = expert_runs[robot]
+    assert s["falls"] == 0, s["end"]
+    assert s["half steps"] >= 20
+    assert abs(s["speed ratio"] - 1.0) <= 0.15
+    assert s["CoP inside [%]"] >= 95.0
+
+
+def test_spejbl_expert_reaction_and_torques_are_the_planned_ones(expert_runs):
+    """Mean normal reaction over single support within 10 % of the plan; joint torques within
+    0.1 N m rms (5 % of the 2 N m limit) of the planned ones."""
+    s = expert_runs["spejbl"]
+    planned = s["normal force SS planned [N]"]
+    assert abs(s["normal force SS measured [N]"] - planned) <= 0.10 * planned
+    assert s["torque rms error [N m]"] <= 0.1
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_measured_zmp_follows_the_dynamics_zmp_while_the_reference_is_replayed(expert_runs, robot):
+    """The contact CoP in the stance sole against the ZMP of the dynamics core for the reference motion,
+    over single support. Stated tolerances: median <= 2 mm; 95th percentile <= 10 mm for the 3D robots,
+    <= 30 mm for planar7 (forward only: the rig carries its roll moment), whose landing transients move
+    its CoP for about 20 ms after each impact."""
+    s = expert_runs[robot]
+    assert s["CoP - planned median [mm]"] <= 2.0
+    assert s["CoP - planned p95 [mm]"] <= (30.0 if robot == "planar7" else 10.0)
+
+
+def test_expert_is_deterministic_and_sb3_like():
+    def rollout():
+        env = gym.make("biped_envs/SpejblWalk-v0", control="pd")
+        expert = biped_envs.make_expert(env)
+        obs, _ = env.reset(seed=5)
+        actions, observations = [], [obs]
+        for _ in range(60):
+            action, state = expert.predict(obs, deterministic=True)
+            assert state is None and action.dtype == np.float32 and env.action_space.contains(action)
+            obs, _, term, _, _ = env.step(action)
+            actions.append(action)
+            observations.append(obs)
+            if term:
+                break
+        batch, _ = expert.predict(np.stack(observations[:3]))
+        assert batch.shape == (3,) + env.action_space.shape
+        with pytest.raises(ValueError, match="obs must have shape"):
+            expert.predict(np.zeros(5))
+        env.close()
+        return np.array(actions), np.array(observations)
+
+    a, b = rollout(), rollout()
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+
+
+def test_pd_expert_reproduces_the_feedforward_pd_law():
+    """In pd control the expert's joint targets make the env's PD torque equal PD on the reference plus
+    the planned torque (checked on the first substep, unclipped), up to the float32 action and the
+    expert's feed-forward table (one sample per physics step): 0.2 % of the torque limit."""
+    env = gym.make("biped_envs/DanyWalkerWalk-v0", control="pd").unwrapped
+    expert = biped_envs.make_expert(env)
+    obs, _ = env.reset(seed=1)
+    n = env.robot.n_joints
+    action, _ = expert.predict(obs)
+    t = expert.reference_time(obs)  # the time of the step the action is for
+    assert t == pytest.approx(env.t % env.gait.period, abs=1e-6)
+    G = env.gains(env.t)
+    q, qd = env.sim.joint_state()
+    q_ref, qd_ref, _ = (x[0] for x in env.gait.sample(np.array([env.t])))
+    mid = 0.5 * (env.robot.upper_limits + env.robot.lower_limits)
+    half = 0.5 * (env.robot.upper_limits - env.robot.lower_limits)
+    tau_pd = G[:, :n] @ (mid + action.astype(float) * half - q) - G[:, n:] @ qd
+    tau_law = G @ np.concatenate([q_ref - q, qd_ref - qd]) + env.gait.torques(np.array([env.t]))[0]
+    assert np.max(np.abs(tau_pd - tau_law)) <= 2e-3 * np.max(env.robot.torque_limits)
+    env.close()
+
+
+def test_expert_report_writes_its_table_and_pictures(tmp_path):
+    report_main(["--robots", "dany_walker", "--steps", "2", "--gif-steps", "4", "--out", str(tmp_path)])
+    text = (tmp_path / "report.md").read_text()
+    assert "| dany_walker | optimal |" in text
+    for suffix in ("_cop.png", "_tracking.png", "_reaction.png", ".gif"):
+        assert (tmp_path / f"dany_walker_optimal{suffix}").stat().st_size > 1000
