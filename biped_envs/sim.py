@@ -236,11 +236,11 @@ class BipedSim:
         c, body, joints = self.client, self.body, self.joints
         low, high = self._negative_torque_limits, self.torque_limits
         taus = np.empty(np.shape(bias))
-        gains = np.broadcast_to(gains, taus.shape[:1] + np.shape(gains)[-2:])
+        single = np.ndim(gains) == 2
         for k, b in enumerate(bias):
             states = pb.getJointStates(body, joints, physicsClientId=c)
             x = np.array([s[0] for s in states] + [s[1] for s in states])
-            tau = np.minimum(np.maximum(b - gains[k] @ x, low), high)
+            tau = np.minimum(np.maximum(b - (gains if single else gains[k]) @ x, low), high)
             pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c)
             pb.stepSimulation(physicsClientId=c)
             taus[k] = tau

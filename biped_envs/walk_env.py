@@ -57,10 +57,16 @@ class BipedWalkEnv(gym.Env):
     | ``"torque"`` | a * tau_max |
     | ``"pd"`` | PD towards q_des = mid-range + a * half-range of the joint limits |
     | ``"residual"`` | PD towards the reference q_ref(t) + a * ``residual_scale`` [rad], with qd_ref, plus the
-    planned torques when ``feedforward`` (the planner's inverse dynamics, stance foot flat) |
+    planned torques when ``feedforward`` (default; the planner's inverse dynamics, stance foot flat) |
 
-    PD gains are per joint, from the robot's inertia (kp = D_jj w^2, kd = 2 zeta D_jj w), recomputed
-    every physics substep; torques are clipped to the robot's limits.
+    The PD is evaluated every physics substep with gain matrices Kp = w^2 M, Kd = 2 zeta w M (w =
+    ``pd_frequency``, zeta = ``pd_damping``), M the joint-space inertia with the reference's stance foot
+    held, at the reference configuration (tabulated per control step of the half step, switched with the
+    stance leg): every joint error decays at w whatever it moves, and the explicit update is stable. The
+    stance ankle, the centre-of-pressure actuator, keeps an uncoupled compliant PD (``stance_ankle_gain``
+    x its diagonal gains) on top of the planned torque, so that feedback does not tip the foot. With the
+    zero action, residual control walks each robot along its reference (see :mod:`biped_envs.experts`).
+    Torques are clipped to the robot's limits.
 
     ## Observation (float32)
 
@@ -96,12 +102,17 @@ class BipedWalkEnv(gym.Env):
     solves at construction, 3-30 s, cached per process), ``control``,
     ``sim_timestep`` [s], ``frame_skip`` (physics steps per action), ``reset_noise_scale`` (uniform joint
     noise [rad] and rate noise [rad/s] x this), ``reference_state_init`` (start at a random phase of the
-    reference), ``residual_scale`` [rad], ``pd_frequency`` [rad/s], ``pd_damping``, ``fall_height``,
+    reference; the reset noise is redrawn if it would put the swing sole into the ground, and the root is
+    placed so that the stance foot lies still on its footprint), ``residual_scale`` [rad],
+    ``pd_frequency`` [rad/s] (registered: 40 for the 3D robots, 20 for planar7), ``pd_damping``,
+    ``stance_ankle_gain``, ``fall_height``,
     ``fall_tilt`` [rad], ``feedforward`` (add the planned torques in residual control), every
     :class:`RewardWeights` field, ``render_mode`` ("rgb_array", "human").
 
     ## Version history
-    * v0: first version.
+    * v0: first version. Physics: PyBullet with the robot's own inertias, no link damping, contact
+      ERP 0.01 and 150 solver iterations (a gentler penetration recovery: the default pops a landing
+      foot back out), ground friction from the robot's paper.
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 50}
@@ -317,6 +328,7 @@ class BipedWalkEnv(gym.Env):
         # the reference at every substep, at the end of the step and one control step later
         q_refs, qd_refs, tau_refs = self._track.window(self._tick, 2 * fs + 1)
         taus = self._substeps(action, q_refs[:fs], qd_refs[:fs], None if tau_refs is None else tau_refs[:fs])
+        flat = taus.ravel()
         scaled = (taus * self._inverse_torque_limits).ravel()
         torque_cost = float(scaled @ scaled) / scaled.size
         self._tick += fs
@@ -328,7 +340,7 @@ class BipedWalkEnv(gym.Env):
         reward = float(sum(terms.values()))
         terminated = bool(info["fall"] or info["ground_contact"] or info["diverged"])
         info.update(reward_terms=terms, time=self.t, torques=taus[-1].copy(),
-                    torque_square_integral=float(np.sum(taus * taus)) * self.sim.timestep)
+                    torque_square_integral=float(flat @ flat) * self.sim.timestep)
         if self.render_mode == "human":
             self.render()
         return obs, reward, terminated, False, info
