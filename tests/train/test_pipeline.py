@@ -1,0 +1,119 @@
+"""The learning floor: configuration, datasets, behaviour cloning (it walks), determinism, checkpoints,
+and the pipeline's quick mode end to end."""
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from train.config import load_config
+from train.data import Normalizer, collect, load_dataset, make_env, save_dataset
+from train.evaluate import evaluate
+from train.learning import (behaviour_cloning, load_checkpoint, make_vec_env, new_model, save_checkpoint,
+                            student_function)
+
+
+@pytest.fixture(autouse=True)
+def one_thread():
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+def test_config_comes_from_the_robot_file_and_rejects_unknown_keys():
+    config = load_config("spejbl")
+    assert config.control == "pd" and config.env_id == "biped_envs/SpejblWalk-v0"
+    assert load_config("spejbl", quick=True).ppo_timesteps < config.ppo_timesteps
+    with pytest.raises(ValueError, match="unknown override"):
+        load_config("spejbl", learning_rate=1.0)
+    with pytest.raises(ValueError, match="robot must be one of"):
+        load_config("atlas")
+
+
+def test_dataset_round_trip_keeps_arrays_and_metadata(tmp_path):
+    config = load_config("dany_walker", quick=True)
+    data = collect(config, 1, 20, 0.01, seed=3, log=lambda *a: None)
+    assert data["obs"].shape == (20, 55) and data["actions"].shape == (20, 10)
+    assert not np.array_equal(data["actions"], data["executed"])  # the DART noise
+    assert np.abs(data["executed"] - data["actions"]).max() < 0.1
+    save_dataset(tmp_path / "d.npz", data, {"robot": "dany_walker", "seed": 3})
+    loaded, meta = load_dataset(tmp_path / "d.npz")
+    assert meta == {"robot": "dany_walker", "seed": 3}
+    for key in data:
+        assert np.array_equal(loaded[key], data[key])
+
+
+def _clone(config, data, normalizer):
+    vec = make_vec_env(config, normalizer, n_envs=1)
+    model = new_model(config, vec)
+    behaviour_cloning(model.policy, normalizer(data["obs"]), data["actions"], config.bc_epochs,
+                      config.bc_batch_size, config.bc_learning_rate, config.seed, log=lambda *a: None)
+    return model, vec
+
+
+def test_behaviour_cloning_and_a_short_ppo_run_are_bit_identical_twice():
+    config = load_config("spejbl", quick=True)
+    data = collect(config, 1, 100, 0.01, seed=0, log=lambda *a: None)
+    normalizer = Normalizer.fit(data["obs"])
+    states = []
+    for _ in range(2):
+        model, vec = _clone(config, data, normalizer)
+        bc_state = {k: v.clone() for k, v in model.policy.state_dict().items()}
+        model.learn(256)
+        states.append((bc_state, model.policy.state_dict()))
+        vec.close()
+    for (bc_a, ppo_a), (bc_b, ppo_b) in zip([states[0]], [states[1]]):
+        for key in bc_a:
+            assert torch.equal(bc_a[key], bc_b[key]), key
+            assert torch.equal(ppo_a[key], ppo_b[key]), key
+    assert any(not torch.equal(states[0][0][k], states[0][1][k]) for k in states[0][0])  # PPO changed it
+
+
+def test_checkpoint_round_trip_resume_and_space_mismatch(tmp_path):
+    config = load_config("spejbl", quick=True)
+    data = collect(config, 1, 60, 0.01, seed=0, log=lambda *a: None)
+    normalizer = Normalizer.fit(data["obs"])
+    model, vec = _clone(config, data, normalizer)
+    path = save_checkpoint(model, normalizer, config, tmp_path / "bc")
+    assert json.loads((tmp_path / "bc.json").read_text())["robot"] == "spejbl"
+    loaded, loaded_normalizer = load_checkpoint(path, vec)
+    obs = normalizer(data["obs"][:20])
+    assert np.array_equal(model.predict(obs, deterministic=True)[0], loaded.predict(obs, deterministic=True)[0])
+    assert np.array_equal(loaded_normalizer.mean, normalizer.mean)
+    # training resumes where it stopped
+    loaded.learn(512, reset_num_timesteps=False)
+    assert loaded.num_timesteps == model.num_timesteps + 512
+    vec.close()
+    other = make_env(load_config("dany_walker", quick=True))
+    with pytest.raises(ValueError, match="observation_space"):
+        load_checkpoint(path, other)
+    other.close()
+
+
+def test_cloned_policy_walks_ten_steps_on_spejbl_with_the_optimal_gait():
+    """BC alone (0 PPO steps), the robot's configuration: >= 10 half steps without a fall."""
+    config = load_config("spejbl")
+    data = collect(config, config.dataset_episodes, config.dataset_steps, config.dart_sigma, config.seed,
+                   log=lambda *a: None)
+    normalizer = Normalizer.fit(data["obs"])
+    model, vec = _clone(config, data, normalizer)
+    vec.close()
+    result = evaluate(student_function(model.policy), config, normalizer, episodes=1, steps=700, seed=500)
+    s = result["summary"]
+    assert s["falls per episode"] == 0 and s["half steps"] >= 10, s
+
+
+def test_pipeline_quick_mode_writes_its_report(tmp_path):
+    from train.pipeline import main
+
+    main(["--robot", "dany_walker", "--quick", "--out", str(tmp_path)])
+    run = tmp_path / "dany_walker_optimal_quick"
+    table = (run / "evaluation.md").read_text()
+    for name in ("expert", "BC", "BC+DAgger", "BC+DAgger+PPO", "PPO scratch"):
+        assert f"| {name} |" in table
+    for f in ("dataset.npz", "bc.zip", "bc_dagger.zip", "bc_dagger_ppo.zip", "ppo_scratch.zip",
+              "learning_curves.csv", "learning_curves.png", "tracking_and_cop.png", "timings.json"):
+        assert (run / f).stat().st_size > 0, f
+    _, meta = load_dataset(run / "dataset.npz")
+    assert meta["robot"] == "dany_walker" and meta["planner"] == "optimal"

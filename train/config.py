@@ -1,0 +1,102 @@
+"""The training configuration: one dataclass, read from ``train/configs/<robot>.toml``."""
+from __future__ import annotations
+
+import tomllib
+from dataclasses import asdict, dataclass, field, fields, replace
+from pathlib import Path
+
+CONFIG_DIR = Path(__file__).resolve().parent / "configs"
+ENV_IDS = {"spejbl": "biped_envs/SpejblWalk-v0", "planar7": "biped_envs/Planar7Walk-v0",
+           "dany_walker": "biped_envs/DanyWalkerWalk-v0"}
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    robot: str = "spejbl"
+    """Robot name (an env id per robot, see ENV_IDS)."""
+    planner: str = "optimal"
+    """The planner whose gait is tracked and whose expert teaches."""
+    control: str = "pd"
+    """The env's control mode for the student (the expert's action in residual control with the
+    env's feed-forward is identically zero, nothing to learn)."""
+    env_kwargs: dict = field(default_factory=dict)
+    """Further gym.make keywords of the env."""
+    seed: int = 0
+    """Seeds the datasets, the networks, PPO and the evaluation."""
+    dataset_episodes: int = 8
+    """Expert episodes in the dataset (each from a random phase of the reference)."""
+    dataset_steps: int = 600
+    """Control steps per dataset episode (at most)."""
+    dart_sigma: float = 0.01
+    """DART noise: std of the Gaussian added to the executed expert action (action units); the label
+    stays the expert's noise-free action, so the student sees recoveries."""
+    bc_epochs: int = 60
+    """Passes over the (aggregated) dataset per behaviour-cloning fit."""
+    bc_batch_size: int = 256
+    bc_learning_rate: float = 1e-3
+    """Adam step of the behaviour-cloning fit."""
+    dagger_rounds: int = 2
+    """DAgger rounds after the first fit: the student drives, the planner's expert relabels the visited
+    states, the fit is repeated on everything (0: plain BC)."""
+    dagger_steps: int = 1500
+    """Student control steps collected per DAgger round."""
+    net_arch: tuple = (128, 128)
+    """Hidden layers of the actor and of the critic (SB3 ActorCriticPolicy, tanh)."""
+    ppo_timesteps: int = 300_000
+    """PPO environment steps, fine-tuning and from scratch alike (the same budget)."""
+    ppo_n_envs: int = 2
+    """Parallel envs (SubprocVecEnv, spawn) for PPO."""
+    ppo_n_steps: int = 1024
+    """Rollout length per env per PPO update."""
+    ppo_batch_size: int = 256
+    ppo_epochs: int = 5
+    ppo_learning_rate: float = 5e-5
+    """Adam step of the fine-tuning (from scratch: 3e-4)."""
+    ppo_clip_range: float = 0.1
+    ppo_target_kl: float = 0.02
+    ppo_log_std: float = -3.0
+    """log std of the policy's Gaussian when fine-tuning starts (BC's own is far smaller; exploration
+    needs some, the cloned gait tolerates little)."""
+    critic_warmup_timesteps: int = 40_000
+    """Fine-tuning first trains only the critic for this many steps (actor frozen), so that the first
+    policy updates use a value function fitted to the cloned policy instead of a random one."""
+    eval_episodes: int = 3
+    """Evaluation episodes per policy (deterministic actions, random reference phases)."""
+    eval_steps: int = 1200
+    """Control steps per evaluation episode (1200 x 10 ms: about 20 half steps)."""
+
+    @property
+    def env_id(self) -> str:
+        return ENV_IDS[self.robot]
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["net_arch"] = list(self.net_arch)
+        return d
+
+
+QUICK = {"dataset_episodes": 2, "dataset_steps": 200, "bc_epochs": 10, "dagger_rounds": 1, "dagger_steps": 200,
+         "ppo_timesteps": 2048, "ppo_n_steps": 512, "critic_warmup_timesteps": 1024, "eval_episodes": 1,
+         "eval_steps": 200, "net_arch": (64, 64)}
+"""Overrides of ``--quick``: a smoke test of every stage in well under two minutes."""
+
+
+def load_config(robot: str, quick: bool = False, **overrides) -> TrainConfig:
+    """The robot's configuration file, then ``QUICK`` (if asked), then ``overrides``."""
+    if robot not in ENV_IDS:
+        raise ValueError(f"robot must be one of {sorted(ENV_IDS)}, got {robot!r}")
+    path = CONFIG_DIR / f"{robot}.toml"
+    values = tomllib.loads(path.read_text()) if path.exists() else {}
+    names = {f.name for f in fields(TrainConfig)}
+    unknown = set(values) - names
+    if unknown:
+        raise ValueError(f"{path}: unknown key(s) {sorted(unknown)}; the fields are {sorted(names)}")
+    if "net_arch" in values:
+        values["net_arch"] = tuple(values["net_arch"])
+    config = replace(TrainConfig(robot=robot), **values)
+    if quick:
+        config = replace(config, **QUICK)
+    unknown = set(overrides) - names
+    if unknown:
+        raise ValueError(f"unknown override(s) {sorted(unknown)}; the fields are {sorted(names)}")
+    return replace(config, **overrides)

@@ -1,0 +1,106 @@
+"""Expert datasets with DART noise, the fixed observation normalisation, and the env factory.
+
+A dataset holds raw observations (what the expert reads), the expert's noise-free actions (the labels)
+and the actions executed (label + DART noise), with the metadata that made it.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+import biped_envs
+
+
+@dataclass(frozen=True)
+class Normalizer:
+    """Observation normalisation (obs - mean) / std, fixed from the first expert dataset."""
+
+    mean: np.ndarray
+    std: np.ndarray
+
+    @classmethod
+    def fit(cls, obs, floor: float = 1e-3) -> "Normalizer":
+        obs = np.asarray(obs, dtype=np.float64)
+        return cls(obs.mean(axis=0), np.maximum(obs.std(axis=0), floor))
+
+    def __call__(self, obs) -> np.ndarray:
+        return ((np.asarray(obs, dtype=np.float64) - self.mean) / self.std).astype(np.float32)
+
+    def save(self, path) -> None:
+        np.savez(path, mean=self.mean, std=self.std)
+
+    @classmethod
+    def load(cls, path) -> "Normalizer":
+        with np.load(path) as f:
+            return cls(f["mean"], f["std"])
+
+
+class NormalizedObservation(gym.ObservationWrapper):
+    """The env with its observations normalised by a fixed :class:`Normalizer`; ``raw_obs`` keeps the
+    last raw observation (the expert reads it)."""
+
+    def __init__(self, env, normalizer: Normalizer):
+        super().__init__(env)
+        self.normalizer = normalizer
+        space = env.observation_space
+        low, high = normalizer(space.low), normalizer(space.high)
+        self.observation_space = gym.spaces.Box(np.minimum(low, high), np.maximum(low, high), dtype=np.float32)
+        self.raw_obs = None
+
+    def observation(self, obs):
+        self.raw_obs = obs
+        return self.normalizer(obs)
+
+
+def make_env(config, normalizer: Normalizer | None = None, max_episode_steps: int | None = None, **extra):
+    """The config's env (gym.make), normalised if a normaliser is given."""
+    kwargs = dict(config.env_kwargs, control=config.control, planner=config.planner, **extra)
+    if max_episode_steps is not None:
+        kwargs["max_episode_steps"] = max_episode_steps
+    env = gym.make(config.env_id, **kwargs)
+    return env if normalizer is None else NormalizedObservation(env, normalizer)
+
+
+def collect(config, episodes: int, steps: int, dart_sigma: float, seed: int, student=None, normalizer=None,
+            log=print) -> dict:
+    """Roll out the expert (or ``student``, a function of the normalised obs) and label every visited
+    state with the expert's action. The executed action is the expert's (or the student's) plus Gaussian
+    noise of std ``dart_sigma``, clipped to the action space."""
+    env = make_env(config, max_episode_steps=steps)
+    expert = biped_envs.make_expert(env)
+    rng = np.random.default_rng(seed)
+    obs_list, labels, executed, episode = [], [], [], []
+    for e in range(episodes):
+        obs, _ = env.reset(seed=seed + e)
+        for _ in range(steps):
+            label, _ = expert.predict(obs, deterministic=True)
+            act = label if student is None else student(normalizer(obs))
+            act = np.clip(act + dart_sigma * rng.standard_normal(act.shape), -1.0, 1.0).astype(np.float32)
+            obs_list.append(obs)
+            labels.append(label)
+            executed.append(act)
+            episode.append(e)
+            obs, _, term, trunc, _ = env.step(act)
+            if term or trunc:
+                break
+        log(f"  {'expert' if student is None else 'student'} episode {e + 1}/{episodes}: {len(obs_list)} samples")
+    env.close()
+    return {"obs": np.array(obs_list, dtype=np.float32), "actions": np.array(labels, dtype=np.float32),
+            "executed": np.array(executed, dtype=np.float32), "episode": np.array(episode, dtype=np.int64)}
+
+
+def save_dataset(path, data: dict, metadata: dict) -> None:
+    """``.npz`` with the arrays and a ``metadata`` JSON string (robot, planner, env kwargs, seed, ...)."""
+    np.savez_compressed(path, metadata=json.dumps(metadata, sort_keys=True), **data)
+
+
+def load_dataset(path):
+    """(arrays, metadata) of :func:`save_dataset`."""
+    with np.load(Path(path), allow_pickle=False) as f:
+        data = {k: f[k] for k in f.files if k != "metadata"}
+        metadata = json.loads(str(f["metadata"]))
+    return data, metadata

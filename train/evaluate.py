@@ -1,0 +1,61 @@
+"""Evaluation of a policy in the env: distance walked, falls, torque cost per metre, ZMP margin,
+tracking error, return — and the traces the plots need."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def evaluate(policy, config, normalizer, episodes: int, steps: int, seed: int, frames: int = 0) -> dict:
+    """Run ``policy`` (a function of the *normalised* observation, or None for the expert, which reads
+    the raw one) for ``episodes`` episodes of at most ``steps`` control steps, deterministically, from
+    random reference phases seeded by ``seed``. Returns the summary and, for the first episode, traces."""
+    import biped_envs
+
+    from .data import make_env
+
+    env = make_env(config, max_episode_steps=steps, render_mode="rgb_array" if frames else None)
+    expert = biped_envs.make_expert(env) if policy is None else None
+    u = env.unwrapped
+    rows, trace = [], None
+    for e in range(episodes):
+        obs, _ = env.reset(seed=seed + e)
+        x0 = u._frame["hip"][0]
+        total = square = 0.0
+        margins, errors, cop, cop_planned, times, q, q_ref, images = [], [], [], [], [], [], [], []
+        fell = False
+        for k in range(steps):
+            action = expert.predict(obs)[0] if policy is None else policy(normalizer(obs))
+            obs, reward, term, trunc, info = env.step(action)
+            total += reward
+            square += info["torque_square_integral"]
+            margins.append(np.nan if info["zmp_margin"] is None else info["zmp_margin"])
+            errors.append(info["q_error"])
+            if e == 0:
+                n = u.robot.n_joints
+                times.append(u.t)
+                q.append(obs[:n].astype(float))
+                q_ref.append(u.gait.sample(np.array([u.t]))[0][0])
+                cop.append(np.full(2, np.nan) if info["zmp"] is None else info["zmp"])
+                planned = u.gait.zmp_in_sole(np.array([u.t]))[0]
+                cop_planned.append(planned[[2, 1]])
+                if k < frames:
+                    images.append(env.render())
+            if term or trunc:
+                fell = bool(term)
+                break
+        distance = float(info["hip_centre"][0] - x0)
+        margins = np.array(margins)
+        rows.append({"return": total, "steps": k + 1, "distance [m]": distance, "fell": fell,
+                     "half steps": (k + 1) * u.dt / u.gait.half_period,
+                     "J_r [N^2 m s]": square / distance if distance > 1e-3 else float("inf"),
+                     "ZMP margin mean [mm]": 1e3 * float(np.nanmean(margins)) if np.any(np.isfinite(margins)) else float("nan"),
+                     "ZMP margin min [mm]": 1e3 * float(np.nanmin(margins)) if np.any(np.isfinite(margins)) else float("nan"),
+                     "joint rms error [rad]": float(np.sqrt(np.mean(np.square(errors))))})
+        if e == 0:
+            trace = {"times": np.array(times), "q": np.array(q), "q_ref": np.array(q_ref),
+                     "cop": np.array(cop), "frames": images}
+    env.close()
+    summary = {key: float(np.mean([r[key] for r in rows])) for key in rows[0] if key != "fell"}
+    summary["falls per episode"] = float(np.mean([r["fell"] for r in rows]))
+    summary["ZMP margin min [mm]"] = float(np.min([r["ZMP margin min [mm]"] for r in rows]))
+    return {"summary": summary, "episodes": rows, "trace": trace}

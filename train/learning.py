@@ -1,0 +1,171 @@
+"""Behaviour cloning into the SB3 policy that PPO trains, DAgger, and PPO fine-tuning with a critic
+warm-up; PPO from scratch with the same budget; checkpoints.
+
+The student *is* ``model.policy`` of a :class:`stable_baselines3.PPO` (an ``ActorCriticPolicy``): BC fits
+its Gaussian actor to the expert's actions by maximum likelihood, and PPO continues from those weights.
+"""
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+from .data import Normalizer, make_env
+
+
+def _env_factory(config, normalizer, rank):
+    def make():
+        env = Monitor(make_env(config, normalizer))
+        env.reset(seed=config.seed + 1000 * (rank + 1))
+        return env
+    return make
+
+
+def make_vec_env(config, normalizer, n_envs: int | None = None):
+    """PPO's vector env: ``n_envs`` normalised envs, in subprocesses (spawn) when more than one."""
+    n = config.ppo_n_envs if n_envs is None else n_envs
+    factories = [_env_factory(config, normalizer, i) for i in range(n)]
+    return SubprocVecEnv(factories, start_method="spawn") if n > 1 else DummyVecEnv(factories)
+
+
+def new_model(config, vec_env, learning_rate: float | None = None, seed: int | None = None) -> PPO:
+    """The PPO model whose ``policy`` is the student."""
+    torch.manual_seed(config.seed if seed is None else seed)
+    arch = list(config.net_arch)
+    return PPO("MlpPolicy", vec_env, learning_rate=config.ppo_learning_rate if learning_rate is None else learning_rate,
+               n_steps=config.ppo_n_steps, batch_size=config.ppo_batch_size, n_epochs=config.ppo_epochs,
+               clip_range=config.ppo_clip_range, target_kl=config.ppo_target_kl, seed=config.seed if seed is None else seed,
+               policy_kwargs={"net_arch": {"pi": arch, "vf": arch}, "activation_fn": torch.nn.Tanh},
+               device="cpu", verbose=0)
+
+
+def behaviour_cloning(policy, obs, actions, epochs: int, batch_size: int, learning_rate: float, seed: int,
+                      log=print) -> list:
+    """Fit the policy's actor (mean and log std) to (normalised obs, expert action) pairs by maximum
+    likelihood; returns the mean loss per epoch. Deterministic for a seed (one thread)."""
+    torch.manual_seed(seed)
+    rng = np.random.default_rng(seed)
+    obs_t = torch.as_tensor(obs, dtype=torch.float32)
+    act_t = torch.as_tensor(actions, dtype=torch.float32)
+    params = [p for name, p in policy.named_parameters() if not name.startswith(("value_net", "mlp_extractor.value_net"))]
+    optimizer = torch.optim.Adam(params, lr=learning_rate)
+    policy.set_training_mode(True)
+    history = []
+    started = time.perf_counter()
+    for epoch in range(epochs):
+        order = rng.permutation(len(obs_t))
+        total = 0.0
+        for start in range(0, len(order), batch_size):
+            idx = torch.as_tensor(order[start:start + batch_size])
+            distribution = policy.get_distribution(obs_t[idx])
+            loss = -distribution.log_prob(act_t[idx]).mean()
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            total += float(loss.detach()) * len(idx)
+        history.append(total / len(order))
+        if epoch % max(1, epochs // 5) == 0 or epoch == epochs - 1:
+            with torch.no_grad():
+                mse = float(((policy.get_distribution(obs_t).distribution.mean - act_t) ** 2).mean())
+            log(f"  BC epoch {epoch + 1}/{epochs}: NLL {history[-1]:.3f}, action MSE {mse:.2e} "
+                f"({time.perf_counter() - started:.1f} s)")
+    policy.set_training_mode(False)
+    return history
+
+
+def student_function(policy):
+    """Deterministic action of the policy for one normalised observation."""
+    def act(obs):
+        action, _ = policy.predict(obs, deterministic=True)
+        return action
+    return act
+
+
+class LearningCurve(BaseCallback):
+    """Mean episode return and length of the last episodes after every rollout: rows (timesteps, return,
+    length), printed as progress."""
+
+    def __init__(self, label: str, total: int, log=print):
+        super().__init__()
+        self.label, self.total, self.log = label, total, log
+        self.rows = []
+        self.started = time.perf_counter()
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        buffer = self.model.ep_info_buffer
+        if buffer:
+            ret = float(np.mean([e["r"] for e in buffer]))
+            length = float(np.mean([e["l"] for e in buffer]))
+        else:
+            ret = length = float("nan")
+        self.rows.append((int(self.model.num_timesteps), ret, length))
+        fps = self.model.num_timesteps / max(time.perf_counter() - self.started, 1e-9)
+        self.log(f"  {self.label}: {self.model.num_timesteps}/{self.total} steps, episode return {ret:.1f}, "
+                 f"length {length:.0f} ({fps:.0f} steps/s)")
+
+
+def _actor_parameters(policy):
+    return [p for name, p in policy.named_parameters()
+            if name.startswith(("mlp_extractor.policy_net", "action_net", "log_std"))]
+
+
+def finetune(model: PPO, config, log=print) -> list:
+    """PPO from the cloned policy: log std set to ``ppo_log_std``, the critic warmed up alone for
+    ``critic_warmup_timesteps`` (actor frozen), then PPO on everything for the rest of the budget."""
+    with torch.no_grad():
+        model.policy.log_std.fill_(config.ppo_log_std)
+    curve = LearningCurve("PPO fine-tuning", config.ppo_timesteps, log)
+    warmup = min(config.critic_warmup_timesteps, config.ppo_timesteps)
+    actor = _actor_parameters(model.policy)
+    for p in actor:
+        p.requires_grad_(False)
+    if warmup > 0:
+        model.learn(warmup, callback=curve, reset_num_timesteps=True)
+    for p in actor:
+        p.requires_grad_(True)
+    remaining = config.ppo_timesteps - model.num_timesteps
+    if remaining > 0:
+        model.learn(remaining, callback=curve, reset_num_timesteps=warmup == 0)
+    return curve.rows
+
+
+def from_scratch(model: PPO, config, log=print) -> list:
+    curve = LearningCurve("PPO from scratch", config.ppo_timesteps, log)
+    model.learn(config.ppo_timesteps, callback=curve)
+    return curve.rows
+
+
+# ---------------------------------------------------------------------- checkpoints
+def save_checkpoint(model: PPO, normalizer: Normalizer, config, path) -> Path:
+    """``<path>.zip`` (SB3), ``<path>.normalizer.npz`` and ``<path>.json`` (the config)."""
+    path = Path(path)
+    model.save(path.with_suffix(".zip"))
+    normalizer.save(path.with_suffix(".normalizer.npz"))
+    path.with_suffix(".json").write_text(json.dumps(config.to_dict(), indent=1, sort_keys=True))
+    return path.with_suffix(".zip")
+
+
+def load_checkpoint(path, env=None):
+    """(model, normalizer) of :func:`save_checkpoint`. With ``env`` (a vector env or an env), its spaces
+    must be the checkpoint's: a mismatch raises ValueError naming both."""
+    path = Path(path)
+    normalizer = Normalizer.load(path.with_suffix(".normalizer.npz"))
+    model = PPO.load(path.with_suffix(".zip"), device="cpu")
+    if env is not None:
+        for name in ("observation_space", "action_space"):
+            ours, theirs = getattr(model, name), getattr(env, name)
+            if ours != theirs:
+                raise ValueError(f"checkpoint {path.with_suffix('.zip')} was trained with {name} {ours}, "
+                                 f"the env has {theirs}")
+        model.set_env(env if hasattr(env, "num_envs") else DummyVecEnv([lambda: env]))
+    return model, normalizer

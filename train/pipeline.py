@@ -1,0 +1,198 @@
+"""The whole learning pipeline, top down: plan -> expert check -> dataset -> BC (+DAgger) -> PPO ->
+evaluation report.
+
+    python -m train.pipeline --robot spejbl --planner optimal [--quick] [--out runs]
+
+Writes ``runs/<robot>_<planner>[_quick]/``: ``config.json``, ``dataset.npz`` (expert rollouts with
+DART noise and metadata), checkpoints ``bc``, ``bc_dagger``, ``bc_dagger_ppo``, ``ppo_scratch`` (SB3
+``.zip`` + normaliser + config), ``learning_curves.csv`` / ``.png``, ``evaluation.md`` / ``.csv``, CoP
+and joint-tracking plots and a GIF of the fine-tuned policy, and ``timings.json``. Hyperparameters come
+from ``train/configs/<robot>.toml``.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+
+def run(config, out: Path, log=print) -> dict:
+    import torch
+
+    from .data import Normalizer, collect, make_env, save_dataset
+    from .evaluate import evaluate
+    from .learning import (behaviour_cloning, finetune, from_scratch, make_vec_env, new_model, save_checkpoint,
+                           student_function)
+
+    torch.set_num_threads(1)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.json").write_text(json.dumps(config.to_dict(), indent=1, sort_keys=True))
+    timings, started = {}, time.perf_counter()
+
+    def stage(name):
+        timings[name] = time.perf_counter() - stage.t0
+        stage.t0 = time.perf_counter()
+        log(f"[{time.perf_counter() - started:6.0f} s] {name} done")
+    stage.t0 = time.perf_counter()
+
+    log(f"== plan: the {config.planner} gait of {config.robot}")
+    env = make_env(config)
+    gait = env.unwrapped.gait
+    log(f"  half period {gait.half_period:.3f} s, step {gait.step_length:.3f} m, speed {gait.speed:.3f} m/s")
+    env.close()
+    stage("plan")
+
+    log("== expert check")
+    expert_eval = evaluate(None, config, None, config.eval_episodes, config.eval_steps, config.seed + 500)
+    log(f"  expert: {expert_eval['summary']['half steps']:.1f} half steps, falls {expert_eval['summary']['falls per episode']:.2f}")
+    stage("expert check")
+
+    log("== dataset: expert rollouts with DART noise")
+    data = collect(config, config.dataset_episodes, config.dataset_steps, config.dart_sigma, config.seed, log=log)
+    save_dataset(out / "dataset.npz", data, {"robot": config.robot, "planner": config.planner, "control": config.control,
+                                            "env_kwargs": config.env_kwargs, "seed": config.seed,
+                                            "dart_sigma": config.dart_sigma, "env_id": config.env_id})
+    normalizer = Normalizer.fit(data["obs"])
+    stage("dataset")
+
+    log("== behaviour cloning into the PPO policy")
+    vec_env = make_vec_env(config, normalizer)
+    model = new_model(config, vec_env)
+    obs_all, act_all = normalizer(data["obs"]), data["actions"]
+    bc_started = time.perf_counter()
+    behaviour_cloning(model.policy, obs_all, act_all, config.bc_epochs, config.bc_batch_size,
+                      config.bc_learning_rate, config.seed, log=log)
+    timings["bc fit"] = time.perf_counter() - bc_started
+    save_checkpoint(model, normalizer, config, out / "bc")
+    bc_eval = evaluate(student_function(model.policy), config, normalizer, config.eval_episodes, config.eval_steps,
+                       config.seed + 500)
+    stage("bc")
+
+    for r in range(config.dagger_rounds):
+        log(f"== DAgger round {r + 1}/{config.dagger_rounds}: the student drives, the expert relabels")
+        visited = collect(config, 1, config.dagger_steps, 0.0, config.seed + 100 * (r + 1),
+                          student=student_function(model.policy), normalizer=normalizer, log=log)
+        obs_all = np.concatenate([obs_all, normalizer(visited["obs"])])
+        act_all = np.concatenate([act_all, visited["actions"]])
+        behaviour_cloning(model.policy, obs_all, act_all, config.bc_epochs, config.bc_batch_size,
+                          config.bc_learning_rate, config.seed + r + 1, log=log)
+    save_checkpoint(model, normalizer, config, out / "bc_dagger")
+    dagger_eval = evaluate(student_function(model.policy), config, normalizer, config.eval_episodes,
+                           config.eval_steps, config.seed + 500)
+    stage("dagger")
+
+    log("== PPO fine-tuning from the cloned policy (critic warm-up first)")
+    ppo_started = time.perf_counter()
+    finetune_curve = finetune(model, config, log=log)
+    timings["ppo fine-tuning steps/s"] = config.ppo_timesteps / (time.perf_counter() - ppo_started)
+    save_checkpoint(model, normalizer, config, out / "bc_dagger_ppo")
+    ppo_eval = evaluate(student_function(model.policy), config, normalizer, config.eval_episodes, config.eval_steps,
+                        config.seed + 500, frames=150)
+    vec_env.close()
+    stage("ppo fine-tuning")
+
+    log("== PPO from scratch, the same budget")
+    vec_env = make_vec_env(config, normalizer)
+    scratch = new_model(config, vec_env, learning_rate=3e-4, seed=config.seed + 7)
+    scratch_curve = from_scratch(scratch, config, log=log)
+    save_checkpoint(scratch, normalizer, config, out / "ppo_scratch")
+    scratch_eval = evaluate(student_function(scratch.policy), config, normalizer, config.eval_episodes,
+                            config.eval_steps, config.seed + 500)
+    vec_env.close()
+    stage("ppo from scratch")
+
+    results = {"expert": expert_eval, "BC": bc_eval, "BC+DAgger": dagger_eval, "BC+DAgger+PPO": ppo_eval,
+               "PPO scratch": scratch_eval}
+    write_report(out, config, results, {"BC+DAgger+PPO": finetune_curve, "PPO scratch": scratch_curve})
+    stage("report")
+    timings["total"] = time.perf_counter() - started
+    (out / "timings.json").write_text(json.dumps(timings, indent=1))
+    log(f"== done in {timings['total']:.0f} s: {out}")
+    return {name: r["summary"] for name, r in results.items()}
+
+
+def write_report(out: Path, config, results: dict, curves: dict) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    keys = list(next(iter(results.values()))["summary"].keys())
+    with open(out / "evaluation.csv", "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["policy"] + keys)
+        for name, r in results.items():
+            writer.writerow([name] + [r["summary"][k] for k in keys])
+    lines = [f"# Evaluation: {config.robot} / {config.planner}, {config.control} control",
+             "", f"{config.eval_episodes} episodes of up to {config.eval_steps} control steps each, deterministic "
+             f"actions; PPO budget {config.ppo_timesteps} steps.", "",
+             "| policy | " + " | ".join(keys) + " |", "|---|" + "---|" * len(keys)]
+    for name, r in results.items():
+        lines.append(f"| {name} | " + " | ".join(f"{r['summary'][k]:.4g}" for k in keys) + " |")
+    (out / "evaluation.md").write_text("\n".join(lines) + "\n")
+
+    with open(out / "learning_curves.csv", "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["run", "timesteps", "episode return", "episode length"])
+        for name, rows in curves.items():
+            for row in rows:
+                writer.writerow([name, *row])
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for name, rows in curves.items():
+        if rows:
+            rows = np.array(rows, dtype=float)
+            ax.plot(rows[:, 0], rows[:, 1], label=name)
+    ax.set(xlabel="environment steps", ylabel="mean episode return (training)", title=f"{config.robot}: learning curves")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "learning_curves.png", dpi=90)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    for name, r in results.items():
+        tr = r["trace"]
+        if tr is None or len(tr["times"]) == 0:
+            continue
+        ax[0].plot(tr["times"], 1e3 * np.sqrt(np.mean((tr["q"] - tr["q_ref"]) ** 2, axis=1)), lw=1, label=name)
+        ax[1].plot(tr["cop"][:, 0], tr["cop"][:, 1], ".", ms=1.5, label=name)
+    ax[0].set(xlabel="t [s]", ylabel="joint rms tracking error [mrad]", title="joint tracking")
+    ax[1].set(xlabel="world x [m]", ylabel="world y [m]", title="measured CoP")
+    ax[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "tracking_and_cop.png", dpi=90)
+    plt.close(fig)
+
+    frames = results["BC+DAgger+PPO"]["trace"]["frames"]
+    if frames:
+        from PIL import Image
+
+        images = [Image.fromarray(f) for f in frames[::2]]
+        images[0].save(out / "bc_dagger_ppo.gif", save_all=True, append_images=images[1:], duration=40, loop=0)
+
+
+def main(argv=None) -> None:
+    from .config import load_config
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--robot", default="spejbl")
+    parser.add_argument("--planner", default="optimal")
+    parser.add_argument("--quick", action="store_true", help="a smoke test of every stage (< 2 minutes)")
+    parser.add_argument("--out", default="runs", help="parent folder of the run")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    config = load_config(args.robot, quick=args.quick, planner=args.planner, seed=args.seed)
+    name = f"{config.robot}_{config.planner}" + ("_quick" if args.quick else "")
+    summaries = run(config, Path(args.out) / name)
+    print((Path(args.out) / name / "evaluation.md").read_text())
+    del summaries
+
+
+if __name__ == "__main__":
+    main()
