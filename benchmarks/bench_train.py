@@ -1,11 +1,12 @@
-"""Training throughput: PPO env steps/s with 2 subprocess envs against one env in the same process,
-and the behaviour-cloning wall time.
+"""Training throughput: PPO env steps/s with 2 subprocess envs against the env's own single-process
+throughput (a bare env.step loop) and against PPO on one env in the process; the BC wall time.
 
     python benchmarks/bench_train.py [--steps 8192]
 
-Both runs train the same configuration (SPEJBL, pd control, the pipeline's PPO settings) for the same
-number of env steps; the ratio is (2-worker steps/s) / (single-process steps/s). BC: the pipeline's fit
-on its expert dataset (8 x 600 samples, 60 epochs).
+Both PPO runs train the same configuration (SPEJBL, pd control, the pipeline's PPO settings) for the
+same number of env steps. The env's single-process throughput: the same env stepped with the expert's
+(tabulated) actions, no learning. BC: the pipeline's fit on its expert dataset (8 x 600 samples, 60
+epochs).
 """
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import torch  # noqa: E402
 
 from train.config import load_config  # noqa: E402
-from train.data import Normalizer, collect  # noqa: E402
+from train.data import Normalizer, collect, make_env  # noqa: E402
 from train.learning import behaviour_cloning, make_vec_env, new_model  # noqa: E402
 
 
@@ -50,11 +51,23 @@ def main() -> None:
                       config.bc_batch_size, config.bc_learning_rate, 0, log=lambda *a: None)
     bc_time = time.perf_counter() - t0
     vec.close()
+    env = make_env(config, normalizer)
+    env.reset(seed=0)
+    actions = data["executed"]
+    t0 = time.perf_counter()
+    for k in range(args.steps):
+        _, _, term, trunc, _ = env.step(actions[k % len(actions)])
+        if term or trunc:
+            env.reset()
+    env_rate = args.steps / (time.perf_counter() - t0)
+    env.close()
     one = ppo_rate(config, normalizer, 1, args.steps)
     two = ppo_rate(config, normalizer, 2, args.steps)
     print(f"expert dataset: {len(data['obs'])} samples in {collect_time:.1f} s")
     print(f"BC fit: {config.bc_epochs} epochs in {bc_time:.1f} s")
-    print(f"PPO steps/s: 1 env in process {one:.0f}, 2 subprocess envs {two:.0f}, ratio {two / one:.2f}")
+    print(f"env.step alone, one process: {env_rate:.0f} steps/s")
+    print(f"PPO steps/s: 1 env in process {one:.0f}, 2 subprocess envs {two:.0f}")
+    print(f"ratios: PPO 2 envs / env alone {two / env_rate:.2f}, PPO 2 envs / PPO 1 env {two / one:.2f}")
 
 
 if __name__ == "__main__":

@@ -50,14 +50,16 @@ class TrainConfig:
     """Rollout length per env per PPO update."""
     ppo_batch_size: int = 256
     ppo_epochs: int = 5
-    ppo_learning_rate: float = 5e-5
+    ppo_learning_rate: float = 2e-5
     """Adam step of the fine-tuning (from scratch: 3e-4)."""
     ppo_clip_range: float = 0.1
     ppo_target_kl: float = 0.02
-    ppo_log_std: float = -3.0
+    ppo_log_std: float = -5.0
     """log std of the policy's Gaussian when fine-tuning starts (BC's own is far smaller; exploration
-    needs some, the cloned gait tolerates little)."""
-    critic_warmup_timesteps: int = 40_000
+    needs some, the cloned gait tolerates little: at -3, std 0.05, the training episodes fell within
+    80 steps and the fine-tuned policy lost its gait; at -5, std 0.007 — the DART noise the expert
+    walks under — they run to the time limit)."""
+    critic_warmup_timesteps: int = 20_000
     """Fine-tuning first trains only the critic for this many steps (actor frozen), so that the first
     policy updates use a value function fitted to the cloned policy instead of a random one."""
     eval_episodes: int = 3

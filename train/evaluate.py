@@ -8,8 +8,11 @@ import numpy as np
 def evaluate(policy, config, normalizer, episodes: int, steps: int, seed: int, frames: int = 0) -> dict:
     """Run ``policy`` (a function of the *normalised* observation, or None for the expert, which reads
     the raw one) for ``episodes`` episodes of at most ``steps`` control steps, deterministically, from
-    random reference phases seeded by ``seed``. Returns the summary and, for the first episode, traces."""
+    random reference phases seeded by ``seed``. Returns the summary and, for the first episode, traces
+    (joint tracking; the measured and planned CoP (forward, lateral) [m] in the stance sole, NaN off
+    single support)."""
     import biped_envs
+    from biped_envs.expert_report import _cop_in_sole as cop_in_sole
 
     from .data import make_env
 
@@ -35,9 +38,10 @@ def evaluate(policy, config, normalizer, episodes: int, steps: int, seed: int, f
                 times.append(u.t)
                 q.append(obs[:n].astype(float))
                 q_ref.append(u.gait.sample(np.array([u.t]))[0][0])
-                cop.append(np.full(2, np.nan) if info["zmp"] is None else info["zmp"])
-                planned = u.gait.zmp_in_sole(np.array([u.t]))[0]
-                cop_planned.append(planned[[2, 1]])
+                leg = int(u.gait.stance_leg(np.array(u.t)))
+                measured, planned = cop_in_sole(u, info, u.t, leg)
+                cop.append(measured)
+                cop_planned.append(planned)
                 if k < frames:
                     images.append(env.render())
             if term or trunc:
@@ -53,7 +57,7 @@ def evaluate(policy, config, normalizer, episodes: int, steps: int, seed: int, f
                      "joint rms error [rad]": float(np.sqrt(np.mean(np.square(errors))))})
         if e == 0:
             trace = {"times": np.array(times), "q": np.array(q), "q_ref": np.array(q_ref),
-                     "cop": np.array(cop), "frames": images}
+                     "cop_in_sole": np.array(cop), "cop_planned_in_sole": np.array(cop_planned), "frames": images}
     env.close()
     summary = {key: float(np.mean([r[key] for r in rows])) for key in rows[0] if key != "fell"}
     summary["falls per episode"] = float(np.mean([r["fell"] for r in rows]))

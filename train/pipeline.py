@@ -117,6 +117,30 @@ def run(config, out: Path, log=print) -> dict:
     return {name: r["summary"] for name, r in results.items()}
 
 
+def report_only(config, out: Path, log=print) -> dict:
+    """Re-evaluate the four checkpoints of a finished run and the expert, and rewrite its report (the
+    learning curves are read back from ``learning_curves.csv``)."""
+    import torch
+
+    from .evaluate import evaluate
+    from .learning import load_checkpoint, student_function
+
+    torch.set_num_threads(1)
+    results = {"expert": evaluate(None, config, None, config.eval_episodes, config.eval_steps, config.seed + 500)}
+    for name, file in (("BC", "bc"), ("BC+DAgger", "bc_dagger"), ("BC+DAgger+PPO", "bc_dagger_ppo"),
+                       ("PPO scratch", "ppo_scratch")):
+        model, normalizer = load_checkpoint(out / file)
+        results[name] = evaluate(student_function(model.policy), config, normalizer, config.eval_episodes,
+                                 config.eval_steps, config.seed + 500, frames=150 if name == "BC+DAgger+PPO" else 0)
+        log(f"  evaluated {name}")
+    curves = {}
+    with open(out / "learning_curves.csv") as f:
+        for row in list(csv.reader(f))[1:]:
+            curves.setdefault(row[0], []).append(tuple(float(v) for v in row[1:]))
+    write_report(out, config, results, curves)
+    return {name: r["summary"] for name, r in results.items()}
+
+
 def write_report(out: Path, config, results: dict, curves: dict) -> None:
     import matplotlib
 
@@ -160,9 +184,13 @@ def write_report(out: Path, config, results: dict, curves: dict) -> None:
         if tr is None or len(tr["times"]) == 0:
             continue
         ax[0].plot(tr["times"], 1e3 * np.sqrt(np.mean((tr["q"] - tr["q_ref"]) ** 2, axis=1)), lw=1, label=name)
-        ax[1].plot(tr["cop"][:, 0], tr["cop"][:, 1], ".", ms=1.5, label=name)
+        ax[1].plot(tr["times"], 1e3 * tr["cop_in_sole"][:, 0], ".", ms=1.5, label=name)
+    reference = results["expert"]["trace"]  # every policy starts from the same seeded phase
+    ax[1].plot(reference["times"], 1e3 * reference["cop_planned_in_sole"][:, 0], "k-", lw=0.8, label="planned")
+    ax[1].set_xlim(reference["times"][0], reference["times"][0] + 3.0)
     ax[0].set(xlabel="t [s]", ylabel="joint rms tracking error [mrad]", title="joint tracking")
-    ax[1].set(xlabel="world x [m]", ylabel="world y [m]", title="measured CoP")
+    ax[1].set(xlabel="t [s]", ylabel="CoP forward in the stance sole [mm] (toe 0)",
+              title="CoP in the sole, single support (first 3 s)")
     ax[0].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "tracking_and_cop.png", dpi=90)
@@ -185,11 +213,13 @@ def main(argv=None) -> None:
     parser.add_argument("--quick", action="store_true", help="a smoke test of every stage (< 2 minutes)")
     parser.add_argument("--out", default="runs", help="parent folder of the run")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--report-only", action="store_true",
+                        help="re-evaluate the checkpoints of a finished run and rewrite its report")
     args = parser.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     config = load_config(args.robot, quick=args.quick, planner=args.planner, seed=args.seed)
     name = f"{config.robot}_{config.planner}" + ("_quick" if args.quick else "")
-    summaries = run(config, Path(args.out) / name)
+    summaries = (report_only if args.report_only else run)(config, Path(args.out) / name)
     print((Path(args.out) / name / "evaluation.md").read_text())
     del summaries
 
