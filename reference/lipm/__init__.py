@@ -1,0 +1,8 @@
+"""The linear-pendulum pattern generators of Al-Shuka, Corves, Vanderborght & Zhu (2019): CoG motion
+with a double-support phase (methods 1-3, section 1.1.1). Foot trajectories, inverse kinematics and the
+ZMP compensation (sections 1.1.2-1.2.4) follow with the planner issue."""
+from .cog import (CogTrajectory, cog_trajectory, double_support_duration, eq_1_16, friction_satisfied,
+                  rho_for_double_support)
+
+__all__ = ["CogTrajectory", "cog_trajectory", "double_support_duration", "eq_1_16", "friction_satisfied",
+           "rho_for_double_support"]
