@@ -3,7 +3,8 @@
     python benchmarks/bench_expert.py [--steps 1000]
 
 For each env and control mode, one rollout driven by the expert; the time spent in ``expert.predict``
-and in ``env.step`` are measured separately over the same steps (resets excluded). Slowdown =
+and in ``env.step`` are measured separately over the same steps (resets excluded), medians of
+``--repeats`` rollouts. Slowdown =
 (step + predict) / step; the expert issue requires <= 1.30. The expert's feed-forward (the planner's
 inverse dynamics) is tabulated when the expert is made; its construction time is printed too.
 """
@@ -47,11 +48,13 @@ def measure(env_id, control, steps):
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=1000)
+    parser.add_argument("--repeats", type=int, default=3, help="rollouts per row; the medians are printed")
     args = parser.parse_args()
     print(f"{'env':<32} {'control':<9} {'predict [us]':>13} {'step [us]':>10} {'slowdown':>9} {'build [ms]':>11}")
     for env_id in IDS:
         for control in ("residual", "pd", "torque"):
-            p, s, b = measure(env_id, control, args.steps)
+            p, s, b = (float(np.median(x)) for x in zip(*(measure(env_id, control, args.steps)
+                                                           for _ in range(args.repeats))))
             print(f"{env_id:<32} {control:<9} {1e6 * p:>13.1f} {1e6 * s:>10.1f} {(p + s) / s:>9.3f} {1e3 * b:>11.1f}")
 
 

@@ -61,9 +61,8 @@ def run_expert(robot: str, planner: str = "optimal", half_steps: int = 24, seed:
     """Run the expert for ``half_steps`` half steps (or until it falls) and record it."""
     import biped_envs
 
-    steps = int(np.ceil(half_steps * 0.58 / 0.01)) + 1
     env = gym.make(ENV_IDS[robot], planner=planner, control="residual", reference_state_init=False,
-                   reset_noise_scale=0.0, max_episode_steps=10 * steps, render_mode="rgb_array" if gif_steps else None)
+                   reset_noise_scale=0.0, max_episode_steps=10 ** 7, render_mode="rgb_array" if gif_steps else None)
     u = env.unwrapped
     gait = u.gait
     steps = int(np.ceil(half_steps * gait.half_period / u.dt))

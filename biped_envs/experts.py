@@ -7,7 +7,7 @@ gain table and the control mode. Per control mode:
 | control | expert action |
 |---|---|
 | ``residual`` | 0 when the env adds the planned torques (its PD on the reference plus the inverse-dynamics feed-forward is the expert's law, run at every physics step); otherwise the residual that puts the planned torque into the PD, Kp^-1 tau_ff / residual_scale |
-| ``pd`` | the joint targets q_des = q_ref + Kp^-1 (Kd qd_ref + tau_ff) that make the env's PD towards q_des equal PD on the reference plus the feed-forward |
+| ``pd`` | the joint targets q_des = q_ref + Kp^-1 (Kd qd_ref + tau_ff) that make the env's PD towards q_des equal PD on the reference plus the feed-forward at the step's first substep (the targets are held over the step; a step that mixed two stance legs would mix two gain regimes, which the env's control-step grid avoids for the shipped gaits) |
 | ``torque`` | tau_ff + PD on the reference, evaluated once per control step (held over the substeps), at a bandwidth stable at the control step: ``torque_frequency`` |
 
 The feed-forward is the planner's inverse dynamics with the stance foot flat (Tlalolini section 2.3,
@@ -41,7 +41,9 @@ class PlannerExpert:
         self.env_feedforward = bool(env.feedforward)
         self._env_frequency, self._env_damping = env.pd_frequency, env.pd_damping
         self._gain_table, self._gain_rows = env._gain_table.copy(), env._gain_rows
-        self._kp_inverse = np.linalg.inv(self._gain_table[:, :, :env.robot.n_joints])
+        # Kp^-1 per gain row, for the modes that encode the planned torque in the PD's set point
+        needs_inverse = self.control == "pd" or (self.control == "residual" and not self.env_feedforward)
+        self._kp_inverse = np.linalg.inv(self._gain_table[:, :, :env.robot.n_joints]) if needs_inverse else None
         self._mid = 0.5 * (self.robot.upper_limits + self.robot.lower_limits)
         self._half = 0.5 * (self.robot.upper_limits - self.robot.lower_limits)
         if not (np.isfinite(torque_frequency) and 0 < torque_frequency < 0.25 / env.dt):
@@ -57,11 +59,13 @@ class PlannerExpert:
     # ------------------------------------------------------------------ helpers
     def reference_time(self, obs) -> float:
         """Reference time [s] modulo the period at which the observation was taken (its gait phase is
-        the one of the next control step)."""
+        the one of the next control step), snapped to the control-step grid the env's episodes run on
+        (the float32 phase alone is off by up to 1e-7 s, enough to pick the wrong side of a switch)."""
         n = self.n
         s, c = float(obs[2 * n + 13]), float(obs[2 * n + 14])
         phase = (math.atan2(s, c) / (2 * math.pi)) % 1.0
-        return (phase * self.gait.period - self.dt) % self.gait.period
+        t = (phase * self.gait.period - self.dt) % self.gait.period
+        return (round(t / self.dt) * self.dt) % self.gait.period
 
     def _feedforward(self, t) -> np.ndarray:
         i = int(round(t / self.gait.period * len(self._tau_table))) % len(self._tau_table)
@@ -71,12 +75,13 @@ class PlannerExpert:
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
         """(action, None) for one observation (obs_dim,) or a batch (k, obs_dim), like an SB3 model."""
         obs = np.asarray(obs, dtype=np.float64)
-        if obs.ndim == 2:
-            actions = np.stack([self._act(o) for o in obs])
-            return actions.astype(np.float32), None
-        if obs.shape != self.observation_space.shape:
+        if obs.shape[-1:] != self.observation_space.shape or obs.ndim not in (1, 2):
             raise ValueError(f"obs must have shape {self.observation_space.shape} or (k, {self.observation_space.shape[0]}),"
                              f" got {obs.shape}")
+        if not np.all(np.isfinite(obs)):
+            raise ValueError("obs must be finite")
+        if obs.ndim == 2:
+            return np.stack([self._act(o) for o in obs]).astype(np.float32), None
         return self._act(obs).astype(np.float32), None
 
     def _act(self, obs) -> np.ndarray:

@@ -90,6 +90,11 @@ class BipedWalkEnv(gym.Env):
     Every entry has finite bounds in ``observation_space`` (joint speeds: 10x their limits); a value
     beyond them, or a non-finite one, ends the episode as diverged and is clipped into the space.
 
+    ``info`` also holds the measured ZMP (``zmp``, world x, y [m] or None), the ``support_polygon``
+    (k, 2) and ``zmp_margin`` [m], ``foot_forces`` [N], ``hip_centre`` [m], ``q_error`` (rms [rad]),
+    ``torso_tilt`` [rad], ``torques`` (the last substep's [N m]), ``torque_square_integral`` (sum over
+    the substeps of tau^T tau dt [N^2 m^2 s]) and the termination flags.
+
     ## Episode end
     ``terminated`` when the robot falls (hip height below ``fall_height`` x its reference, or torso
     tilt — the angle between its upright axis and the reference torso's — above ``fall_tilt``), a non-foot link touches the ground, or the simulation diverges
@@ -102,7 +107,8 @@ class BipedWalkEnv(gym.Env):
     solves at construction, 3-30 s, cached per process), ``control``,
     ``sim_timestep`` [s], ``frame_skip`` (physics steps per action), ``reset_noise_scale`` (uniform joint
     noise [rad] and rate noise [rad/s] x this), ``reference_state_init`` (start at a random phase of the
-    reference; the reset noise is redrawn if it would put the swing sole into the ground, and the root is
+    reference, on the control-step grid; the reset noise is redrawn if it would put the swing sole into
+    the ground — except at the very start of a half step, where the swing sole is on it —, and the root is
     placed so that the stance foot lies still on its footprint), ``residual_scale`` [rad],
     ``pd_frequency`` [rad/s] (registered: 40 for the 3D robots, 20 for planar7), ``pd_damping``,
     ``stance_ankle_gain``, ``fall_height``,
@@ -141,6 +147,20 @@ class BipedWalkEnv(gym.Env):
             raise ValueError(f"sim_timestep must be in (0, 0.02] s, got {sim_timestep!r}")
         if int(frame_skip) != frame_skip or frame_skip < 1:
             raise ValueError(f"frame_skip must be a positive integer, got {frame_skip!r}")
+        for name, value, low, high in (("residual_scale", residual_scale, 0.0, np.inf),
+                                       ("reset_noise_scale", reset_noise_scale, 0.0, np.inf),
+                                       ("fall_height", fall_height, 0.0, 1.0), ("fall_tilt", fall_tilt, 0.0, np.pi),
+                                       ("pd_frequency", pd_frequency, 0.0, np.inf),
+                                       ("pd_damping", pd_damping, 0.0, np.inf)):
+            if not (np.isfinite(value) and low <= value <= high) or (name.startswith("pd_") and value <= 0):
+                raise ValueError(f"{name} must be a number in [{low}, {high}]"
+                                 f"{' and positive' if name.startswith('pd_') else ''}, got {value!r}")
+        if not (np.isfinite(stance_ankle_gain) and 0.0 < stance_ankle_gain <= 1.0):
+            raise ValueError(f"stance_ankle_gain must be in (0, 1], got {stance_ankle_gain!r}")
+        if 2 * pd_damping * pd_frequency * sim_timestep > 0.5:
+            raise ValueError(f"pd_frequency x pd_damping too high for sim_timestep {sim_timestep} s: 2 zeta w dt = "
+                             f"{2 * pd_damping * pd_frequency * sim_timestep:.3g} must stay below 0.5 for a stable "
+                             "explicit PD")
         names = {f.name for f in fields(RewardWeights)}
         unknown = set(reward_weights) - names
         if unknown:
@@ -183,8 +203,6 @@ class BipedWalkEnv(gym.Env):
         names = self.robot.joint_names
         self._stance_ankles = tuple([i for i, name in enumerate(names) if name.startswith(side) and "ankle" in name]
                                     for side in ("r_", "l_"))
-        if not (np.isfinite(stance_ankle_gain) and 0.0 <= stance_ankle_gain <= 1.0):
-            raise ValueError(f"stance_ankle_gain must be in [0, 1], got {stance_ankle_gain!r}")
         self._gains(pd_frequency, pd_damping, sim_timestep, stance_ankle_gain)
         self._leg = float(np.linalg.norm(self.robot.forward_kinematics(np.zeros(n))[self.robot.torso_link, :3, 3]))
         # the torso's upright axis in its own frame: x0 (vertical) in the standing pose
@@ -233,13 +251,6 @@ class BipedWalkEnv(gym.Env):
         diagonal gains are not: with gains from the diagonal of M, the light links' coupled modes have
         eigenvalues of M^-1 Kd dt far above 2 and chatter.
         """
-        if not (np.isfinite(frequency) and frequency > 0):
-            raise ValueError(f"pd_frequency must be a positive number [rad/s], got {frequency!r}")
-        if not (np.isfinite(damping) and damping > 0):
-            raise ValueError(f"pd_damping must be a positive number, got {damping!r}")
-        if 2 * damping * frequency * dt > 0.5:
-            raise ValueError(f"pd_frequency x pd_damping too high for sim_timestep {dt} s: 2 zeta w dt = "
-                             f"{2 * damping * frequency * dt:.3g} must stay below 0.5 for a stable explicit PD")
         gait, robot = self.gait, self.robot
         # one row per control step of a half step, at its start; rows K.. are the left stance's
         count = max(int(np.ceil(gait.half_period / self.dt)), 2)
@@ -280,7 +291,11 @@ class BipedWalkEnv(gym.Env):
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
         gait = self.gait
-        t0 = float(self.np_random.uniform(0.0, gait.period)) if self.reference_state_init else 0.0
+        # a random phase on the control-step grid: control steps then start on half-step boundaries
+        # whenever the half period is a whole number of them (the shipped gaits: 58 x 10 ms), so no
+        # step mixes two stance legs (and two PD gain regimes)
+        t0 = self.dt * float(self.np_random.integers(0, max(int(gait.period / self.dt), 1))) \
+            if self.reference_state_init else 0.0
         self._track.start(t0)
         self._tick = 0
         # the reference now and at the first observation's "next control step"

@@ -88,8 +88,9 @@ class ReferenceGait(ABC):
         t = check_array(t, "t")
         k = np.floor(t / self.half_period)
         tau = t - k * self.half_period
-        # rounding can put tau at half_period: that instant belongs to the next half step
-        wrap = tau >= self.half_period
+        # rounding can put tau at (or a hair below) half_period: that instant belongs to the next half
+        # step — times within 1 ns of a switch are the switch (t0 + i dt rarely lands on it exactly)
+        wrap = tau >= self.half_period - 1e-9
         k = np.where(wrap, k + 1, k)
         tau = np.where(wrap, 0.0, tau)
         return k.astype(np.int64), tau

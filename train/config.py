@@ -62,6 +62,8 @@ class TrainConfig:
     critic_warmup_timesteps: int = 20_000
     """Fine-tuning first trains only the critic for this many steps (actor frozen), so that the first
     policy updates use a value function fitted to the cloned policy instead of a random one."""
+    critic_warmup_learning_rate: float = 3e-4
+    """Adam step during the critic warm-up (the fine-tuning's own is too small to fit a fresh critic)."""
     eval_episodes: int = 3
     """Evaluation episodes per policy (deterministic actions, random reference phases)."""
     eval_steps: int = 1200

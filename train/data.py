@@ -23,7 +23,9 @@ class Normalizer:
     std: np.ndarray
 
     @classmethod
-    def fit(cls, obs, floor: float = 1e-3) -> "Normalizer":
+    def fit(cls, obs, floor: float = 1e-2) -> "Normalizer":
+        """Mean and std of the observations; std floored at ``floor`` (SI units), so that an entry the
+        expert barely moves is not magnified when the student's states stray from it."""
         obs = np.asarray(obs, dtype=np.float64)
         return cls(obs.mean(axis=0), np.maximum(obs.std(axis=0), floor))
 

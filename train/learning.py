@@ -130,7 +130,9 @@ def finetune(model: PPO, config, log=print) -> list:
     for p in actor:
         p.requires_grad_(False)
     if warmup > 0:
+        model.lr_schedule = lambda _: config.critic_warmup_learning_rate
         model.learn(warmup, callback=curve, reset_num_timesteps=True)
+        model.lr_schedule = lambda _: config.ppo_learning_rate
     for p in actor:
         p.requires_grad_(True)
     remaining = config.ppo_timesteps - model.num_timesteps

@@ -76,7 +76,7 @@ def run(config, out: Path, log=print) -> dict:
 
     for r in range(config.dagger_rounds):
         log(f"== DAgger round {r + 1}/{config.dagger_rounds}: the student drives, the expert relabels")
-        visited = collect(config, 1, config.dagger_steps, 0.0, config.seed + 100 * (r + 1),
+        visited = collect(config, 1, config.dagger_steps, 0.0, config.seed + 10_000 * (r + 1),
                           student=student_function(model.policy), normalizer=normalizer, log=log)
         obs_all = np.concatenate([obs_all, normalizer(visited["obs"])])
         act_all = np.concatenate([act_all, visited["actions"]])
@@ -122,14 +122,22 @@ def report_only(config, out: Path, log=print) -> dict:
     learning curves are read back from ``learning_curves.csv``)."""
     import torch
 
+    from .data import Normalizer, make_env
     from .evaluate import evaluate
     from .learning import load_checkpoint, student_function
 
     torch.set_num_threads(1)
+    saved = json.loads((out / "config.json").read_text())
+    if saved != config.to_dict():
+        log("  the run was made with its own config.json, which differs from the current one: evaluating under it")
+        saved["net_arch"] = tuple(saved["net_arch"])
+        config = replace(config, **saved)
     results = {"expert": evaluate(None, config, None, config.eval_episodes, config.eval_steps, config.seed + 500)}
     for name, file in (("BC", "bc"), ("BC+DAgger", "bc_dagger"), ("BC+DAgger+PPO", "bc_dagger_ppo"),
                        ("PPO scratch", "ppo_scratch")):
-        model, normalizer = load_checkpoint(out / file)
+        probe = make_env(config, Normalizer.load((out / file).with_suffix(".normalizer.npz")))
+        model, normalizer = load_checkpoint(out / file, probe)  # checks the spaces
+        probe.close()
         results[name] = evaluate(student_function(model.policy), config, normalizer, config.eval_episodes,
                                  config.eval_steps, config.seed + 500, frames=150 if name == "BC+DAgger+PPO" else 0)
         log(f"  evaluated {name}")

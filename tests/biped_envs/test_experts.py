@@ -99,3 +99,41 @@ def test_expert_report_writes_its_table_and_pictures(tmp_path):
     assert "| dany_walker | optimal |" in text
     for suffix in ("_cop.png", "_tracking.png", "_reaction.png", ".gif"):
         assert (tmp_path / f"dany_walker_optimal{suffix}").stat().st_size > 1000
+
+
+@pytest.mark.parametrize("env_id", ["biped_envs/SpejblWalk-v0", "biped_envs/DanyWalkerWalk-v0"])
+def test_pd_expert_law_holds_on_every_substep_of_a_cycle_and_it_walks(env_id):
+    """Over a full cycle from a random phase, on every substep the pd torque the expert's held targets
+    produce equals the law PD-on-the-reference + feed-forward at the step's start under that substep's
+    gains (0.2 % of the torque limit: the float32 action and the feed-forward table; steps on which the
+    action space clipped a target are skipped — SPEJBL's ankle-roll and hip-roll targets leave their
+    range around the impacts) — a step mixing
+    two stance legs' gain regimes would be off by several times the limit — and it walks the cycle."""
+    env = gym.make(env_id, control="pd").unwrapped
+    expert = biped_envs.make_expert(env)
+    obs, _ = env.reset(seed=4)
+    n, fs = env.robot.n_joints, env.frame_skip
+    captured = []
+    step_pd = env.sim.step_pd
+
+    def spy(bias, gains):
+        captured.append((np.array(bias), np.array(np.broadcast_to(gains, (len(bias),) + np.shape(gains)[-2:]))))
+        return step_pd(bias, gains)
+
+    env.sim.step_pd = spy
+    worst, checked = 0.0, 0
+    cycle = int(round(env.gait.period / env.dt))
+    for _ in range(cycle):
+        tick = env._tick
+        action, _ = expert.predict(obs)
+        obs, _, term, _, _ = env.step(action)
+        assert not term
+        bias, G = captured[-1]
+        q_refs, qd_refs, _ = env._track.window(tick, 1)
+        tau_ref = env.gait.torques(np.array([env._track.time(tick)]))[0]
+        law = G @ np.concatenate([q_refs[0], qd_refs[0]]) + tau_ref  # (fs, n): each substep's gains
+        if np.all(np.abs(action) < 1.0 - 1e-6):  # the action space clipped no target (Kp couples them all)
+            checked += 1
+            worst = max(worst, float(np.max(np.abs(bias - law) / env.robot.torque_limits)))
+    assert checked >= cycle // 2 and worst <= 2e-3, (checked, worst)
+    env.close()

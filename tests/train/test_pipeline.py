@@ -117,3 +117,23 @@ def test_pipeline_quick_mode_writes_its_report(tmp_path):
         assert (run / f).stat().st_size > 0, f
     _, meta = load_dataset(run / "dataset.npz")
     assert meta["robot"] == "dany_walker" and meta["planner"] == "optimal"
+
+
+def test_critic_warmup_leaves_the_actor_and_trains_the_critic():
+    from dataclasses import replace
+
+    from train.learning import _actor_parameters, finetune
+
+    config = replace(load_config("spejbl", quick=True), ppo_timesteps=1024, critic_warmup_timesteps=1024)
+    data = collect(config, 1, 60, 0.01, seed=0, log=lambda *a: None)
+    normalizer = Normalizer.fit(data["obs"])
+    model, vec = _clone(config, data, normalizer)
+    with torch.no_grad():
+        model.policy.log_std.fill_(config.ppo_log_std)
+    actor = [p.clone() for p in _actor_parameters(model.policy)]
+    critic = [p.clone() for name, p in model.policy.named_parameters() if "value" in name]
+    finetune(model, config, log=lambda *a: None)  # the whole budget is warm-up
+    assert all(torch.equal(a, b) for a, b in zip(actor, _actor_parameters(model.policy)))
+    after = [p for name, p in model.policy.named_parameters() if "value" in name]
+    assert any(not torch.equal(a, b) for a, b in zip(critic, after))
+    vec.close()
