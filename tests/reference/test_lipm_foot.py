@@ -51,3 +51,11 @@ def test_bad_inputs_name_themselves():
         swing_ankle_case_2(S, X_OBS, Y_OBS, 0.0, TM, TS)
     with pytest.raises(ValueError, match="do not determine"):
         fit_piecewise([0.0, 1.0], (3,), [(0, 0.0, 0, 0.0)])
+
+
+def test_figures_command_writes_its_pictures(tmp_path):
+    from reference.lipm.figures import main
+
+    main(["--out", str(tmp_path)])
+    for name in ("fig_1_7_cog_methods_2_3.png", "swing_ankle_cases_1_2.png"):
+        assert (tmp_path / name).stat().st_size > 5000
