@@ -34,7 +34,8 @@ IDS = ("biped_envs/SpejblWalk-v0", "biped_envs/Planar7Walk-v0", "biped_envs/Dany
 
 
 def record(env, steps):
-    """Episode start states, lengths and per-substep PD bias kp q_ref + kd qd_ref (steps, fs, n)."""
+    """Episode start states, lengths, per-substep PD biases G [q_ref; qd_ref] + tau_ff (steps, fs, n) and
+    gain matrices G = [Kp | Kd]."""
     c, fs = env.sim.client, env.frame_skip
     starts, lengths, biases, gains = [], [], [], []
     env.reset(seed=0)

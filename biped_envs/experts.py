@@ -11,8 +11,8 @@ gain table and the control mode. Per control mode:
 | ``torque`` | tau_ff + PD on the reference, evaluated once per control step (held over the substeps), at a bandwidth stable at the control step: ``torque_frequency`` |
 
 The feed-forward is the planner's inverse dynamics with the stance foot flat (Tlalolini section 2.3,
-:meth:`reference.gait.ReferenceGait.torques`), tabulated over one cycle at the physics step when the
-expert is made. Actions are clipped to the action space; an expert action outside [-1, 1] before
+:meth:`reference.gait.ReferenceGait.torques`), from the half-step table of
+:class:`~biped_envs.reference_track.ReferenceTrack` (one sample per physics step), made with the expert. Actions are clipped to the action space; an expert action outside [-1, 1] before
 clipping is counted in ``clipped_fraction``.
 """
 from __future__ import annotations
@@ -20,6 +20,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from .reference_track import ReferenceTrack
 
 
 class PlannerExpert:
@@ -49,10 +51,11 @@ class PlannerExpert:
         if not (np.isfinite(torque_frequency) and 0 < torque_frequency < 0.25 / env.dt):
             raise ValueError(f"torque_frequency must be in (0, {0.25 / env.dt:.0f}) rad/s, got {torque_frequency!r}")
         self.torque_frequency = float(torque_frequency)
-        # the planned torques over one cycle, every physics step
+        # the planned torques at every physics step of the cycle, read from the same half-step table as
+        # the env's feed-forward, then looked up by index (predict runs every control step)
         count = int(np.ceil(self.gait.period / env.sim.timestep))
-        self._table_times = self.gait.period * np.arange(count) / count
-        self._tau_table = self.gait.torques(self._table_times)
+        self._tau_table = ReferenceTrack(self.gait, env.sim.timestep, torques=True).torques(
+            self.gait.period * np.arange(count) / count)
         self.clipped_fraction = 0.0
         self._calls = 0
 

@@ -27,12 +27,10 @@ def _pose(position, quaternion) -> np.ndarray:
 
 def _pose_fast(position, quaternion) -> np.ndarray:
     """_pose for a PyBullet (unit) quaternion, in plain float arithmetic: the env reads several per step."""
-    x, y, z, w = quaternion
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w), position[0]],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w), position[1]],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y), position[2]],
-        [0.0, 0.0, 0.0, 1.0]])
+    T = np.eye(4)
+    T[:3, :3] = _rotation_fast(quaternion)
+    T[:3, 3] = position
+    return T
 
 
 def _quaternion_product(a, b):

@@ -319,16 +319,20 @@ class BipedWalkEnv(gym.Env):
         the ground (the reference's clearance can be millimetres) is redrawn, up to 20 times, then none."""
         noise, robot = self.reset_noise_scale, self.robot
         leg = int(self.gait.stance_leg(np.array(t0)))
+        _, tau = self.gait._split(np.array([t0]))
+        # at the very start of a half step (and in a finite double support) the swing sole is on the
+        # ground by construction: no draw is rejected there
+        swing_on_ground = bool(tau[0] < 1e-9 or self.gait.in_double_support(np.array([t0]))[0])
         E = np.asarray(robot.leg_exchange)
         for _ in range(20):
             q = np.clip(q_ref + self.np_random.uniform(-noise, noise, q_ref.shape), robot.lower_limits,
                         robot.upper_limits)
             qd = qd_ref + self.np_random.uniform(-noise, noise, qd_ref.shape)
-            if noise == 0.0:
+            if noise == 0.0 or swing_on_ground:
                 return q, qd
             T = swing_foot_pose(robot, E @ q if leg == 1 else q)  # in the stance foot's R0 (x up)
             height = (np.asarray(robot.sole_corners()) @ T[:3, :3].T + T[:3, 3])[:, 0]
-            if height.min() >= 0.0 or in_double_support_at_start(self.gait, t0):
+            if height.min() >= 0.0:
                 return q, qd
         return np.clip(q_ref, robot.lower_limits, robot.upper_limits), qd_ref.copy()
 
@@ -531,12 +535,6 @@ class BipedWalkEnv(gym.Env):
 
     def __setstate__(self, state):
         self.__init__(**state["init_kwargs"])
-
-
-def in_double_support_at_start(gait, t) -> bool:
-    """At the very start of a half step the swing sole is on the ground by construction."""
-    _, tau = gait._split(np.array([float(t)]))
-    return bool(tau[0] < 1e-9 or tau[0] < gait.double_support_duration)
 
 
 def _angular_rate(T0, T1, dt):
