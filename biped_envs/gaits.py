@@ -14,8 +14,9 @@ from reference.gait import ReferenceGait
 from reference.robots import ROBOT_NAMES
 
 GAIT_DIR = Path(__file__).resolve().parent / "assets" / "gaits"
-PLANNERS = ("optimal",)
-"""Planners whose gaits the environments can take by name (the LIPM and cubic planners come later)."""
+PLANNERS = ("optimal", "lipm", "cubic")
+"""Planners whose gaits the environments can take by name. The optimal gaits are shipped solved; the
+LIPM and cubic pattern generators are closed-form and planned at ``gym.make`` (20-40 ms)."""
 
 
 def gait_path(robot_name: str, planner: str) -> Path:
@@ -29,6 +30,12 @@ def reference_gait(robot_name: str, planner: str = "optimal") -> ReferenceGait:
         raise ValueError(f"robot must be one of {ROBOT_NAMES}, got {robot_name!r}")
     if planner not in PLANNERS:
         raise ValueError(f"planner must be one of {PLANNERS} or a ReferenceGait, got {planner!r}")
+    if planner == "lipm":
+        from reference.lipm import plan
+        return plan(robot_name)
+    if planner == "cubic":
+        from reference.cubic import plan
+        return plan(robot_name)
     from reference.optimal import OptimalGait
 
     path = gait_path(robot_name, planner)
@@ -56,6 +63,9 @@ def write_gaits(directory: Path | None = None) -> list[Path]:
 def solved_gait(robot_name: str, planner: str, step_duration: float | None, speed: float | None) -> ReferenceGait:
     """A gait solved on demand for other planner parameters (Ts [s], speed [m/s]); cached per process.
     The optimal planner takes 3-30 s."""
+    if planner in ("lipm", "cubic"):
+        raise ValueError(f"step_duration and speed are optimal-planner parameters; for {planner!r} pass a gait "
+                         f"planned with reference.{planner}.plan(robot, ...) as the planner")
     if planner != "optimal":
         raise ValueError(f"planner must be one of {PLANNERS} or a ReferenceGait, got {planner!r}")
     from reference.optimal import SolverSettings, optimize_gait

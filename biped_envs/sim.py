@@ -50,6 +50,11 @@ def _rotation_fast(quaternion) -> np.ndarray:
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
+CONTACT_SINK = 1e-6
+"""[m] the robot is placed this much below its planned pose at a reset, so that every sole resting on
+the ground is in contact from the first step."""
+
+
 class Snapshot:
     """What an environment step reads from the simulation (see :meth:`BipedSim.snapshot`); the link
     poses are built on first use (a foot's only when it is needed)."""
@@ -180,6 +185,10 @@ class BipedSim:
         """Restore the baseline state, then place the robot: joint values q, qd [rad, rad/s] and the world
         pose (4, 4) of the root link (the right foot), optionally its twist (v of the link origin, w)."""
         c = self.client
+        # a sole resting exactly on the ground (distance 0) gets no contact point in the first step, and a
+        # loaded one is thrown by its torques: sink the robot by CONTACT_SINK so every resting sole touches
+        root_pose = np.array(root_pose, dtype=float)
+        root_pose[2, 3] -= CONTACT_SINK
         pb.restoreState(self._baseline, physicsClientId=c)
         # restoreState keeps the contact manifolds (and their warm-start impulses) of the last episode:
         # lift the robot away and let the broadphase drop them, so that every episode starts alike
@@ -193,6 +202,7 @@ class BipedSim:
             for j, (value, rate) in zip(self.rig_joints, rig):
                 pb.resetJointState(self.body, j, float(value), float(rate), physicsClientId=c)
             self._reset_joints(q, qd)
+            pb.performCollisionDetection(physicsClientId=c)  # see below
             return
         pb.resetBasePositionAndOrientation(self.body, [0.0, 0.0, 1e3], [0.0, 0.0, 0.0, 1.0], physicsClientId=c)
         pb.performCollisionDetection(physicsClientId=c)
@@ -204,6 +214,10 @@ class BipedSim:
             v_com = v + np.cross(w, T_com[:3, 3] - np.asarray(root_pose)[:3, 3])
             pb.resetBaseVelocity(self.body, v_com.tolist(), w.tolist(), physicsClientId=c)
         self._reset_joints(q, qd)
+        # the contacts of the new pose, before the first step: without this, a foot placed on the ground
+        # away from the root (the rear foot of a double support) has no contact in that step and is
+        # thrown by its torques
+        pb.performCollisionDetection(physicsClientId=c)
 
     def _reset_joints(self, q, qd) -> None:
         pb.resetJointStatesMultiDof(self.body, self.joints, targetValues=[[float(v)] for v in q],

@@ -91,7 +91,8 @@ class BipedWalkEnv(gym.Env):
     beyond them, or a non-finite one, ends the episode as diverged and is clipped into the space.
 
     ``info`` also holds the measured ZMP (``zmp``, world x, y [m] or None), the ``support_polygon``
-    (k, 2) and ``zmp_margin`` [m], ``foot_forces`` [N], ``hip_centre`` [m], ``q_error`` (rms [rad]),
+    (k, 2) and ``zmp_margin`` [m] (for planar7 the forward one: its rig carries the roll moment),
+    ``foot_forces`` [N], ``hip_centre`` [m], ``q_error`` (rms [rad]),
     ``torso_tilt`` [rad], ``torques`` (the last substep's [N m]), ``torque_square_integral`` (sum over
     the substeps of tau^T tau dt [N^2 m^2 s]) and the termination flags.
 
@@ -254,20 +255,33 @@ class BipedWalkEnv(gym.Env):
         gait, robot = self.gait, self.robot
         # one row per control step of a half step, at its start; rows K.. are the left stance's
         count = max(int(np.ceil(gait.half_period / self.dt)), 2)
-        q_stance, _, _ = gait.half_step(gait.half_period * np.arange(count) / count)
-        M = mass_matrix(robot, q_stance)[:, 6:, 6:]  # rooted at the stance foot (stance convention)
+        tau = gait.half_period * np.arange(count) / count
+        q_stance, _, _ = gait.half_step(tau)
         E = np.asarray(robot.leg_exchange, dtype=float)
-        M = np.concatenate([M, E @ M @ E.T])  # physical joint order: right stance, then left stance
-        table = np.concatenate([frequency ** 2 * M, 2 * damping * frequency * M], axis=2)
-        # the stance ankle is the centre-of-pressure actuator: its torque must stay what the sole can
-        # hold, which the planned (feed-forward) torque is; an inertia-weighted PD on it would drive the
-        # whole robot through the foot and tip it. It keeps a compliant, uncoupled PD of its own.
+        M_front = mass_matrix(robot, q_stance)[:, 6:, 6:]  # rooted at the stance foot (stance convention)
+        # in a finite double support the rear foot carries part of the robot: rooted at it (E q is the
+        # same configuration with the legs' roles swapped), blended by its planned share of the load —
+        # gains that treat a barely loaded front foot as the robot's root drive its light leg unstable
+        rear = gait.rear_foot_share(tau)
+        M_rear = E @ mass_matrix(robot, q_stance @ E.T)[:, 6:, 6:] @ E.T
         n = robot.n_joints
-        for leg, rows in ((0, slice(0, count)), (1, slice(count, 2 * count))):
-            for j in self._stance_ankles[leg]:
-                kp, kd = table[rows, j, j].copy(), table[rows, j, n + j].copy()
-                table[rows, j, :] = 0.0
-                table[rows, j, j], table[rows, j, n + j] = stance_ankle_gain * kp, stance_ankle_gain * kd
+
+        def table_of(M, compliant_leg):
+            t = np.concatenate([frequency ** 2 * M, 2 * damping * frequency * M], axis=2)
+            # the loaded foot's ankle is the centre-of-pressure actuator: its torque must stay what the
+            # sole can hold, which the planned (feed-forward) torque is; an inertia-weighted PD on it
+            # would drive the whole robot through the foot and tip it. It keeps a compliant, uncoupled
+            # PD of its own.
+            for j in self._stance_ankles[compliant_leg]:
+                kp, kd = t[:, j, j].copy(), t[:, j, n + j].copy()
+                t[:, j, :] = 0.0
+                t[:, j, j], t[:, j, n + j] = stance_ankle_gain * kp, stance_ankle_gain * kd
+            return t
+
+        w = rear[:, None, None]
+        right = (1 - w) * table_of(M_front, 0) + w * table_of(M_rear, 1)
+        left = (1 - w) * table_of(E @ M_front @ E.T, 1) + w * table_of(E @ M_rear @ E.T, 0)
+        table = np.concatenate([right, left])  # physical joint order: right stance, then left stance
         self._gain_table = table
         self._gain_rows_per_half = count
 
@@ -468,7 +482,15 @@ class BipedWalkEnv(gym.Env):
         corners = [snap.foot_points_xy(i, self._sole_corners_in_foot_com[i]) if down[i] else None for i in (0, 1)]
         points = support_polygon_points(corners, down)
         cop = f["cop"]
-        margin = zmp_margin(cop, points) if cop is not None and points is not None and len(points) >= 3 else None
+        if cop is None or points is None or len(points) < 3:
+            margin = None
+        elif robot.planar:
+            # the rig carries the roll moment, so the lateral CoP of a planar robot is arbitrary (it sits on
+            # a sole edge as often as not): its margin is the forward one, in the sagittal plane
+            xs = [p[0] for p in points]
+            margin = min(cop[0] - min(xs), max(xs) - cop[0])
+        else:
+            margin = zmp_margin(cop, points)
         polygon = None if points is None else np.array(points)
         hip = f["hip"]
         q_ref = self._reference_now[0]

@@ -83,6 +83,11 @@ class ReferenceGait(ABC):
         shape = np.shape(tau)
         return torques.reshape(shape + (n,)), wrench.reshape(shape + wrench.shape[-1:])
 
+    def rear_foot_share(self, tau) -> np.ndarray:
+        """Share in [0, 1] of the robot's weight the planned ground reaction puts on the rear
+        (swing-convention) foot at half-step times tau: 0 outside a finite double support."""
+        return np.zeros(np.shape(tau))
+
     # ----------------------------------------------------------------- sampling
     def _split(self, t):
         t = check_array(t, "t")
@@ -136,7 +141,7 @@ class ReferenceGait(ABC):
         """Planned CoP (..., 3) = (0, y, z) in the stance foot's frame (y outward, z forward)."""
         w = self.ground_wrench(t)
         out = np.zeros(w.shape[:-1] + (3,))
-        out[..., 2] = w[..., 4] / w[..., 0]
+        out[..., 2] = w[..., 2 if w.shape[-1] == 3 else 4] / w[..., 0]  # a planar (Fx, Fz, My) or a 6-D wrench
         if not self.robot.planar:
             out[..., 1] = -w[..., 5] / w[..., 0]
         return out

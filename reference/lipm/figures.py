@@ -2,10 +2,16 @@
 
     python -m reference.lipm.figures [--out docs/lipm]
 
-fig 1-7: CoG position, velocity and acceleration of methods 2 and 3 over two steps (mu = 0.5, T_s =
-0.5 s, T_d from eq 1-16 for T_d = 0.125 s, H = 0.88 m, S = 0.5 m); the swing-ankle paths of cases 1
-and 2. The remaining figures (stick diagrams of cases 1-4, ZMP compensation, Cuevas) come with the
-rest of the planner issue.
+* fig 1-7: CoG position, velocity and acceleration of methods 2 and 3 over two steps (mu = 0.5, T_s =
+  0.5 s, T_d from eq 1-16 for T_d = 0.125 s, H = 0.88 m, S = 0.5 m); the swing-ankle paths of cases 1, 2;
+* figs 1-8 to 1-11: stick diagrams of planar7 over a step for cases 1 to 4 (cases 3 and 4 with contact
+  angles of 12 and 30 degrees), H = 0.86 m, S = 0.4 m, T_s = 0.5 s, T_d = 0.125 s;
+* figs 1-12 to 1-14: the multibody ZMP and the CoG with the support polygon over three steps, before and
+  after the compensation of Fig. 1-6 (pattern 3, from Table 1-2's set, S = 0.5 m), and pattern 2 with the
+  compensated set. "Before" is the first set the legs can reach (Table 1-2's own H = 0.88 m makes the knee
+  singular, so it has no joint motion to draw).
+
+Cuevas' figures 13-18: ``python -m reference.cubic.figures``.
 """
 from __future__ import annotations
 
@@ -65,13 +71,133 @@ def figure_feet(out: Path) -> Path:
     return path
 
 
+STICK = dict(H=0.86, step_length=0.4, single_support=0.5, double_support=0.125)
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _world_points(gait, t):
+    """World (x, z) of planar7's joints, feet and torso top at time t, for a stick diagram."""
+    from ..kinematics import forward_kinematics
+
+    robot = gait.robot
+    q = gait.sample(np.array([t]))[0][0]
+    T = gait.root_pose(np.array([t]))[0] @ forward_kinematics(robot, q)
+    joints = T[1:, :3, 3]
+    corners = np.c_[np.asarray(robot.sole_corners(), dtype=float), np.ones(4)]
+    right = (T[0] @ corners.T).T[[0, 1], :3]
+    left = (T[-1] @ robot.swing_foot_frame @ corners.T).T[[0, 1], :3]
+    k = robot.torso_link
+    top = T[k, :3, 3] + T[k, :3, 0] * robot.parameters.hat_length
+    return joints, right, left, top
+
+
+def figure_sticks(out: Path) -> list:
+    plt = _plt()
+    from .planner import plan
+
+    cases = [("fig_1_8_stick_case_1.png", dict(pattern=1, foot_case=1), "case 1 (flat, no impact)"),
+             ("fig_1_9_stick_case_2.png", dict(pattern=1, foot_case=2), "case 2 (flat, landing impact)")]
+    for angle in (12, 30):
+        for case, fig in ((3, "1_10"), (4, "1_11")):
+            cases.append((f"fig_{fig}_stick_case_{case}_{angle}deg.png",
+                          dict(pattern=2, foot_case=case, toe_off=np.radians(angle), heel_strike=np.radians(angle)),
+                          f"case {case} (pattern 2), contact angle {angle} deg"))
+    paths = []
+    for name, kw, title in cases:
+        gait = plan("planar7", **STICK, **kw)
+        fig, ax = plt.subplots(figsize=(8, 4))
+        for t in np.linspace(0.0, gait.half_period, 12):
+            joints, right, left, top = _world_points(gait, t)
+            hip = joints[gait.robot.torso_link - 1]
+            ax.plot(joints[:, 0], joints[:, 2], "-", color="0.3", lw=1)
+            ax.plot([hip[0], top[0]], [hip[2], top[2]], "-", color="0.6", lw=1)
+            for foot in (right, left):
+                ax.plot(foot[:, 0], foot[:, 2], "-", color="C0", lw=1.5)
+        ax.axhline(0.0, color="k", lw=0.5)
+        ax.set(xlabel="x [m]", ylabel="z [m]", aspect="equal", title=f"planar7, {title}: one step, every "
+               f"{gait.half_period / 11:.3f} s")
+        fig.tight_layout()
+        path = out / name
+        fig.savefig(path, dpi=90)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+def _zmp_cog_world(gait, t):
+    """World x [m] of the multibody ZMP, the CoM and the support polygon's ends at times t."""
+    from ..kinematics import center_of_mass
+    from ..task_space import _geometry
+
+    k, tau = gait._split(t)
+    zmp_G = gait.total_zmp(tau)[:, 0]
+    origin = np.r_[_geometry(gait.robot).G_origin_in_R0, 1.0]
+    base = np.array([(gait.footprint(int(kk)) @ origin)[0] for kk in k])
+    contacts = gait.contact_points(tau)
+    lo = base + np.array([c[:, 0].min() for c in contacts])
+    hi = base + np.array([c[:, 0].max() for c in contacts])
+    q = gait.sample(t)[0]
+    roots = gait.root_pose(t, q)
+    from ..kinematics import forward_kinematics
+    from ..chain import chain_arrays
+
+    ch = chain_arrays(gait.robot)
+    F = roots[:, None] @ forward_kinematics(gait.robot, q)
+    com = (np.einsum("knab,nb->kna", F[..., :3, :3], ch.com) + F[..., :3, 3]) * ch.mass[None, :, None]
+    com = com.sum(axis=1) / ch.mass.sum()
+    del center_of_mass
+    return base + zmp_G, com[:, 0], lo, hi
+
+
+def figure_compensation(out: Path) -> list:
+    plt = _plt()
+    from .compensation import compensate
+    from .planner import plan
+
+    result = compensate("planar7", H=0.88, double_support=0.125, single_support=0.5, step_length=0.5,
+                        pattern=3, verbose=False)
+    first = next(row for row in result.history if row[1] is not None)
+    before = plan("planar7", H=first[0], double_support=first[2], single_support=first[3], step_length=0.5,
+                  pattern=3)
+    s = result.gait.settings
+    pattern_2 = plan("planar7", H=s.H, double_support=s.double_support, single_support=s.single_support,
+                     step_length=0.5, pattern=2)
+    paths = []
+    for name, gait, title in (("fig_1_12_zmp_before_compensation.png", before, "before compensation (pattern 3)"),
+                              ("fig_1_13_zmp_after_compensation.png", result.gait, "after compensation (pattern 3)"),
+                              ("fig_1_14_zmp_pattern_2.png", pattern_2, "compensated set, pattern 2")):
+        t = np.linspace(0.0, 3 * gait.half_period, 900, endpoint=False)
+        zmp, com, lo, hi = _zmp_cog_world(gait, t)
+        fig, ax = plt.subplots(figsize=(8, 3.5))
+        ax.fill_between(t, lo, hi, color="0.85", label="support polygon")
+        ax.plot(t, zmp, "C3", label="multibody ZMP")
+        ax.plot(t, com, "C0--", label="CoG")
+        g = gait.settings
+        ax.set(xlabel="t [s]", ylabel="x [m]", title=f"{title}: H = {g.H:.2f} m, rho = {g.rho:.4f}, "
+               f"T_d = {g.double_support:.3f} s, T_s = {g.single_support:.2f} s")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        path = out / name
+        fig.savefig(path, dpi=90)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="docs/lipm")
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    for path in (figure_1_7(out), figure_feet(out)):
+    for path in [figure_1_7(out), figure_feet(out), *figure_sticks(out), *figure_compensation(out)]:
         print(path)
 
 

@@ -109,7 +109,9 @@ def test_bad_arguments_name_themselves():
     with pytest.raises(ValueError, match="unknown keyword"):
         gym.make(IDS[0], tracking_everything=1.0)
     with pytest.raises(ValueError, match="planner"):
-        gym.make(IDS[0], planner="lipm")
+        gym.make(IDS[0], planner="spline_magic")
+    with pytest.raises(ValueError, match="step_duration and speed"):
+        gym.make(IDS[0], planner="lipm", speed=0.2)
 
 
 def test_rgb_array_render():
@@ -258,6 +260,8 @@ def test_planar_robot_stays_in_its_sagittal_plane():
     q, _ = sim.joint_state()
     root = env.gait.root_pose(np.array([env.t]), q[None])[0]  # the stance foot on its footprint
     frames = root @ forward_kinematics(robot, q)
+    from biped_envs.sim import CONTACT_SINK
+    frames[:, 2, 3] -= CONTACT_SINK  # placed just into the ground
     assert max(np.abs(sim.link_pose(sim.link_id(j)) - frames[j]).max() for j in range(robot.n_links)) < 1e-9
     start = [sim.link_pose(sim.link_id(j)) for j in range(robot.n_links)]
     for _ in range(100):

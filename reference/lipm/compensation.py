@@ -1,0 +1,131 @@
+"""ZMP compensation (Al-Shuka et al. 2019, section 1.2.4, Fig. 1-6): tune the walking parameters until
+the multibody ZMP of the planned joint motion stays in the support polygon and the knee is regular.
+
+The pendulum model is only an approximation of the multibody robot, so the ZMP of the real joint
+motion (Cuevas eqs 8-9, :func:`reference.dynamics.contact.multibody_zmp`) drifts from the pendulum's.
+The flowchart of Fig. 1-6 is not reproduced in the text; our reading, which reproduces the steps of
+Table 1-2 exactly (H 0.88 -> 0.86 m in steps of 0.01 m; T_s 0.5 -> 1.2 s in steps of 0.1 s; T_d 0.125 ->
+0.3 s in steps of 0.025 s, i.e. T_d / T_s held at 1/4):
+
+1. plan the gait for (H, T_d, T_s), rho following from eq 1-16;
+2. if the knee is singular anywhere (eq 1-45 violated: the legs cannot reach), lower H by dH, go to 1;
+3. compute the multibody ZMP over the half step; if it leaves the support polygon anywhere (eq 1-46:
+   the stance sole in single support, the hull of both soles in double support), lengthen the phases,
+   T_s += dT_s and T_d += dT_d ("increasing the phase times"), go to 1;
+4. otherwise stop: the parameters are compensated.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial import ConvexHull
+
+from ..dynamics.contact import signed_distance_to_polygon
+from ..errors import InfeasibleGaitError
+from ..validation import resolve_robot
+
+
+@dataclass(frozen=True)
+class ZmpCheck:
+    """The multibody ZMP of a gait's half step against its support polygon (eq 1-46).
+
+    Attributes: tau (K,) [s]; zmp (K, 2) = (x, y) on the ground of the stance footprint's frame G (x
+    forward, y left, origin under the flat stance ankle) [m]; margin (K,) signed distance to the
+    polygon's edge [m], positive inside (planar robot: along x only); double_support (K,) bool.
+    """
+
+    tau: np.ndarray
+    zmp: np.ndarray
+    margin: np.ndarray
+    double_support: np.ndarray
+
+    @property
+    def worst(self) -> float:
+        """The smallest margin [m] (negative: the ZMP leaves the polygon)."""
+        return float(self.margin.min())
+
+    @property
+    def inside(self) -> bool:
+        return self.worst >= 0.0
+
+    @property
+    def worst_time(self) -> float:
+        return float(self.tau[int(np.argmin(self.margin))])
+
+
+def zmp_check(gait, count: int = 400) -> ZmpCheck:
+    """The multibody ZMP of the planned joint motion (both feet's reaction together,
+    :meth:`~reference.task_space.TaskSpaceGait.total_zmp`) at ``count`` instants of the half step, and
+    its margin to the support polygon of eq 1-46: the hull of the sole corners on the ground — the
+    stance sole in single support; in double support with the rear sole, or the heel and toe edges
+    of the turning feet (patterns 2, 3)."""
+    robot = gait.robot
+    tau = np.linspace(0.0, gait.half_period, count, endpoint=False)
+    zmp = gait.total_zmp(tau)
+    contacts = gait.contact_points(tau)
+    margin = np.empty(count)
+    for i, pts in enumerate(contacts):
+        if robot.planar:
+            margin[i] = min(zmp[i, 0] - pts[:, 0].min(), pts[:, 0].max() - zmp[i, 0])
+        else:
+            hull = pts[ConvexHull(pts).vertices]  # counter-clockwise
+            margin[i] = float(signed_distance_to_polygon(zmp[i], hull))
+    return ZmpCheck(tau, zmp, margin, tau < gait.double_support_duration)
+
+
+@dataclass
+class CompensationResult:
+    """The outcome of :func:`compensate`: the final gait, its ZMP check and one row per iteration
+    (H [m], rho, T_d [s], T_s [s], outcome, worst ZMP margin [m] or None)."""
+
+    gait: object
+    check: ZmpCheck
+    history: list = field(default_factory=list)
+    initial_check: ZmpCheck | None = None
+
+
+def compensate(robot="planar7", H: float = 0.88, double_support: float = 0.125, single_support: float = 0.5,
+               dH: float = 0.01, dTs: float = 0.1, dTd: float = 0.025, max_iter: int = 40, verbose: bool = True,
+               **settings) -> CompensationResult:
+    """Run the compensation of Fig. 1-6 (see the module docstring) from (H [m], T_d [s], T_s [s]);
+    ``settings``: the other :class:`~.planner.LipmSettings` (step length, clearance, pattern, ...).
+    Prints one line per iteration when ``verbose``.
+
+    Raises:
+        InfeasibleGaitError: no compensated set within ``max_iter`` iterations (the last violation named).
+    """
+    from .planner import plan
+
+    robot = resolve_robot(robot)
+    for name, value in (("dH", dH), ("dTs", dTs), ("dTd", dTd)):
+        if not (np.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be a positive number, got {value!r}")
+    history, first = [], None
+    for it in range(max_iter):
+        try:
+            gait = plan(robot, H=H, double_support=double_support, single_support=single_support, **settings)
+        except InfeasibleGaitError as exc:
+            if not any(v[0] == "knee_singularity" for v in exc.violations):
+                raise
+            history.append((H, None, double_support, single_support, "knee singular", None))
+            if verbose:
+                print(f"compensation {it:2d}: H = {H:.3f} m, T_d = {double_support:.3f} s, T_s = {single_support:.3f} s:"
+                      f" knee singular (eq 1-45) -> H -= {dH}", flush=True)
+            H = round(H - dH, 12)
+            continue
+        check = zmp_check(gait)
+        first = first or check
+        rho = gait.settings.rho
+        inside = check.inside
+        history.append((H, rho, double_support, single_support, "inside" if inside else "ZMP outside", check.worst))
+        if verbose:
+            print(f"compensation {it:2d}: H = {H:.3f} m, rho = {rho:.4f}, T_d = {double_support:.3f} s, "
+                  f"T_s = {single_support:.3f} s: worst ZMP margin {1e3 * check.worst:+.1f} mm at tau = "
+                  f"{check.worst_time:.3f} s -> {'done' if inside else 'lengthen the phases'}", flush=True)
+        if inside:
+            return CompensationResult(gait, check, history, first)
+        single_support = round(single_support + dTs, 12)
+        double_support = round(double_support + dTd, 12)
+    raise InfeasibleGaitError(f"ZMP compensation did not converge in {max_iter} iterations; last: {history[-1]}",
+                              [("zmp_support_polygon", history[-1][5], 0.0, "multibody ZMP margin [m]")])
