@@ -30,7 +30,7 @@ import pybullet as pb  # noqa: E402
 
 import biped_envs  # noqa: E402,F401
 
-IDS = ("biped_envs/SpejblWalk-v0", "biped_envs/Planar7Walk-v0", "biped_envs/DanyWalkerWalk-v0")
+IDS = ("biped_envs/SpejblWalk-v1", "biped_envs/Planar7Walk-v1", "biped_envs/DanyWalkerWalk-v1")
 
 
 def record(env, steps):

@@ -21,7 +21,7 @@ import numpy as np  # noqa: E402
 
 import biped_envs  # noqa: E402
 
-IDS = ("biped_envs/SpejblWalk-v0", "biped_envs/Planar7Walk-v0", "biped_envs/DanyWalkerWalk-v0")
+IDS = ("biped_envs/SpejblWalk-v1", "biped_envs/Planar7Walk-v1", "biped_envs/DanyWalkerWalk-v1")
 
 
 def measure(env_id, control, steps):

@@ -23,10 +23,11 @@ import numpy as np
 
 from reference.spatial import inverse_transform
 
-ENV_IDS = {"spejbl": "biped_envs/SpejblWalk-v0", "planar7": "biped_envs/Planar7Walk-v0",
-           "dany_walker": "biped_envs/DanyWalkerWalk-v0"}
-PLANNERS = {"spejbl": ("optimal",), "planar7": ("optimal",), "dany_walker": ("optimal",)}
-"""The planners each robot supports (LIPM and cubic join with their issue)."""
+ENV_IDS = {"spejbl": "biped_envs/SpejblWalk-v1", "planar7": "biped_envs/Planar7Walk-v1",
+           "dany_walker": "biped_envs/DanyWalkerWalk-v1"}
+PLANNERS = {"spejbl": ("optimal", "lipm", "cubic"), "planar7": ("optimal", "lipm", "cubic"),
+            "dany_walker": ("optimal", "lipm", "cubic")}
+"""The planners whose experts the report runs for each robot."""
 
 
 @dataclass

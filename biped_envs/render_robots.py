@@ -52,7 +52,7 @@ def render_env(name: str, width: int, height: int) -> np.ndarray:
 
     import biped_envs  # noqa: F401
 
-    ids = {"spejbl": "SpejblWalk-v0", "planar7": "Planar7Walk-v0", "dany_walker": "DanyWalkerWalk-v0"}
+    ids = {"spejbl": "SpejblWalk-v1", "planar7": "Planar7Walk-v1", "dany_walker": "DanyWalkerWalk-v1"}
     env = gym.make(f"biped_envs/{ids[name]}", render_mode="rgb_array", width=width, height=height,
                    reference_state_init=False, reset_noise_scale=0.0)
     env.reset(seed=0)

@@ -57,14 +57,17 @@ class BipedWalkEnv(gym.Env):
     | ``"torque"`` | a * tau_max |
     | ``"pd"`` | PD towards q_des = mid-range + a * half-range of the joint limits |
     | ``"residual"`` | PD towards the reference q_ref(t) + a * ``residual_scale`` [rad], with qd_ref, plus the
-    planned torques when ``feedforward`` (default; the planner's inverse dynamics, stance foot flat) |
+    planned torques when ``feedforward`` (default; the planner's inverse dynamics — stance foot flat, or
+    in a finite double support with the load shared with the rear foot) |
 
     The PD is evaluated every physics substep with gain matrices Kp = w^2 M, Kd = 2 zeta w M (w =
     ``pd_frequency``, zeta = ``pd_damping``), M the joint-space inertia with the reference's stance foot
     held, at the reference configuration (tabulated per control step of the half step, switched with the
-    stance leg): every joint error decays at w whatever it moves, and the explicit update is stable. The
-    stance ankle, the centre-of-pressure actuator, keeps an uncoupled compliant PD (``stance_ankle_gain``
-    x its diagonal gains) on top of the planned torque, so that feedback does not tip the foot. With the
+    stance leg): every joint error decays at w whatever it moves, and the explicit update is stable. In a
+    finite double support (the LIPM and cubic gaits) the gains are blended with those rooted at the rear
+    foot by its planned share of the load: a barely loaded front foot is no root. The loaded foot's
+    ankle, the centre-of-pressure actuator, keeps an uncoupled compliant PD (``stance_ankle_gain`` x its
+    diagonal gains) on top of the planned torque, so that feedback does not tip the foot. With the
     zero action, residual control walks each robot along its reference (see :mod:`biped_envs.experts`).
     Torques are clipped to the robot's limits.
 
@@ -103,9 +106,11 @@ class BipedWalkEnv(gym.Env):
     ``info["ground_contact"]``, ``info["diverged"]`` say which. Truncation by ``TimeLimit``.
 
     ## Arguments
-    ``robot`` (name), ``planner`` ("optimal" or a :class:`~reference.gait.ReferenceGait`), the planner
-    parameters ``step_duration`` [s] and ``speed`` [m/s] (None: the shipped gait; otherwise the planner
-    solves at construction, 3-30 s, cached per process), ``control``,
+    ``robot`` (name), ``planner`` ("optimal", "lipm", "cubic" or a :class:`~reference.gait.ReferenceGait`,
+    e.g. ``reference.lipm.plan("planar7", single_support=0.8)``), the optimal planner's parameters
+    ``step_duration`` [s] and ``speed`` [m/s] (None: the shipped gait; otherwise the planner solves at
+    construction, 3-30 s, cached per process; the LIPM and cubic planners take their own parameters
+    through a planned gait), ``control``,
     ``sim_timestep`` [s], ``frame_skip`` (physics steps per action), ``reset_noise_scale`` (uniform joint
     noise [rad] and rate noise [rad/s] x this), ``reference_state_init`` (start at a random phase of the
     reference, on the control-step grid; the reset noise is redrawn if it would put the swing sole into
@@ -117,6 +122,11 @@ class BipedWalkEnv(gym.Env):
     :class:`RewardWeights` field, ``render_mode`` ("rgb_array", "human").
 
     ## Version history
+    * v1: the planners "lipm" and "cubic" (finite double supports: the PD gains blended with those
+      rooted at the rear foot, the feed-forward shared between the feet); the robot placed 1 um into
+      the ground at a reset (``biped_envs.sim.CONTACT_SINK``: a resting rear sole had no contact in the
+      first step); planar7's ``zmp_margin`` is the forward one (its rig carries the roll moment, so its
+      lateral CoP is arbitrary). The optimal gaits' episodes are unchanged but for the 1 um placement.
     * v0: first version. Physics: PyBullet with the robot's own inertias, no link damping, contact
       ERP 0.01 and 150 solver iterations (a gentler penetration recovery: the default pops a landing
       foot back out), ground friction from the robot's paper.
@@ -318,8 +328,8 @@ class BipedWalkEnv(gym.Env):
         q, qd = self._perturbed(t0, q_ref[0], qd_ref[0])
         # the root's pose and twist that keep the *stance* foot flat and still on its footprint for the
         # perturbed q, qd (a finite difference along qd [s])
-        eps = 1e-6
-        poses = gait.root_pose(np.array([t0, t0]), np.stack([q, q + eps * qd]))
+        eps = 1e-6  # (the time advances too: a stance foot turning about its heel turns the root)
+        poses = gait.root_pose(np.array([t0, t0 + eps]), np.stack([q, q + eps * qd]))
         twist = np.concatenate([(poses[1, :3, 3] - poses[0, :3, 3]) / eps, _angular_rate(poses[0], poses[1], eps)])
         self.sim.reset(q, qd, poses[0], twist)
         self._reference_now = (q_ref[0], qd_ref[0])

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from .lipm.cog import G
+from .robots.model import GRAVITY as G
 
 
 @dataclass(frozen=True)

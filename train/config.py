@@ -6,8 +6,8 @@ from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
-ENV_IDS = {"spejbl": "biped_envs/SpejblWalk-v0", "planar7": "biped_envs/Planar7Walk-v0",
-           "dany_walker": "biped_envs/DanyWalkerWalk-v0"}
+ENV_IDS = {"spejbl": "biped_envs/SpejblWalk-v1", "planar7": "biped_envs/Planar7Walk-v1",
+           "dany_walker": "biped_envs/DanyWalkerWalk-v1"}
 
 
 @dataclass(frozen=True)

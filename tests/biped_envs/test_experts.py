@@ -9,17 +9,22 @@ from biped_envs.expert_report import main as report_main
 from biped_envs.expert_report import run_expert, summarise
 
 ROBOTS = ["spejbl", "planar7", "dany_walker"]
+PAIRS = [(robot, "optimal") for robot in ROBOTS] + [(robot, "lipm") for robot in ROBOTS] + [("dany_walker", "cubic")]
+"""(robot, planner) pairs whose experts must walk: every robot with the optimal gait and the LIPM, and
+Dany Walker with Cuevas' cubic planner (its own robot)."""
 
 
 @pytest.fixture(scope="module")
 def expert_runs():
-    """22 half steps of each robot's optimal-gait expert (about 5 s of CPU each)."""
-    return {robot: summarise(run_expert(robot, "optimal", half_steps=22, progress=False)) for robot in ROBOTS}
+    """22 half steps of each pair's expert (about 5 s of CPU each)."""
+    runs = {pair: summarise(run_expert(*pair, half_steps=22, progress=False)) for pair in PAIRS}
+    runs.update({robot: runs[(robot, "optimal")] for robot in ROBOTS})
+    return runs
 
 
-@pytest.mark.parametrize("robot", ROBOTS)
-def test_expert_walks_twenty_steps_at_the_reference_speed_with_the_cop_inside(expert_runs, robot):
-    s = expert_runs[robot]
+@pytest.mark.parametrize("pair", PAIRS, ids=lambda p: f"{p[0]}-{p[1]}")
+def test_expert_walks_twenty_steps_at_the_reference_speed_with_the_cop_inside(expert_runs, pair):
+    s = expert_runs[pair]
     assert s["falls"] == 0, s["end"]
     assert s["half steps"] >= 20
     assert abs(s["speed ratio"] - 1.0) <= 0.15
@@ -35,20 +40,20 @@ def test_spejbl_expert_reaction_and_torques_are_the_planned_ones(expert_runs):
     assert s["torque rms error [N m]"] <= 0.1
 
 
-@pytest.mark.parametrize("robot", ROBOTS)
-def test_measured_zmp_follows_the_dynamics_zmp_while_the_reference_is_replayed(expert_runs, robot):
+@pytest.mark.parametrize("pair", PAIRS, ids=lambda p: f"{p[0]}-{p[1]}")
+def test_measured_zmp_follows_the_dynamics_zmp_while_the_reference_is_replayed(expert_runs, pair):
     """The contact CoP in the stance sole against the ZMP of the dynamics core for the reference motion,
     over single support. Stated tolerances: median <= 2 mm; 95th percentile <= 10 mm for the 3D robots,
     <= 30 mm for planar7 (forward only: the rig carries its roll moment), whose landing transients move
     its CoP for about 20 ms after each impact."""
-    s = expert_runs[robot]
+    s = expert_runs[pair]
     assert s["CoP - planned median [mm]"] <= 2.0
-    assert s["CoP - planned p95 [mm]"] <= (30.0 if robot == "planar7" else 10.0)
+    assert s["CoP - planned p95 [mm]"] <= (30.0 if pair[0] == "planar7" else 10.0)
 
 
 def test_expert_is_deterministic_and_sb3_like():
     def rollout():
-        env = gym.make("biped_envs/SpejblWalk-v0", control="pd")
+        env = gym.make("biped_envs/SpejblWalk-v1", control="pd")
         expert = biped_envs.make_expert(env)
         obs, _ = env.reset(seed=5)
         actions, observations = [], [obs]
@@ -75,7 +80,7 @@ def test_pd_expert_reproduces_the_feedforward_pd_law():
     """In pd control the expert's joint targets make the env's PD torque equal PD on the reference plus
     the planned torque (checked on the first substep, unclipped), up to the float32 action and the
     expert's feed-forward table (one sample per physics step): 0.2 % of the torque limit."""
-    env = gym.make("biped_envs/DanyWalkerWalk-v0", control="pd").unwrapped
+    env = gym.make("biped_envs/DanyWalkerWalk-v1", control="pd").unwrapped
     expert = biped_envs.make_expert(env)
     obs, _ = env.reset(seed=1)
     n = env.robot.n_joints
@@ -101,7 +106,7 @@ def test_expert_report_writes_its_table_and_pictures(tmp_path):
         assert (tmp_path / f"dany_walker_optimal{suffix}").stat().st_size > 1000
 
 
-@pytest.mark.parametrize("env_id", ["biped_envs/SpejblWalk-v0", "biped_envs/DanyWalkerWalk-v0"])
+@pytest.mark.parametrize("env_id", ["biped_envs/SpejblWalk-v1", "biped_envs/DanyWalkerWalk-v1"])
 def test_pd_expert_law_holds_on_every_substep_of_a_cycle_and_it_walks(env_id):
     """Over a full cycle from a random phase, on every substep the pd torque the expert's held targets
     produce equals the law PD-on-the-reference + feed-forward at the step's start under that substep's

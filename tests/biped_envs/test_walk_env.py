@@ -8,7 +8,7 @@ import pytest
 import biped_envs  # noqa: F401  (registers the ids)
 from biped_envs.gaits import reference_gait
 
-IDS = ["biped_envs/SpejblWalk-v0", "biped_envs/DanyWalkerWalk-v0", "biped_envs/Planar7Walk-v0"]
+IDS = ["biped_envs/SpejblWalk-v1", "biped_envs/DanyWalkerWalk-v1", "biped_envs/Planar7Walk-v1"]
 CONTROLS = ["torque", "pd", "residual"]
 
 
@@ -254,7 +254,7 @@ def test_planar_robot_stays_in_its_sagittal_plane():
     robot has not left the plane (no lateral motion, roll or yaw of any link)."""
     from reference.kinematics import forward_kinematics
 
-    env = gym.make("biped_envs/Planar7Walk-v0").unwrapped
+    env = gym.make("biped_envs/Planar7Walk-v1").unwrapped
     env.reset(seed=0)
     sim, robot = env.sim, env.robot
     q, _ = sim.joint_state()
@@ -324,10 +324,10 @@ def test_exploits_earn_less_than_replaying_the_reference(env_id):
 
 @pytest.mark.slow
 def test_planner_parameters_are_solved_at_construction():
-    env = gym.make("biped_envs/DanyWalkerWalk-v0", speed=0.12).unwrapped
+    env = gym.make("biped_envs/DanyWalkerWalk-v1", speed=0.12).unwrapped
     assert env.gait.speed == pytest.approx(0.12, rel=1e-6)
     env.reset(seed=0)
     env.step(np.zeros(10, dtype=np.float32))
     env.close()
     with pytest.raises(ValueError, match="planner parameters"):
-        gym.make("biped_envs/DanyWalkerWalk-v0", planner=env.gait, speed=0.1)
+        gym.make("biped_envs/DanyWalkerWalk-v1", planner=env.gait, speed=0.1)

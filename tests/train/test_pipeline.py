@@ -23,7 +23,7 @@ def one_thread():
 
 def test_config_comes_from_the_robot_file_and_rejects_unknown_keys():
     config = load_config("spejbl")
-    assert config.control == "pd" and config.env_id == "biped_envs/SpejblWalk-v0"
+    assert config.control == "pd" and config.env_id == "biped_envs/SpejblWalk-v1"
     assert load_config("spejbl", quick=True).ppo_timesteps < config.ppo_timesteps
     with pytest.raises(ValueError, match="unknown override"):
         load_config("spejbl", learning_rate=1.0)
@@ -104,11 +104,14 @@ def test_cloned_policy_walks_ten_steps_on_spejbl_with_the_optimal_gait():
     assert s["falls per episode"] == 0 and s["half steps"] >= 10, s
 
 
-def test_pipeline_quick_mode_writes_its_report(tmp_path):
+@pytest.mark.parametrize("planner", ["optimal", pytest.param("lipm", marks=pytest.mark.slow),
+                                     pytest.param("cubic", marks=pytest.mark.slow)])
+def test_pipeline_quick_mode_writes_its_report(tmp_path, planner):
+    """The whole pipeline in quick mode, for each planner (the LIPM and cubic runs in the slow suite)."""
     from train.pipeline import main
 
-    main(["--robot", "dany_walker", "--quick", "--out", str(tmp_path)])
-    run = tmp_path / "dany_walker_optimal_quick"
+    main(["--robot", "dany_walker", "--planner", planner, "--quick", "--out", str(tmp_path)])
+    run = tmp_path / f"dany_walker_{planner}_quick"
     table = (run / "evaluation.md").read_text()
     for name in ("expert", "BC", "BC+DAgger", "BC+DAgger+PPO", "PPO scratch"):
         assert f"| {name} |" in table
@@ -116,7 +119,7 @@ def test_pipeline_quick_mode_writes_its_report(tmp_path):
               "learning_curves.csv", "learning_curves.png", "tracking_and_cop.png", "timings.json"):
         assert (run / f).stat().st_size > 0, f
     _, meta = load_dataset(run / "dataset.npz")
-    assert meta["robot"] == "dany_walker" and meta["planner"] == "optimal"
+    assert meta["robot"] == "dany_walker" and meta["planner"] == planner
 
 
 def test_critic_warmup_leaves_the_actor_and_trains_the_critic():
