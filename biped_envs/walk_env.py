@@ -328,7 +328,12 @@ class BipedWalkEnv(gym.Env):
         q, qd = self._perturbed(t0, q_ref[0], qd_ref[0])
         # the root's pose and twist that keep the *stance* foot flat and still on its footprint for the
         # perturbed q, qd (a finite difference along qd [s])
-        eps = 1e-6  # (the time advances too: a stance foot turning about its heel turns the root)
+        # (the time advances too: a stance foot turning about its heel turns the root), within the half
+        # step of t0: backwards when t0 + eps would be in the next one
+        eps = 1e-6
+        k = gait._split(np.array([t0, t0 + eps]))[0]
+        if k[1] != k[0]:
+            eps = -eps
         poses = gait.root_pose(np.array([t0, t0 + eps]), np.stack([q, q + eps * qd]))
         twist = np.concatenate([(poses[1, :3, 3] - poses[0, :3, 3]) / eps, _angular_rate(poses[0], poses[1], eps)])
         self.sim.reset(q, qd, poses[0], twist)

@@ -84,8 +84,8 @@ class ReferenceGait(ABC):
         return torques.reshape(shape + (n,)), wrench.reshape(shape + wrench.shape[-1:])
 
     def rear_foot_share(self, tau) -> np.ndarray:
-        """Share in [0, 1] of the robot's weight the planned ground reaction puts on the rear
-        (swing-convention) foot at half-step times tau: 0 outside a finite double support."""
+        """Share in [0, 1] of the planned total ground force carried by the rear (swing-convention) foot
+        at half-step times tau: 0 outside a finite double support."""
         return np.zeros(np.shape(tau))
 
     # ----------------------------------------------------------------- sampling
@@ -138,12 +138,16 @@ class ReferenceGait(ABC):
         return self.half_step_dynamics(tau)[1]
 
     def zmp_in_sole(self, t):
-        """Planned CoP (..., 3) = (0, y, z) in the stance foot's frame (y outward, z forward)."""
+        """Planned CoP (..., 3) = (0, y, z) in the stance foot's frame (y outward, z forward); NaN where the
+        stance foot carries (almost) nothing — below 0.1 % of the robot's weight, at the start of a
+        finite double support — and has no CoP."""
         w = self.ground_wrench(t)
         out = np.zeros(w.shape[:-1] + (3,))
-        out[..., 2] = w[..., 2 if w.shape[-1] == 3 else 4] / w[..., 0]  # a planar (Fx, Fz, My) or a 6-D wrench
+        loaded = w[..., 0] > 1e-3 * self.robot.total_mass * 9.81
+        fx = np.where(loaded, w[..., 0], 1.0)
+        out[..., 2] = np.where(loaded, w[..., 2 if w.shape[-1] == 3 else 4] / fx, np.nan)  # planar (Fx, Fz, My) or 6-D
         if not self.robot.planar:
-            out[..., 1] = -w[..., 5] / w[..., 0]
+            out[..., 1] = np.where(loaded, -w[..., 5] / fx, np.nan)
         return out
 
     # ----------------------------------------------------------------- placement in the world
@@ -155,12 +159,12 @@ class ReferenceGait(ABC):
             self._footprints_cache = cached
         return cached
 
-    def _compute_footprint_transforms(self):
+    def _compute_footprint_transforms(self, qT=None):
+        """``qT``: the half step's end configuration with both feet flat (default: end_configuration())."""
         robot = self.robot
         W = np.eye(4)
         W[:3, :3] = robot.world_from_base
-        q0, _, _ = self.half_step(np.array(0.0))
-        qT = self.end_configuration()
+        qT = self.end_configuration() if qT is None else np.asarray(qT, dtype=float)
         tip = robot.swing_foot_frame
         A = forward_kinematics(robot, qT)[-1] @ tip  # left toe frame in the right R0 at the first landing
         B = forward_kinematics(robot, np.asarray(robot.leg_exchange) @ qT)[-1] @ tip

@@ -28,6 +28,7 @@ from functools import lru_cache
 import numpy as np
 
 from .gait import ReferenceGait
+from .errors import InfeasibleGaitError
 from .kinematics import KinematicsError, forward_kinematics
 from .optimal.geometry import _rotation_error, hip_centre_pose, layout
 from .robots.model import GRAVITY
@@ -272,16 +273,37 @@ def _hermite(tau, knots, Q, QD, QDD):
     return q.reshape(shape), qd.reshape(shape), qdd.reshape(shape)
 
 
+def robot_meta(robot) -> dict:
+    """The robot's name and parameters, for a gait file (JSON-able)."""
+    import json
+    from dataclasses import asdict
+
+    params = json.loads(json.dumps(asdict(robot.parameters), default=lambda o: list(o) if isinstance(o, tuple) else str(o)))
+    return {"robot": robot.name, "robot_parameters": params}
+
+
+def robot_from_meta(meta: dict, path):
+    """The robot a gait file was planned for; ValueError if the current description differs from it."""
+    from .robots import get_robot
+
+    robot = get_robot(meta["robot"])
+    if robot_meta(robot)["robot_parameters"] != meta.get("robot_parameters"):
+        raise ValueError(f"{path} was planned for other {meta['robot']} parameters than the current description")
+    return robot
+
+
 class TaskSpaceGait(ReferenceGait):
     """A reference gait from task-space trajectories: the joint motion is solved by inverse kinematics
     on a uniform grid of the half step (``grid_step`` [s], default 1 ms) with exact rates and
     accelerations, and interpolated between the knots by C2 quintic Hermite polynomials.
 
-    Subclasses provide :meth:`targets` (the task motion at half-step times) and the timing attributes.
-    In a finite double support (the first ``double_support_duration`` of each half step) the planned
-    ground reaction is shared between the feet by a linear transition (Al-Shuka Remark 1-10): the rear
-    (swing-convention) foot carries (1 - tau / T_d) of the total force, at the point of its sole closest
-    to the total ZMP; the stance foot carries the rest.
+    Subclasses provide :meth:`targets` (the task motion at half-step times) and the timing attributes,
+    and call :meth:`_build_table`, which refuses (InfeasibleGaitError, every violation named) a motion
+    that is not cyclic by leg exchange or leaves the joint, velocity or torque limits. In a finite
+    double support (the first ``double_support_duration`` of each half step) the planned ground reaction
+    is shared between the feet (:func:`_share_with_rear_foot`: the linear transition of Al-Shuka Remark
+    1-10 where both CoPs can follow it); a stance foot turning about its heel (cases 3, 4) gets its base
+    motion in the Newton-Euler recursion and its pose in :meth:`root_pose`.
     """
 
     grid_step: float = 1e-3
@@ -289,7 +311,7 @@ class TaskSpaceGait(ReferenceGait):
     def targets(self, tau) -> Targets:  # pragma: no cover - abstract
         raise NotImplementedError
 
-    def _build_table(self, q_guess):
+    def _build_table(self, q_guess, check_limits: bool = True):
         T = self.half_period
         count = max(int(np.ceil(T / self.grid_step)), 4)
         knots = np.linspace(0.0, T, count + 1)
@@ -301,6 +323,49 @@ class TaskSpaceGait(ReferenceGait):
         guess = np.stack([np.interp(knots, coarse, qc[:, j]) for j in range(self.robot.n_joints)], axis=1)
         self._knots = knots
         self._table = solve_inverse_kinematics(self.robot, self.targets(knots), guess)
+        violations = self._cyclicity_violations() + (self.limit_violations() if check_limits else [])
+        if violations:
+            listed = "; ".join(f"{name}: {value:.4g} against {bound:.4g} ({where})"
+                               for name, value, bound, where in violations)
+            raise InfeasibleGaitError(f"the planned {self.planner} gait of {self.robot.name} violates {listed}",
+                                      violations)
+
+    landing_impact: bool = False
+    """True when the swing foot lands with velocity (the joint rates jump at the leg exchange)."""
+
+    def _cyclicity_violations(self):
+        """The joint motion must be cyclic by leg exchange: q(T) = E q(0), and its rates unless the
+        landing is an impact."""
+        E = np.asarray(self.robot.leg_exchange, dtype=float)
+        q, qd, _ = self._table
+        jump = np.abs(q[-1] - E @ q[0]).max()
+        if not self.landing_impact:
+            jump = max(jump, np.abs(qd[-1] - E @ qd[0]).max() * self.grid_step)
+        return [("cyclicity", float(jump), 1e-7, "|q(T) - E q(0)| [rad]")] if jump > 1e-7 else []
+
+    def limit_violations(self) -> list:
+        """(constraint, worst value, bound, joint) for each of the joint, velocity and torque limits the
+        planned motion exceeds over the cycle (the stance-convention half step and its mirror image E q);
+        empty when it keeps them all."""
+        robot = self.robot
+        E = np.asarray(robot.leg_exchange, dtype=float)
+        q, qd, _ = self._table
+        violations = []
+        tau_check = np.linspace(0.0, self.half_period, 241)
+        torques = self.half_step_dynamics(tau_check)[0]
+        names = robot.joint_names
+        for label, values, low, high in (
+                ("joint_limit", q, robot.lower_limits, robot.upper_limits),
+                ("velocity_limit", qd, -robot.velocity_limits, robot.velocity_limits),
+                ("torque_limit", torques, -robot.torque_limits, robot.torque_limits)):
+            for side in (values, values @ E.T):  # right stance, then the left stance's physical values
+                excess = np.maximum(side - high, low - side)
+                i, j = np.unravel_index(np.argmax(excess), excess.shape)
+                if excess[i, j] > 1e-9:
+                    violations.append((label, float(side[i, j]), float(high[j] if side[i, j] > high[j] else low[j]),
+                                       f"{names[j]}"))
+                    break
+        return violations
 
     def half_step(self, tau):
         tau = check_array(tau, "tau")
@@ -420,11 +485,7 @@ class TaskSpaceGait(ReferenceGait):
         ankle[0, 0] = heel - _flat_heel_offset(self, 0.0)  # the ankle once the foot is flat about it
         flat = Targets(t.hip, ankle, np.zeros((3, 1)))
         q_flat, _, _ = solve_inverse_kinematics(self.robot, flat, self._table[0][-1])
-        self.end_configuration = lambda: q_flat[0]  # the base's footprints from the flat landing
-        try:
-            return super()._compute_footprint_transforms()
-        finally:
-            del self.end_configuration
+        return super()._compute_footprint_transforms(q_flat[0])
 
     def root_pose(self, t, q=None):
         """As :meth:`ReferenceGait.root_pose`, with the stance foot turned about its heel on its footprint
@@ -438,12 +499,22 @@ class TaskSpaceGait(ReferenceGait):
         heel = np.array([0.0, 0.0, -self.robot.foot_length, 1.0])  # in R0 and in the left tip frame alike
         out = flat_base.copy()
         for i in np.flatnonzero(th):
-            pivot = (self.footprint(int(flat_k[i])) @ heel)[:3]
+            F = self.footprint(int(flat_k[i]))
+            pivot = (F @ heel)[:3]
+            # toe down positive: about the footprint's left axis, up x forward (its z axis is forward)
+            left = np.cross([0.0, 0.0, 1.0], F[:3, 2])
+            left /= np.linalg.norm(left)
             S = np.eye(4)
-            S[:3, :3] = rot_y(th[i])  # toe down positive: about the world's left axis (+y)
+            S[:3, :3] = _rotation_about(left, th[i])
             S[:3, 3] = pivot - S[:3, :3] @ pivot
             out[i] = S @ flat_base[i]
         return out.reshape(base.shape)
+
+
+def _rotation_about(axis, angle):
+    """Rodrigues: rotation by ``angle`` [rad] about the unit ``axis`` (3,)."""
+    K = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * K @ K
 
 
 def _flat_heel_offset(gait, pitch):
@@ -472,15 +543,38 @@ SOLE_INSET = 0.25
 """Fraction of the sole's extent the double-support split keeps each CoP inside its edges, where it can."""
 
 
+def _feasible_shares(p, rear, front, coords):
+    """The interval [lo, hi] of rear shares r for which p = r p_r + (1 - r) p_f with p_r, p_f in their
+    boxes (lo, hi) — per coordinate c: r lo_r + (1 - r) lo_f <= p_c <= r hi_r + (1 - r) hi_f, linear in r.
+    Empty (lo > hi) where no share can do it."""
+    K = len(p)
+    lo, hi = np.zeros(K), np.ones(K)
+    for c in coords:
+        # r (lo_r - lo_f) <= p - lo_f   and   r (hi_r - hi_f) >= p - hi_f
+        for a, b, upper_if_positive in ((rear[0][:, c] - front[0][:, c], p[:, c] - front[0][:, c], True),
+                                        (rear[1][:, c] - front[1][:, c], p[:, c] - front[1][:, c], False)):
+            flat = np.abs(a) < 1e-12
+            with np.errstate(divide="ignore", invalid="ignore"):
+                bound = np.where(flat, 0.0, b / np.where(flat, 1.0, a))
+            as_upper = (a > 0) == upper_if_positive
+            hi = np.where(~flat & as_upper, np.minimum(hi, bound), hi)
+            lo = np.where(~flat & ~as_upper, np.maximum(lo, bound), lo)
+            violated = flat & ((b < 0) if upper_if_positive else (b > 0))
+            lo, hi = np.where(violated, 1.0, lo), np.where(violated, 0.0, hi)
+    return lo, hi
+
+
 def _share_with_rear_foot(robot, motion, wrench, ramp, force, moment, T):
     """Link wrenches with the rear foot's ground reaction taken off the last link.
 
-    The rear foot carries the share r of the total force F (the linear ramp of Remark 1-10) at a point
-    p_r of its contact with the ground, the stance foot 1 - r at p_f of its own, r p_r + (1 - r) p_f
-    being the total ZMP p (ground frame G, forward x). Each CoP is kept a quarter of its contact's
-    extent inside the edges where the ZMP allows: where the ramp would put a CoP closer to an edge, r
-    moves to the nearest share that does not (the feet are one behind the other), and p_r is the point
-    nearest p. A stance foot whose planned CoP sits on its heel turns over at the slightest error.
+    The rear foot carries the share r of the total force F at a point p_r of its contact with the ground,
+    the stance foot 1 - r at p_f of its own, r p_r + (1 - r) p_f being the total ZMP p (ground frame G).
+    r follows the linear ramp of Remark 1-10 where both CoPs stay on their contacts, the stance foot's a
+    quarter of its contact's extent inside the edges (a stance foot whose planned CoP sits on its heel
+    turns over at the slightest error: its ankle is the compliant one); elsewhere r moves to the nearest
+    share that allows it, or failing that the nearest that keeps both CoPs on their contacts at all. Where even that is impossible the ZMP is outside the support
+    polygon — the plan cannot be executed there, which :func:`reference.lipm.compensation.zmp_check`
+    reports — and the ramp is kept. p_r is the feasible point nearest p.
     """
     K = len(ramp)
     p = _zmp_on_ground(T, wrench)
@@ -494,27 +588,35 @@ def _share_with_rear_foot(robot, motion, wrench, ramp, force, moment, T):
         pts = np.einsum("kab,cb->kca", pose, corners)[..., :3]
         on = np.abs(pts[..., 2]) <= 1e-6
         on |= ~on.any(axis=1, keepdims=True)  # a foot in the air (no share: ramp 0 there) keeps its sole
-        big = np.where(on[..., None], pts[..., :2], np.nan)
-        lo, hi = np.nanmin(big, axis=1), np.nanmax(big, axis=1)
-        inset = SOLE_INSET * (hi - lo)
-        boxes.append((lo + inset, hi - inset, inset))
-    (f_lo, f_hi, _), (r_lo, r_hi, r_in) = boxes
-    with np.errstate(divide="ignore", invalid="ignore"):
-        # p = p_f + r (p_r - p_f): the smallest and largest r keeping both CoPs inside, forward direction
-        r_min = np.clip((f_lo[:, 0] - p[:, 0]) / (f_lo[:, 0] - r_lo[:, 0]), 0.0, 1.0)
-        r_max = np.clip((f_hi[:, 0] - p[:, 0]) / (f_hi[:, 0] - r_hi[:, 0]), 0.0, 1.0)
-    ahead = f_lo[:, 0] > r_hi[:, 0]
-    share = np.where(ahead & (ramp > 0), np.clip(ramp, r_min, np.maximum(r_min, r_max)), ramp)
-    share = np.nan_to_num(share)
+        xy = np.where(on[..., None], pts[..., :2], np.nan)
+        boxes.append((np.nanmin(xy, axis=1), np.nanmax(xy, axis=1)))
+    front, rear = boxes
+    coords = (0,) if robot.planar else (0, 1)
+
+    def shrunk(box):
+        inset = SOLE_INSET * (box[1] - box[0])
+        return box[0] + inset, box[1] - inset
+
+    # the inset is asked of the stance foot only: its ankle is the compliant one, and the rear foot
+    # carries everything at the start (as the stance foot did in single support, edge to edge)
+    lo, hi = _feasible_shares(p, rear, shrunk(front), coords)
+    inner = lo <= hi
+    lo_full, hi_full = _feasible_shares(p, rear, front, coords)
+    lo, hi = np.where(inner, lo, lo_full), np.where(inner, hi, hi_full)
+    feasible = lo <= hi
+    share = np.where((ramp > 0) & feasible, np.clip(ramp, lo, hi), ramp)
+    r_box = rear
+    f_box = tuple(np.where(inner[:, None], a, b) for a, b in zip(shrunk(front), front))
     point = np.zeros((K, 3))
-    for c in ((0,) if robot.planar else (0, 1)):
-        pr = np.clip(p[:, c], r_lo[:, c], r_hi[:, c])
+    for c in coords:
+        pr = np.clip(p[:, c], r_box[0][:, c], r_box[1][:, c])
         with np.errstate(divide="ignore", invalid="ignore"):
-            a = (p[:, c] - (1 - share) * f_hi[:, c]) / share  # p_f <= f_hi  <=>  p_r >= a
-            b = (p[:, c] - (1 - share) * f_lo[:, c]) / share
-        lo_, hi_ = np.minimum(a, b), np.maximum(a, b)
-        pr = np.where(share > 0, np.clip(np.clip(pr, lo_, hi_), r_lo[:, c] - r_in[:, c], r_hi[:, c] + r_in[:, c]), pr)
-        point[:, c] = np.nan_to_num(pr)
+            a = (p[:, c] - (1 - share) * f_box[1][:, c]) / share  # p_f <= hi_f  <=>  p_r >= a
+            b = (p[:, c] - (1 - share) * f_box[0][:, c]) / share  # p_f >= lo_f  <=>  p_r <= b
+        use = (share > 0) & feasible
+        pr = np.where(use, np.clip(np.clip(pr, np.where(use, a, -np.inf), np.where(use, b, np.inf)),
+                                   r_box[0][:, c], r_box[1][:, c]), pr)
+        point[:, c] = pr
     if robot.planar:
         point[:, 1] = tip[:, 1, 3]
     # to R0: the rear foot's force and its point

@@ -52,9 +52,8 @@ import numpy as np
 
 from ..errors import InfeasibleGaitError
 from ..kinematics import KinematicsError, crouch, forward_kinematics
-from ..robots import get_robot
 from ..sway import lateral_sway
-from ..task_space import Targets, TaskSpaceGait, knee_cosine
+from ..task_space import Targets, TaskSpaceGait, knee_cosine, robot_from_meta, robot_meta
 from ..validation import resolve_robot
 from .trajectories import (hip_forward, smooth_via, step_hip_forward, step_hip_height, step_swing_forward,
                            step_swing_height)
@@ -112,6 +111,9 @@ class CubicSettings:
     """Swing-ankle rise above its height on the ground at T_m (eq 24) [m]."""
     Tm: float | None = None
     """T_m: the time of the top of the swing arc z_fm, 0 < T_m < T_s [s]."""
+    check_limits: bool = True
+    """Refuse a motion beyond the robot's joint, velocity or torque limits (False: plan it anyway, for
+    analysis, e.g. the period search's candidates — such a gait is no reference for the envs)."""
 
 
 def _defaults(H, S, Ts, Td, x_e, v_e, v_z, clearance):
@@ -272,7 +274,7 @@ class CubicGait(TaskSpaceGait):
         self.sway = None if self.robot.planar else lateral_sway(H, self._width, Ts, Td)
         self._check_reach()
         try:
-            self._build_table(crouch(self.robot, 0.6))
+            self._build_table(crouch(self.robot, 0.6), check_limits=s.check_limits)
         except KinematicsError as exc:
             raise InfeasibleGaitError(f"the legs cannot follow the cubic trajectories (step_length = {S} m, "
                                       f"z_hs = {s.z_hs} m, z_he = {s.z_he} m): {exc}",
@@ -337,8 +339,7 @@ class CubicGait(TaskSpaceGait):
 
     # ------------------------------------------------------------------ persistence
     def save(self, path) -> None:
-        meta = {"version": FILE_VERSION, "planner": "cubic", "robot": self.robot.name,
-                "settings": asdict(self.settings)}
+        meta = {"version": FILE_VERSION, "planner": "cubic", **robot_meta(self.robot), "settings": asdict(self.settings)}
         with open(Path(path), "wb") as fh:
             np.savez(fh, meta=np.array(json.dumps(meta)))
 
@@ -348,7 +349,7 @@ class CubicGait(TaskSpaceGait):
             meta = json.loads(str(data["meta"]))
         if meta.get("planner") != "cubic" or meta.get("version") != FILE_VERSION:
             raise ValueError(f"{path} is not a version-{FILE_VERSION} cubic gait file")
-        return cls(get_robot(meta["robot"]), CubicSettings(**meta["settings"]))
+        return cls(robot_from_meta(meta, path), CubicSettings(**meta["settings"]))
 
 
 def plan(robot, **settings) -> CubicGait:

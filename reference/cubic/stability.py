@@ -13,7 +13,7 @@
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -164,7 +164,8 @@ def ankle_torque_check(gait: CubicGait, samples: int = 201) -> AnkleTorqueCheck:
 @dataclass(frozen=True)
 class PeriodCandidate:
     """One walking period tried: half_period T = T_s + T_d [s] and its eq-11 check (None when the
-    legs cannot follow the trajectories, ``error`` then says why)."""
+    legs cannot follow the trajectories, ``error`` then says why; a gait beyond the robot's joint,
+    velocity or torque limits has its check and the limits named in ``error``: it is not chosen)."""
 
     half_period: float
     check: ZmpCheck | None
@@ -172,7 +173,8 @@ class PeriodCandidate:
 
     @property
     def inside(self) -> bool:
-        return self.check is not None and self.check.inside
+        """Eq 11 holds (and the motion keeps the robot's limits)."""
+        return self.check is not None and self.check.inside and not self.error
 
     def line(self) -> str:
         if self.check is None:
@@ -181,7 +183,8 @@ class PeriodCandidate:
         return (f"T = {self.half_period:.3f} s: single-support x_ZMP in [{c.single_support[0]:+.4f}, "
                 f"{c.single_support[1]:+.4f}] m, worst {c.worst:+.4f} m, (-x_a, x_b) = ({-c.x_a:+.4f}, "
                 f"{c.x_b:+.4f}) m; double support [{c.double_support[0]:+.4f}, {c.double_support[1]:+.4f}] m; "
-                f"margin {c.margin * 1e3:+.1f} mm, inside: {'yes' if c.inside else 'no'}")
+                f"margin {c.margin * 1e3:+.1f} mm, inside: {'yes' if c.inside else 'no'}"
+                + (f"; {self.error} limits: not chosen" if self.error else ""))
 
 
 @dataclass(frozen=True)
@@ -220,11 +223,16 @@ def period_search(robot, periods=None, choose: str = "first", verbose: bool = Tr
     candidates, gaits = [], {}
     for T in periods:
         try:
-            gait = CubicGait(robot, scaled_in_time(base, float(T)))
+            # the limits are checked after the ZMP, so that every period's ZMP is reported
+            gait = CubicGait(robot, replace(scaled_in_time(base, float(T)), check_limits=False))
         except InfeasibleGaitError as exc:
             cand = PeriodCandidate(float(T), None, str(exc).split(":")[0])
         else:
-            cand = PeriodCandidate(float(T), zmp_criterion(gait))
+            limits = gait.limit_violations()
+            cand = PeriodCandidate(float(T), zmp_criterion(gait),
+                                   "beyond the " + ", ".join(v[0] for v in limits) if limits else "")
+            if not limits:
+                gait = CubicGait(robot, scaled_in_time(base, float(T)))  # the same gait, limits checked
             gaits[float(T)] = gait
         candidates.append(cand)
         if verbose:

@@ -4,8 +4,9 @@ the multibody ZMP of the planned joint motion stays in the support polygon and t
 The pendulum model is only an approximation of the multibody robot, so the ZMP of the real joint
 motion (Cuevas eqs 8-9, :func:`reference.dynamics.contact.multibody_zmp`) drifts from the pendulum's.
 The flowchart of Fig. 1-6 is not reproduced in the text; our reading, which reproduces the steps of
-Table 1-2 exactly (H 0.88 -> 0.86 m in steps of 0.01 m; T_s 0.5 -> 1.2 s in steps of 0.1 s; T_d 0.125 ->
-0.3 s in steps of 0.025 s, i.e. T_d / T_s held at 1/4):
+the steps of Table 1-2 (H 0.88 -> 0.86 m is two steps of 0.01 m; T_s 0.5 -> 1.2 s seven steps of
+0.1 s; T_d 0.125 -> 0.3 s seven of 0.025 s, i.e. T_d / T_s held at 1/4); our robot stops earlier
+(H 0.86 m, T_s 0.7 s, T_d 0.175 s):
 
 1. plan the gait for (H, T_d, T_s), rho following from eq 1-16;
 2. if the knee is singular anywhere (eq 1-45 violated: the legs cannot reach), lower H by dH, go to 1;
@@ -13,6 +14,10 @@ Table 1-2 exactly (H 0.88 -> 0.86 m in steps of 0.01 m; T_s 0.5 -> 1.2 s in step
    the stance sole in single support, the hull of both soles in double support), lengthen the phases,
    T_s += dT_s and T_d += dT_d ("increasing the phase times"), go to 1;
 4. otherwise stop: the parameters are compensated.
+
+Beyond the flowchart: a set whose ZMP is inside but whose torques, joint rates or joint angles exceed
+the robot's limits also has its phases lengthened (slower motion needs less torque and rate); the
+gait returned keeps every limit.
 """
 from __future__ import annotations
 
@@ -98,10 +103,13 @@ def compensate(robot="planar7", H: float = 0.88, double_support: float = 0.125, 
     from .planner import plan
 
     robot = resolve_robot(robot)
+    if not (isinstance(max_iter, int) and max_iter >= 1):
+        raise ValueError(f"max_iter must be a positive integer, got {max_iter!r}")
     for name, value in (("dH", dH), ("dTs", dTs), ("dTd", dTd)):
         if not (np.isfinite(value) and value > 0):
             raise ValueError(f"{name} must be a positive number, got {value!r}")
     history, first = [], None
+    settings = dict(settings, check_limits=False)  # the flowchart's criteria first; the limits at the end
     for it in range(max_iter):
         try:
             gait = plan(robot, H=H, double_support=double_support, single_support=single_support, **settings)
@@ -110,22 +118,33 @@ def compensate(robot="planar7", H: float = 0.88, double_support: float = 0.125, 
                 raise
             history.append((H, None, double_support, single_support, "knee singular", None))
             if verbose:
-                print(f"compensation {it:2d}: H = {H:.3f} m, T_d = {double_support:.3f} s, T_s = {single_support:.3f} s:"
-                      f" knee singular (eq 1-45) -> H -= {dH}", flush=True)
+                print(f"compensation {it:2d}: H = {H:.3f} m, T_d = {double_support:.3f} s, T_s = "
+                      f"{single_support:.3f} s: knee singular (eq 1-45) -> H -= {dH}", flush=True)
             H = round(H - dH, 12)
             continue
         check = zmp_check(gait)
         first = first or check
         rho = gait.settings.rho
-        inside = check.inside
-        history.append((H, rho, double_support, single_support, "inside" if inside else "ZMP outside", check.worst))
+        limits = gait.limit_violations() if check.inside else []
+        outcome = "inside" if check.inside and not limits else "ZMP outside" if not check.inside else \
+            ", ".join(v[0] for v in limits)
+        history.append((H, rho, double_support, single_support, outcome, check.worst))
         if verbose:
+            then = "done" if outcome == "inside" else "lengthen the phases"
+            extra = "" if not limits else "; beyond the " + ", ".join(f"{v[0]} ({v[3]}: {v[1]:.4g} against {v[2]:.4g})"
+                                                                       for v in limits)
             print(f"compensation {it:2d}: H = {H:.3f} m, rho = {rho:.4f}, T_d = {double_support:.3f} s, "
                   f"T_s = {single_support:.3f} s: worst ZMP margin {1e3 * check.worst:+.1f} mm at tau = "
-                  f"{check.worst_time:.3f} s -> {'done' if inside else 'lengthen the phases'}", flush=True)
-        if inside:
-            return CompensationResult(gait, check, history, first)
+                  f"{check.worst_time:.3f} s{extra} -> {then}", flush=True)
+        if outcome == "inside":
+            final = plan(robot, H=H, double_support=double_support, single_support=single_support,
+                         **dict(settings, check_limits=True))
+            return CompensationResult(final, check, history, first)
         single_support = round(single_support + dTs, 12)
         double_support = round(double_support + dTd, 12)
-    raise InfeasibleGaitError(f"ZMP compensation did not converge in {max_iter} iterations; last: {history[-1]}",
-                              [("zmp_support_polygon", history[-1][5], 0.0, "multibody ZMP margin [m]")])
+    last = history[-1]
+    violation = (("zmp_support_polygon", last[5], 0.0, "multibody ZMP margin [m]") if last[4] == "ZMP outside"
+                 else ("knee_singularity", None, -1.0, f"H = {last[0]} m") if last[4] == "knee singular"
+                 else (last[4], None, None, "the robot's limits"))
+    raise InfeasibleGaitError(f"ZMP compensation did not converge in {max_iter} iterations; the last one "
+                              f"(H = {last[0]} m, T_d = {last[2]} s, T_s = {last[3]} s): {last[4]}", [violation])

@@ -71,7 +71,9 @@ def figure_feet(out: Path) -> Path:
     return path
 
 
-STICK = dict(H=0.86, step_length=0.4, single_support=0.5, double_support=0.125)
+STICK = dict(H=0.86, step_length=0.4, single_support=0.5, double_support=0.125, check_limits=False)
+"""The stick diagrams' walk: section 1.3.1's phases; its kinematics only (its torques exceed planar7's
+limits in some cases, which the figures do not need)."""
 
 
 def _plt():
@@ -165,10 +167,10 @@ def figure_compensation(out: Path) -> list:
                         pattern=3, verbose=False)
     first = next(row for row in result.history if row[1] is not None)
     before = plan("planar7", H=first[0], double_support=first[2], single_support=first[3], step_length=0.5,
-                  pattern=3)
+                  pattern=3, check_limits=False)  # an uncompensated walk: its torques exceed the limits
     s = result.gait.settings
     pattern_2 = plan("planar7", H=s.H, double_support=s.double_support, single_support=s.single_support,
-                     step_length=0.5, pattern=2)
+                     step_length=0.5, pattern=2, check_limits=False)
     paths = []
     for name, gait, title in (("fig_1_12_zmp_before_compensation.png", before, "before compensation (pattern 3)"),
                               ("fig_1_13_zmp_after_compensation.png", result.gait, "after compensation (pattern 3)"),

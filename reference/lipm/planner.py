@@ -27,9 +27,8 @@ import numpy as np
 
 from ..errors import InfeasibleGaitError
 from ..kinematics import crouch, forward_kinematics
-from ..robots import get_robot
 from ..sway import lateral_sway
-from ..task_space import Targets, TaskSpaceGait, knee_cosine
+from ..task_space import Targets, TaskSpaceGait, knee_cosine, robot_from_meta, robot_meta
 from ..validation import resolve_robot
 from .cog import cog_trajectory, double_support_duration, rho_for_double_support
 from .foot import fit_piecewise, foot_trajectory
@@ -72,12 +71,16 @@ class LipmSettings:
     """x_obs: via-point forward position in G [m] (0: above the stance ankle)."""
     via_time: float = 0.5
     """T_m as a fraction of T_s."""
+    check_limits: bool = True
+    """Refuse a motion beyond the robot's joint, velocity or torque limits (False: plan it anyway, for
+    analysis — such a gait is no reference for the envs)."""
 
 
 DEFAULTS = {
-    # planar7: the human-size biped of the paper; the compensated set of Table 1-2 has Td 0.3, Ts 1.2;
-    # this default is the shorter step the envs walk with (a whole number of 10 ms control steps)
-    "planar7": dict(H=0.86, step_length=0.40, single_support=0.60, double_support=0.20, clearance=0.04),
+    # planar7: the human-size biped of the paper. Its compensated set (Table 1-2: H 0.86 m, Td 0.3 s,
+    # Ts 1.2 s) is slow; this walk (0.4 m/s, a whole number of 10 ms control steps) keeps the multibody
+    # ZMP 42 mm inside the soles and its expert walks from 6 of 8 noisy random starts (measured)
+    "planar7": dict(H=0.84, step_length=0.40, single_support=0.80, double_support=0.20, clearance=0.04),
     "spejbl": dict(H=0.255, step_length=0.06, single_support=0.40, double_support=0.18, clearance=0.012),
     "dany_walker": dict(H=0.19, step_length=0.05, single_support=0.40, double_support=0.18, clearance=0.01),
 }
@@ -108,6 +111,11 @@ class LipmGait(TaskSpaceGait):
         if case not in allowed:
             raise ValueError(f"foot_case must be one of {allowed} for walking pattern {s.pattern}, got {s.foot_case!r}")
         s = replace(s, foot_case=case)
+        robot = self.robot
+        if s.pattern != 1 and not robot.planar and robot.n_joints // 2 < 6:
+            raise ValueError(f"pattern {s.pattern} turns the stance foot about its heel; {robot.name}'s legs have "
+                             f"{robot.n_joints // 2} joints (no hip yaw), so the swing foot's free yaw would turn "
+                             "about the tilted stance vertical and tip the rear sole: use pattern 1")
         if (s.rho is None) == (s.double_support is None):
             raise ValueError("give exactly one of rho and double_support (eq 1-16 links them), got "
                              f"rho={s.rho!r}, double_support={s.double_support!r}")
@@ -123,8 +131,8 @@ class LipmGait(TaskSpaceGait):
         self.cog = cog_trajectory(H, S, rho, Ts, s.method, leg_length=leg)
         if s.method != 3 and s.double_support is not None:
             # eq 1-16 inverted: the CoG's T_d is the requested one
-            assert_close = abs(self.cog.Td - s.double_support)
-            if assert_close > 1e-9:
+            mismatch = abs(self.cog.Td - s.double_support)
+            if mismatch > 1e-9:
                 raise InfeasibleGaitError(f"eq 1-16 gives T_d = {self.cog.Td} s, not {s.double_support} s")
         self.settings = replace(s, rho=rho, double_support=self.cog.Td)
         F = forward_kinematics(self.robot, np.zeros(self.robot.n_joints))
@@ -139,9 +147,10 @@ class LipmGait(TaskSpaceGait):
         if not -S < s.via_forward < S:
             raise ValueError(f"via_forward must lie in (-S, S) = ({-S}, {S}) m, got {s.via_forward!r}")
         self._swing = self._swing_polynomials()
+        self.landing_impact = s.foot_case == 2  # case 2's swing foot lands at speed (eqs 1-25 to 1-28)
         self.sway = None if self.robot.planar else lateral_sway(H, self._width, Ts, self.cog.Td)
         self._check_reach()
-        self._build_table(crouch(self.robot, 0.6))
+        self._build_table(crouch(self.robot, 0.6), check_limits=s.check_limits)
 
     # ------------------------------------------------------------------ timing
     @property
@@ -214,8 +223,8 @@ class LipmGait(TaskSpaceGait):
         [t1, t5]) for both feet: the swing (rear) foot runs [t1, t4] of its cycle in this half step, the
         stance (front) foot [t4, t5], about its heel, then rests flat; in pattern 3 the rear foot waits
         flat for T_d / 2 first."""
-        foot, Td, S = self._swing, self.cog.Td, self.cog.S
-        t1, t2, _, t4, t5 = foot.times
+        foot, Td = self._swing, self.cog.Td
+        t1, _, _, t4, t5 = foot.times
         lag = 0.0 if self.settings.pattern == 2 else Td / 2.0
 
         def sample(s):
@@ -244,19 +253,22 @@ class LipmGait(TaskSpaceGait):
 
     def _check_reach(self):
         T = self.half_period
-        cos = knee_cosine(self.robot, self.targets(np.linspace(0.0, T, 201)))
-        worst = float(cos.min())
+        tau = np.linspace(0.0, T, 201)
+        cos = knee_cosine(self.robot, self.targets(tau))
+        i, leg = np.unravel_index(np.argmin(cos), cos.shape)
+        worst = float(cos[i, leg])
         if worst <= -1.0 + 1e-4:
             s = self.settings
+            which = ("stance", "swing")[leg]
             raise InfeasibleGaitError(
-                f"the legs cannot reach: H = {s.H} m with step_length = {s.step_length} m makes the knee singular "
-                f"(eq 1-45 needs cos Omega > -1; the straightest knee has cos Omega = {worst:.4f})",
-                [("knee_singularity", worst, -1.0, "hip-to-ankle distance")])
+                f"the legs cannot reach: the {which} knee is straight (singular) at tau = {tau[i]:.3f} s with H = "
+                f"{s.H} m, step_length = {s.step_length} m, clearance = {s.clearance} m (eq 1-45 needs cos Omega > "
+                f"-1; it is {worst:.4f})",
+                [("knee_singularity", worst, -1.0, f"{which} leg at tau = {tau[i]:.3f} s")])
 
     # ------------------------------------------------------------------ persistence
     def save(self, path) -> None:
-        meta = {"version": FILE_VERSION, "planner": "lipm", "robot": self.robot.name,
-                "settings": asdict(self.settings)}
+        meta = {"version": FILE_VERSION, "planner": "lipm", **robot_meta(self.robot), "settings": asdict(self.settings)}
         with open(Path(path), "wb") as fh:
             np.savez(fh, meta=np.array(json.dumps(meta)))
 
@@ -266,10 +278,10 @@ class LipmGait(TaskSpaceGait):
             meta = json.loads(str(data["meta"]))
         if meta.get("planner") != "lipm" or meta.get("version") != FILE_VERSION:
             raise ValueError(f"{path} is not a version-{FILE_VERSION} LIPM gait file")
+        robot = robot_from_meta(meta, path)
         settings = dict(meta["settings"])
-        if settings["method"] != 3:
-            settings["rho"] = None  # T_d is the defining parameter; rho follows again
-        return cls(get_robot(meta["robot"]), LipmSettings(**settings))
+        settings["double_support"] = None  # rho (saved exactly) gives T_d again, bit for bit
+        return cls(robot, LipmSettings(**settings))
 
 
 def plan(robot, **settings) -> LipmGait:

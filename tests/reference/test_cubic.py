@@ -4,6 +4,8 @@ inverse kinematics against forward kinematics, the ZMP of eqs 8-11 against the w
 the period search, argument errors, persistence and the figures."""
 from dataclasses import asdict
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -274,7 +276,8 @@ def test_zmp_criterion_passes_the_default_and_fails_a_hurried_walk(dany):
     c = zmp_criterion(dany)
     assert c.inside and c.margin > 0.02
     assert -c.x_a < c.single_support[0] < c.single_support[1] < c.x_b
-    hurried = scaled_in_time(paper_settings(z_hs=0.19, z_he=0.19), 0.5)  # the table's walk in 0.5 s, not 4 s
+    # the table's walk in 0.5 s, not 4 s (beyond the joint-rate limits: planned for the analysis only)
+    hurried = replace(scaled_in_time(paper_settings(z_hs=0.19, z_he=0.19), 0.5), check_limits=False)
     fast = zmp_criterion(CubicGait("dany_walker", hurried))
     assert not fast.inside and fast.margin < 0
 

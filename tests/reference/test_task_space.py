@@ -95,7 +95,7 @@ def test_double_support_split_sums_to_the_total_and_matches_the_jacobian(gait):
     if total is not None:
         assert np.abs(wrench[:, :3] + f_rear - total[:, :3]).max() < 1e-9 * np.abs(total[:, 0]).max()
     share = gait.rear_foot_share(tau)
-    assert share[0] == pytest.approx(1.0) and share[-1] < 0.2
+    assert share[0] == pytest.approx(1.0, abs=1e-9) and share[-1] < 0.2
     assert np.all(np.diff(share) <= 1e-12)
     # the rear force is that share of the total, on the ground (x0 = 0 for flat feet)
     weight = wrench[:, 0] + f_rear[:, 0]
@@ -171,13 +171,19 @@ def test_world_motion_is_continuous_across_half_steps_and_the_landing_heel_stays
     """Placed in the world (root_pose), every link moves continuously through the leg exchange — the
     footprints of a foot landing on its heel are those of the flat foot it turns into — and the heel
     that struck the ground stays where it struck through the front foot's rotation."""
-    gait = plan("planar7", pattern=pattern, step_length=0.4, H=0.86, single_support=0.5, double_support=0.125)
+    gait = plan("planar7", pattern=pattern, step_length=0.4, H=0.86, single_support=0.5, double_support=0.125,
+                check_limits=False)  # the kinematics of a brisk walk (its ankle torques exceed 150 N m)
     T = gait.half_period
+    h = 1e-4
     for switch in (T, 2 * T, 3 * T):
-        t = np.array([switch - 1e-7, switch + 1e-7])
+        t = np.array([switch - 2 * h, switch - h, switch - 1e-9, switch + 1e-9, switch + h, switch + 2 * h])
         q = gait.sample(t)[0]
-        world = gait.root_pose(t, q)[:, None] @ forward_kinematics(gait.robot, q)
-        assert np.abs(world[0] - world[1]).max() < 1e-5  # links move < 10 um in 0.2 us
+        world = (gait.root_pose(t, q)[:, None] @ forward_kinematics(gait.robot, q))[..., :3, 3]
+        assert np.abs(world[2] - world[3]).max() < 1e-7  # positions
+        # one-sided second-order velocities on either side agree (the motion is C1 in the world)
+        before = (3 * world[2] - 4 * world[1] + world[0]) / (2 * h)
+        after = (-3 * world[3] + 4 * world[4] - world[5]) / (2 * h)
+        assert np.abs(before - after).max() < 2e-3 * max(np.abs(before).max(), 1.0)
     t = np.linspace(T, T + 0.5 * gait.double_support_duration, 30)
     q = gait.sample(t)[0]
     world = gait.root_pose(t, q)[:, None] @ forward_kinematics(gait.robot, q)
@@ -185,3 +191,59 @@ def test_world_motion_is_continuous_across_half_steps_and_the_landing_heel_stays
     heel = (world[:, -1] @ gait.robot.swing_foot_frame) @ np.array([0.0, 0.0, -gait.robot.foot_length, 1.0])
     assert np.abs(heel[:, :3] - heel[-1, :3]).max() < 1e-9
     assert abs(heel[0, 2]) < 1e-9  # on the ground
+
+
+@pytest.mark.parametrize("kwargs", [dict(pattern=1), dict(pattern=2), dict(pattern=3), dict(pattern=2, step_length=0.2)],
+                         ids=["pattern1", "pattern2", "pattern3", "pattern2-short-step"])
+def test_double_support_cops_stay_on_their_contacts_where_the_zmp_allows(kwargs):
+    """Each foot's planned CoP (the rear's point, the stance foot's from its own wrench) lies on that
+    foot's contact with the ground — a sole, or the heel or toe edge of a turning foot —, the stance
+    foot's a quarter inside, wherever the total ZMP is in the support polygon; outside it no split can
+    do that, and the compensation check reports those instants."""
+    from reference.lipm.compensation import zmp_check
+
+    gait = plan("planar7", H=0.84, single_support=0.8, double_support=0.2, check_limits=False, **kwargs)
+    tau = np.linspace(0.0, gait.double_support_duration, 60, endpoint=False)
+    check = zmp_check(gait, count=4000)
+    T, _, _ = gait._stance_frame(tau)
+    wrench = gait.ground_wrench(tau)
+    f_rear, p_rear = gait.rear_foot_reaction(tau)
+    from reference.task_space import _zmp_on_ground
+    stance_cop = _zmp_on_ground(T, wrench)
+    rear_cop = np.einsum("kab,kb->ka", T[:, :3, :3], p_rear) + T[:, :3, 3]
+    contacts = gait.contact_points(tau)
+    margin = np.interp(tau, check.tau, check.margin)
+    share = gait.rear_foot_share(tau)
+    checked = 0
+    for i in range(len(tau)):
+        if margin[i] < 0.01:  # the ZMP (nearly) outside the polygon: nothing to ask of the split
+            continue
+        stance_pts, rear_pts = _split_contacts(gait, T[i], contacts[i])
+        lo, hi = stance_pts[:, 0].min(), stance_pts[:, 0].max()
+        inset = 0.25 * (hi - lo)
+        if share[i] < 1.0 - 1e-9:
+            assert lo + inset - 1e-9 <= stance_cop[i, 0] <= hi - inset + 1e-9, (i, stance_cop[i], lo, hi)
+        if share[i] > 1e-9:
+            assert rear_pts[:, 0].min() - 1e-9 <= rear_cop[i, 0] <= rear_pts[:, 0].max() + 1e-9
+        checked += 1
+    assert checked >= 10
+
+
+def _split_contacts(gait, T, points):
+    """The contact points of the stance foot (those of its sole in G) and of the rear foot."""
+    corners = np.c_[np.asarray(gait.robot.sole_corners(), dtype=float), np.ones(4)]
+    stance = (T @ corners.T).T[:, :2]
+    on_stance = np.array([np.min(np.linalg.norm(stance - p, axis=1)) < 1e-9 for p in points])
+    return points[on_stance], points[~on_stance]
+
+
+def test_limits_and_cyclicity_are_checked_when_planning():
+    from reference.errors import InfeasibleGaitError
+
+    with pytest.raises(InfeasibleGaitError, match="joint_limit") as info:
+        plan("planar7", step_length=0.6, H=0.8, single_support=0.6)
+    assert info.value.violations[0][0] == "joint_limit"
+    gait = plan("planar7", step_length=0.6, H=0.8, single_support=0.6, check_limits=False)  # for analysis only
+    assert gait.limit_violations()
+    with pytest.raises(ValueError, match="pattern 3"):  # Dany Walker's legs cannot turn the feet
+        plan("dany_walker", pattern=3, step_length=0.07)
