@@ -130,13 +130,22 @@ def _defaults(H, S, Ts, Td, x_e, v_e, v_z, clearance):
                 a0=a0, T1=Ts / 2, Tp=Ts, z_fm=clearance, Tm=Ts / 2)
 
 
+def _lipm_defaults(H, S, Ts, Td, v_z, clearance):
+    """:func:`_defaults` with x_e, v_e from the LIPM planner's CoG for the same H, S, T_s, T_d (method 2,
+    rho from eq 1-16): the half travel S_s and the end speed of its single support."""
+    from ..lipm.cog import cog_trajectory, rho_for_double_support
+
+    cog = cog_trajectory(H, S, rho_for_double_support(H, Ts, Td), Ts, 2)
+    return _defaults(H=H, S=S, Ts=Ts, Td=Td, x_e=cog.Ss, v_e=float(cog.ssp(Ts)[1]), v_z=v_z, clearance=clearance)
+
+
 DEFAULTS = {
     # dany_walker: the LIPM planner's walk (H 0.19 m, S 0.05 m, T_s 0.40 s, T_d 0.18 s, 1 cm clearance), 58
     # control steps a half step. The paper's table (paper_settings) is out of reach at its z_h = 20 cm and,
     # at 19 cm, walks at 1.25 cm/s (T = 4 s); the period search finds this shape meets eq 11 from T = 0.35 s.
-    "dany_walker": _defaults(H=0.19, S=0.05, Ts=0.40, Td=0.18, x_e=0.0134, v_e=0.1077, v_z=0.02, clearance=0.01),
-    "spejbl": _defaults(H=0.255, S=0.06, Ts=0.40, Td=0.18, x_e=0.0170, v_e=0.1245, v_z=0.02, clearance=0.012),
-    "planar7": _defaults(H=0.86, S=0.40, Ts=0.60, Td=0.20, x_e=0.1352, v_e=0.5954, v_z=0.05, clearance=0.04),
+    "dany_walker": _lipm_defaults(H=0.19, S=0.05, Ts=0.40, Td=0.18, v_z=0.02, clearance=0.01),
+    "spejbl": _lipm_defaults(H=0.255, S=0.06, Ts=0.40, Td=0.18, v_z=0.02, clearance=0.012),
+    "planar7": _lipm_defaults(H=0.86, S=0.40, Ts=0.60, Td=0.20, v_z=0.05, clearance=0.04),
 }
 """Default settings per robot (:func:`_defaults`). Every half period T_s + T_d is a whole number of 10 ms
 control steps."""
@@ -367,9 +376,15 @@ def plan(robot, **settings) -> CubicGait:
 def scaled_in_time(settings: CubicSettings, half_period: float) -> CubicSettings:
     """The settings with every duration and instant (T_s, T_d, T_1, T_p, T_m) scaled so that T_s + T_d
     is ``half_period`` [s]; positions, velocities and a_0 kept (section 3.2: the velocities and the
-    step length are specified first, then the walking period is chosen)."""
+    step length are specified first, then the walking period is chosen). A via point x_h1 that made the
+    hip C2 at T_1 (:func:`~.trajectories.smooth_via`, the defaults) is recomputed for the new times."""
     if not (np.isfinite(half_period) and half_period > 0):
         raise ValueError(f"half_period must be a positive number [s], got {half_period!r}")
     f = half_period / (settings.single_support + settings.double_support)
-    return replace(settings, single_support=settings.single_support * f, double_support=settings.double_support * f,
-                   T1=settings.T1 * f, Tp=settings.Tp * f, Tm=settings.Tm * f)
+    s = settings
+    out = replace(s, single_support=s.single_support * f, double_support=s.double_support * f, T1=s.T1 * f,
+                  Tp=s.Tp * f, Tm=s.Tm * f)
+    if abs(s.x_h1 - smooth_via(s.x_hs, s.x_he, s.v_xhs, s.v_xhe, s.a0, s.T1, s.Tp)) < 1e-12:
+        # a hip made C2 at T_1 (the defaults) stays so: its via point follows the new times
+        out = replace(out, x_h1=smooth_via(s.x_hs, s.x_he, s.v_xhs, s.v_xhe, s.a0, out.T1, out.Tp))
+    return out

@@ -1,7 +1,7 @@
 """The ZMP criterion of Cuevas et al. (2004), section 3.2 (eqs 8-14), and the period search of item 3.
 
 * :func:`zmp_criterion` — eq 11: in the single support the ZMP of the planned joint motion (the
-  multibody ZMP of eqs 8-9, :func:`reference.dynamics.contact.multibody_zmp`) must lie in (-x_a, x_b),
+  multibody ZMP of eqs 8-9, :meth:`reference.task_space.TaskSpaceGait.total_zmp`) must lie in (-x_a, x_b),
   the stance sole's extent behind and ahead of the ankle (the origin P of fig 8). In the double support
   both soles carry the robot, so the interval there is the span of the two feet, (-S - x_a, x_b).
 * :func:`ankle_torque_bounds` — eqs 13-14, the largest ankle torques the inverted-pendulum model of
@@ -17,7 +17,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..dynamics.contact import multibody_zmp
 from ..errors import InfeasibleGaitError
 from ..robots.model import GRAVITY
 from ..kinematics import forward_kinematics
@@ -42,18 +41,15 @@ def support_interval(robot) -> tuple:
 
 def zmp_in_ground(gait, tau) -> np.ndarray:
     """Multibody ZMP (eqs 8-9) of the planned joint motion at half-step times tau, in the stance ground
-    frame G: (..., 2) = (forward x, lateral y, left positive) [m] from the stance ankle."""
-    tau = np.asarray(tau, dtype=float)
-    q, qd, qdd = gait.half_step(tau)
-    p = multibody_zmp(gait.robot, q, qd, qdd)  # R0: y0 to the right, z0 forward
-    origin = _ankle_in_R0(gait.robot)
-    return np.stack([p[..., 2] - origin[2], -(p[..., 1] - origin[1])], axis=-1)
+    frame G: (..., 2) = (forward x, lateral y, left positive) [m] from the stance ankle
+    (:meth:`reference.task_space.TaskSpaceGait.total_zmp`)."""
+    return gait.total_zmp(np.asarray(tau, dtype=float))
 
 
 @dataclass(frozen=True)
 class ZmpCheck:
     """Eq 11 for one gait. Forward ZMP ranges [m] from the stance ankle; ``margin`` is the smallest
-    distance to the bounds over the half step (negative: outside)."""
+    distance to the bounds over the half step (negative: outside), ``phase`` where it is taken."""
 
     x_a: float
     x_b: float
@@ -62,29 +58,37 @@ class ZmpCheck:
     double_support: tuple
     """(min, max) in the double support, to lie in (-S - x_a, x_b)."""
     lateral: tuple
-    """(min, max) lateral ZMP in the single support (3D robots; reported, not part of eq 11)."""
+    """(min, max) lateral ZMP in the single support, to lie on the sole (3D robots; beyond eq 11)."""
     margin: float
     inside: bool
-
-    @property
-    def worst(self) -> float:
-        """The single-support ZMP farthest outside (or nearest to leaving) (-x_a, x_b) [m]."""
-        lo, hi = self.single_support
-        return lo if lo + self.x_a < self.x_b - hi else hi
+    phase: str = "single support"
+    """Where the margin is smallest: "single support", "double support" or "lateral"."""
+    worst: float = 0.0
+    """The ZMP coordinate [m] that sets the margin (forward, or lateral for "lateral")."""
 
 
 def zmp_criterion(gait: CubicGait, samples: int = 201) -> ZmpCheck:
-    """Eq 11 on ``samples`` instants of the single support (and of the double support, over both feet)."""
+    """Eq 11 on ``samples`` instants of the single support, and of the double support over both feet
+    (-S - x_a, x_b); for a 3D robot also the lateral ZMP on the stance sole in single support (beyond the
+    paper's sagittal criterion). The multibody ZMP is the gait's own (:meth:`TaskSpaceGait.total_zmp`)."""
     x_a, x_b = support_interval(gait.robot)
     Td, T, S = gait.double_support_duration, gait.half_period, gait.step_length
     ss = zmp_in_ground(gait, np.linspace(Td, T, samples))
     ds = zmp_in_ground(gait, np.linspace(0.0, Td, max(samples // 3, 3), endpoint=False))
-    m_ss = np.minimum(ss[:, 0] + x_a, x_b - ss[:, 0]).min()
-    m_ds = np.minimum(ds[:, 0] + S + x_a, x_b - ds[:, 0]).min()
-    margin = float(min(m_ss, m_ds))
-    lateral = (float(ss[:, 1].min()), float(ss[:, 1].max())) if not gait.robot.planar else (0.0, 0.0)
+    m_ss = np.minimum(ss[:, 0] + x_a, x_b - ss[:, 0])
+    m_ds = np.minimum(ds[:, 0] + S + x_a, x_b - ds[:, 0])
+    parts = [("single support", m_ss, ss[:, 0]), ("double support", m_ds, ds[:, 0])]
+    lateral = (0.0, 0.0)
+    if not gait.robot.planar:
+        y = -np.asarray(gait.robot.sole_corners())[:, 1]  # the sole's lateral extent in G (y left)
+        m_lat = np.minimum(ss[:, 1] - y.min(), y.max() - ss[:, 1])
+        parts.append(("lateral", m_lat, ss[:, 1]))
+        lateral = (float(ss[:, 1].min()), float(ss[:, 1].max()))
+    phase, m, values = min(parts, key=lambda part: part[1].min())
+    margin = float(m.min())
     return ZmpCheck(x_a, x_b, (float(ss[:, 0].min()), float(ss[:, 0].max())),
-                    (float(ds[:, 0].min()), float(ds[:, 0].max())), lateral, margin, margin > 0.0)
+                    (float(ds[:, 0].min()), float(ds[:, 0].max())), lateral, margin, margin > 0.0, phase,
+                    float(values[int(np.argmin(m))]))
 
 
 # ---------------------------------------------------------------------------- ankle torque, eqs 12-14
@@ -136,7 +140,8 @@ class AnkleTorqueCheck:
 def ankle_torque_check(gait: CubicGait, samples: int = 201) -> AnkleTorqueCheck:
     """Planned stance-ankle pitch torque against eqs 13-14 over the single support: theta and L of the
     pendulum from the stance ankle to the planned hip centre, m the robot's total mass, and the bound of
-    the side (heel eq 13, toe eq 14) where the multibody ZMP lies."""
+    the side where the multibody ZMP lies — the toe's eq 14; the heel's eq 13 with the sign of its sin
+    term consistent with eq 12 (see the code)."""
     robot = gait.robot
     x_a, x_b = support_interval(robot)
     tau = np.linspace(gait.double_support_duration, gait.half_period, samples)
@@ -147,12 +152,12 @@ def ankle_torque_check(gait: CubicGait, samples: int = 201) -> AnkleTorqueCheck:
     theta = np.arctan2(dx, dz)
     torque = gait.half_step_dynamics(tau)[0][:, _stance_ankle_pitch(robot)]
     zmp = zmp_in_ground(gait, tau)[:, 0]
-    ta, tb = [], []
-    for th, length in zip(theta, L):
-        a, b = ankle_torque_bounds(th, robot.total_mass, float(length), x_a, x_b)
-        ta.append(float(a))
-        tb.append(float(b))
-    ta, tb = np.array(ta), np.array(tb)
+    # the toe bound is eq 14; the heel lies at x = -x_a in eq 12's convention (theta > 0: hip ahead), so
+    # its bound is -eq 12 at -x_a without the centripetal term, m g x_a cos^2 / (1 + x_a sin / L): the
+    # printed eq 13 has the toe's sign on its sin term (6 % looser at theta = 0.1, L = 0.17 m)
+    tb = np.array([float(ankle_torque_bounds(th, robot.total_mass, float(length), x_a, x_b)[1])
+                   for th, length in zip(theta, L)])
+    ta = -ankle_torque_eq_12(theta, 0.0, robot.total_mass, L, -x_a)
     bound = np.where(zmp >= 0.0, tb, ta)
     ratio = np.abs(torque) / bound
     i = int(np.argmax(np.abs(torque)))
@@ -180,11 +185,11 @@ class PeriodCandidate:
         if self.check is None:
             return f"T = {self.half_period:.3f} s: not plannable ({self.error})"
         c = self.check
-        return (f"T = {self.half_period:.3f} s: single-support x_ZMP in [{c.single_support[0]:+.4f}, "
-                f"{c.single_support[1]:+.4f}] m, worst {c.worst:+.4f} m, (-x_a, x_b) = ({-c.x_a:+.4f}, "
+        return (f"T = {self.half_period:.3f} s: worst: {c.phase} ZMP {c.worst:+.4f} m; single-support x_ZMP in [{c.single_support[0]:+.4f}, "
+                f"{c.single_support[1]:+.4f}] m, (-x_a, x_b) = ({-c.x_a:+.4f}, "
                 f"{c.x_b:+.4f}) m; double support [{c.double_support[0]:+.4f}, {c.double_support[1]:+.4f}] m; "
                 f"margin {c.margin * 1e3:+.1f} mm, inside: {'yes' if c.inside else 'no'}"
-                + (f"; {self.error} limits: not chosen" if self.error else ""))
+                + (f"; exceeds the robot's {self.error}: not chosen" if self.error else ""))
 
 
 @dataclass(frozen=True)
@@ -213,11 +218,16 @@ def period_search(robot, periods=None, choose: str = "first", verbose: bool = Tr
     robot = resolve_robot(robot)
     if choose not in ("first", "best"):
         raise ValueError(f"choose must be 'first' or 'best', got {choose!r}")
+    if settings is not None and overrides:
+        raise ValueError(f"give either settings or keyword overrides, not both (got {sorted(overrides)})")
     base = settings if settings is not None else default_settings(robot.name, **overrides)
     T0 = base.single_support + base.double_support
     if periods is None:
         periods = np.unique(np.round(np.linspace(0.5, 2.0, 16) * T0, 2))
-    periods = np.atleast_1d(np.asarray(periods, dtype=float))
+    try:
+        periods = np.atleast_1d(np.asarray(periods, dtype=float))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"periods must be positive numbers [s], got {periods!r}") from exc
     if periods.size == 0 or not np.all(np.isfinite(periods)) or np.any(periods <= 0):
         raise ValueError(f"periods must be positive numbers [s], got {periods!r}")
     candidates, gaits = [], {}
@@ -226,29 +236,34 @@ def period_search(robot, periods=None, choose: str = "first", verbose: bool = Tr
             # the limits are checked after the ZMP, so that every period's ZMP is reported
             gait = CubicGait(robot, replace(scaled_in_time(base, float(T)), check_limits=False))
         except InfeasibleGaitError as exc:
-            cand = PeriodCandidate(float(T), None, str(exc).split(":")[0])
+            cand = PeriodCandidate(float(T), None, str(exc))
         else:
             limits = gait.limit_violations()
             cand = PeriodCandidate(float(T), zmp_criterion(gait),
-                                   "beyond the " + ", ".join(v[0] for v in limits) if limits else "")
-            if not limits:
-                gait = CubicGait(robot, scaled_in_time(base, float(T)))  # the same gait, limits checked
+                                   ", ".join(v[0] for v in limits) if limits else "")
             gaits[float(T)] = gait
         candidates.append(cand)
         if verbose:
             print(cand.line(), flush=True)
     good = [c for c in candidates if c.inside]
     if not good:
-        checked = [c for c in candidates if c.check is not None]
-        worst = ", ".join(f"T = {c.half_period:.3f} s: worst x_ZMP {c.check.worst:+.4f} m (margin "
-                          f"{c.check.margin * 1e3:+.1f} mm)" for c in checked) or "none could be planned"
+        def cause(c):
+            if c.check is None:
+                return f"T = {c.half_period:.3f} s: not plannable ({c.error})"
+            if c.check.inside:
+                return f"T = {c.half_period:.3f} s: ZMP inside (margin {c.check.margin * 1e3:+.1f} mm) but beyond {c.error}"
+            return (f"T = {c.half_period:.3f} s: {c.check.phase} ZMP {c.check.worst:+.4f} m, margin "
+                    f"{c.check.margin * 1e3:+.1f} mm")
+
         x_a, x_b = support_interval(robot)
         raise InfeasibleGaitError(
             f"no walking period in [{periods.min():.3f}, {periods.max():.3f}] s keeps the ZMP in (-x_a, x_b) = "
-            f"({-x_a:.4f}, {x_b:.4f}) m (eq 11): {worst}",
-            [("zmp_eq_11", c.check.margin if c.check else float("nan"), 0.0, f"T = {c.half_period:.3f} s")
+            f"({-x_a:.4f}, {x_b:.4f}) m (eq 11) within the robot's limits: " + "; ".join(map(cause, candidates)),
+            [(("zmp_eq_11" if not c.check.inside else c.error), c.check.margin, 0.0, f"T = {c.half_period:.3f} s")
+             if c.check is not None else ("plannable", None, None, f"T = {c.half_period:.3f} s: {c.error}")
              for c in candidates])
     pick = good[0] if choose == "first" else max(good, key=lambda c: c.check.margin)
     if verbose:
         print(f"chosen: T = {pick.half_period:.3f} s ({choose})", flush=True)
-    return PeriodSearch(tuple(candidates), pick.half_period, gaits[pick.half_period])
+    chosen = CubicGait(robot, scaled_in_time(base, pick.half_period))  # the same gait, its limits checked
+    return PeriodSearch(tuple(candidates), pick.half_period, chosen)

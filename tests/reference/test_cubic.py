@@ -274,7 +274,7 @@ def test_zmp_criterion_passes_the_default_and_fails_a_hurried_walk(dany):
     assert support_interval("dany_walker") == pytest.approx((0.05, 0.05))
     assert support_interval("planar7") == pytest.approx((0.06, 0.206))
     c = zmp_criterion(dany)
-    assert c.inside and c.margin > 0.02
+    assert c.inside and c.margin > 0.009  # the lateral ZMP on the sole sets it (10 mm); eq 11's own 26 mm
     assert -c.x_a < c.single_support[0] < c.single_support[1] < c.x_b
     # the table's walk in 0.5 s, not 4 s (beyond the joint-rate limits: planned for the analysis only)
     hurried = replace(scaled_in_time(paper_settings(z_hs=0.19, z_he=0.19), 0.5), check_limits=False)
@@ -300,9 +300,15 @@ def test_eqs_12_to_14():
 
 
 def test_ankle_torque_report(dany):
+    """The planned stance-ankle torque against the pendulum bounds; the heel bound is eq 12 at -x_a (hip
+    ahead: theta > 0), which differs from the printed eq 13 where theta != 0."""
     r = ankle_torque_check(dany)
     assert 0.05 < r.max_abs_torque < r.bound_at_max and r.worst_ratio < 1.0
-    assert r.bounds[0][0] == pytest.approx(r.bounds[1][0])  # x_a = x_b on this foot
+    m, L, x_a = 0.72, 0.17, 0.05
+    heel = -ankle_torque_eq_12(0.1, 0.0, m, L, -x_a)
+    printed = ankle_torque_bounds(0.1, m, L, x_a, x_a)[0]
+    assert heel == pytest.approx(m * 9.81 * x_a * np.cos(0.1) ** 2 / (1 + x_a * np.sin(0.1) / L))
+    assert printed > heel * 1.05  # the printed eq 13 is looser by 6 % here
 
 
 # ---------------------------------------------------------------------------- period search
@@ -312,16 +318,24 @@ def test_period_search_takes_the_first_period_that_meets_eq_11(capsys):
     assert "T = 0.290 s" in out and "inside: no" in out and "inside: yes" in out and "chosen: T = 0.350 s" in out
     assert r.half_period == pytest.approx(0.35) and r.gait.half_period == pytest.approx(0.35)
     assert [c.inside for c in r.candidates] == [False, False, True, True]
+    assert not r.candidates[1].check.inside  # 0.29 s fails eq 11 itself (and the joint-rate limit too)
     best = period_search("dany_walker", periods=[0.29, 0.35, 0.58], choose="best", verbose=False)
     assert best.half_period == pytest.approx(0.58)
 
 
 def test_period_search_says_when_no_period_works():
-    with pytest.raises(InfeasibleGaitError, match=r"no walking period in \[0.200, 0.250\] s.*worst x_ZMP") as info:
+    with pytest.raises(InfeasibleGaitError, match=r"no walking period in \[0.200, 0.250\] s.*double support ZMP") as info:
         period_search("dany_walker", periods=[0.2, 0.25], verbose=False)
     assert len(info.value.violations) == 2 and all(v[1] < 0 for v in info.value.violations)
     with pytest.raises(ValueError, match="choose"):
         period_search("dany_walker", periods=[0.5], choose="fastest")
+    with pytest.raises(ValueError, match="periods"):
+        period_search("dany_walker", periods=["x"])
+    # the ZMP inside, the limits not: said as such
+    slow = paper_settings(z_hs=0.19, z_he=0.19)
+    with pytest.raises(InfeasibleGaitError, match="ZMP inside .* but beyond velocity_limit") as info:
+        period_search("dany_walker", periods=[0.7], settings=slow, verbose=False)
+    assert info.value.violations[0][0] == "velocity_limit"
 
 
 def test_figures_command_writes_its_pictures(tmp_path):

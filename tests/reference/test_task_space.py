@@ -77,7 +77,6 @@ def test_double_support_split_sums_to_the_total_and_matches_the_jacobian(gait):
     a consistent two-contact solution. The shares follow the linear ramp of Remark 1-10 where the
     CoPs allow and move between 1 and 0 across the double support."""
     robot = gait.robot
-    n = robot.n_joints
     tau = np.linspace(0.0, gait.double_support_duration, 40, endpoint=False)
     q, qd, qdd = gait.half_step(tau)
     from reference.dynamics import inverse_dynamics
