@@ -162,6 +162,19 @@ def test_a_turning_stance_foot_keeps_its_heel_and_its_zmp_follows_the_momentum_r
         footprint = gait.footprint(0)
         geo = _geometry(gait.robot)
         expected = (footprint @ np.r_[geo.G_origin_in_R0, 1.0])[0] + gait.total_zmp(np.array([tt]))[0, 0]
+        # the whole ground wrench of the moving-base recursion, in the world: force and moment
+        from reference.dynamics.newton_euler import _inverse_dynamics_flat
+        Ts_, vel, acc = gait._stance_frame(np.array([tt]))
+        n = gait.robot.n_joints
+        qq, qdq, qddq = (a.reshape(1, n) for a in gait.half_step(np.array([tt])))
+        _, w = _inverse_dynamics_flat(gait.robot, qq, qdq, qddq, vel, acc, gravity=False)
+        G_in_world = footprint @ np.linalg.inv(np.r_[np.c_[_R0_FROM_G.T, -_R0_FROM_G.T @ geo.G_origin_in_R0],
+                                                      [[0, 0, 0, 1]]])
+        R0_in_world = G_in_world @ Ts_[0]
+        f_world = R0_in_world[:3, :3] @ w[0, :3]
+        m_world = R0_in_world[:3, :3] @ w[0, 3:] + np.cross(R0_in_world[:3, 3], f_world)
+        assert np.abs(f_world - force).max() < 1e-4 * np.abs(force).max()
+        assert np.abs(m_world - moment).max() < 1e-4 * np.abs(force).max()
         assert zmp_world_x == pytest.approx(expected, abs=2e-4)
 
 
