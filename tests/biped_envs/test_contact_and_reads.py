@@ -51,6 +51,7 @@ def test_foot_contact_sums_forces_and_weights_the_cop():
 def test_snapshot_matches_the_per_link_accessors(env_id):
     env = gym.make(env_id).unwrapped
     env.reset(seed=1)
+    env.action_space.seed(1)  # reproducible random actions
     sim, n = env.sim, env.robot.n_joints
     for _ in range(30):
         obs, _, term, _, info = env.step(env.action_space.sample() * 0.2)
@@ -76,14 +77,16 @@ def test_snapshot_matches_the_per_link_accessors(env_id):
 @pytest.mark.parametrize("env_id", ["biped_envs/SpejblWalk-v1", "biped_envs/Planar7Walk-v1"])
 def test_hip_velocity_is_the_derivative_of_the_hip_position(env_id):
     """Over single physics steps, (hip(t + dt) - hip(t)) / dt equals the reported hip velocity at
-    t + dt: Bullet integrates semi-implicitly, q(t + dt) = q(t) + qd(t + dt) dt, so they differ by
-    O(dt * acceleration), 1-2 % here; a wrong lever arm (the torso's centre-of-mass velocity
-    instead) is off by |w x r|, several times that."""
+    t + dt up to the step's own velocity change: Bullet integrates semi-implicitly, q(t + dt) = q(t) +
+    qd(t + dt) dt, so the two differ by about |v(t + dt) - v(t)| (measured up to 0.95 of it on planar7
+    over 12 action seeds); a wrong lever arm (the torso's centre-of-mass velocity instead) is off by
+    |w x r|, 19-74 % of the speed, far above that bound."""
     env = gym.make(env_id, reference_state_init=False).unwrapped
     env.reset(seed=2)
+    env.action_space.seed(0)
     sim, dt = env.sim, env.sim.timestep
     rng = np.random.default_rng(0)
-    worst, largest = 0.0, 0.0
+    worst, largest, step_change = 0.0, 0.0, 0.0
     for _ in range(5):
         env.step(env.action_space.sample() * 0.2)
         tau = rng.uniform(-0.2, 0.2, env.robot.n_joints) * sim.torque_limits
@@ -95,8 +98,10 @@ def test_hip_velocity_is_the_derivative_of_the_hip_position(env_id):
             h1, v1 = np.array(env._frame["hip"]), np.array(env._frame["hip_velocity"])
             worst = max(worst, np.abs((h1 - h0) / dt - v1).max())
             largest = max(largest, np.abs(v0).max())
+            step_change = max(step_change, np.abs(v1 - v0).max())
     assert largest > 0.05  # it moved
-    assert worst < 0.03 * largest
+    assert 1.5 * step_change < 0.1 * largest  # the bound below is tight enough to catch a lever-arm error
+    assert worst < 1.5 * step_change
     env.close()
 
 

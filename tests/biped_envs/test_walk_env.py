@@ -73,6 +73,7 @@ def test_seeded_reset_is_independent_of_the_past():
 def test_reward_is_the_sum_of_its_terms_and_types_are_plain(env_id):
     env = gym.make(env_id)
     env.reset(seed=0)
+    env.action_space.seed(0)  # reproducible random actions
     for _ in range(30):
         obs, reward, term, trunc, info = env.step(env.action_space.sample())
         assert type(reward) is float and type(term) is bool and type(trunc) is bool
@@ -237,6 +238,7 @@ def test_ten_thousand_random_steps_stay_finite_inside_the_space_and_sum_exactly(
     env = gym.make(IDS[0])
     space = env.observation_space
     env.reset(seed=11)
+    env.action_space.seed(11)  # reproducible random actions
     episodes = 0
     for _ in range(10_000):
         obs, reward, term, trunc, info = env.step(env.action_space.sample())
