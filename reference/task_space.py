@@ -273,6 +273,49 @@ def _hermite(tau, knots, Q, QD, QDD):
     return q.reshape(shape), qd.reshape(shape), qdd.reshape(shape)
 
 
+@dataclass(frozen=True)
+class LegGeometry:
+    """What the pattern generators need of a robot's legs [m], from its standing pose."""
+
+    ankle_height: float
+    """The ankle joint above the sole."""
+    width: float
+    """Lateral distance between the ankles."""
+    toe_to_ankle: float
+    """l7a (Al-Shuka eq 1-29): the ankle behind the toe."""
+    heel_to_ankle: float
+    """l7b = l7 - l7a: the ankle in front of the heel."""
+    leg_length: float
+    """The straight-leg height of the hip centre above the ground."""
+
+
+@lru_cache(maxsize=None)
+def leg_geometry(robot) -> LegGeometry:
+    F = forward_kinematics(robot, np.zeros(robot.n_joints))
+    centre, _ = hip_centre_pose(robot, F[None])
+    toe_to_ankle = float(-F[1, 2, 3])
+    return LegGeometry(float(F[1, 0, 3]), float(abs(F[-1, 1, 3] - F[1, 1, 3])), toe_to_ankle,
+                       float(robot.foot_length - toe_to_ankle), float(centre[0, 0]))
+
+
+def flat_foot_swing(gait, tau, x, z) -> np.ndarray:
+    """Swing-ankle targets (3, ..., 3) of a flat-foot walk: on its footprint (-S, W, ankle height) in the
+    double support, then (x(t, k), W, ankle height + z(t, k)) over the single support, t from its start;
+    x, z callables giving the k-th derivative."""
+    tau = np.asarray(tau, dtype=float)
+    geo = leg_geometry(gait.robot)
+    Td, Ts, S = gait.double_support_duration, gait.single_support_duration, gait.step_length
+    ankle = np.zeros((3,) + tau.shape + (3,))
+    swing = tau >= Td
+    t = np.clip(tau - Td, 0.0, Ts)
+    for k in range(3):
+        ankle[k, ..., 0] = np.where(swing, x(t, k), -S if k == 0 else 0.0)
+        ankle[k, ..., 2] = np.where(swing, z(t, k), 0.0)
+    ankle[0, ..., 2] += geo.ankle_height
+    ankle[0, ..., 1] = geo.width
+    return ankle
+
+
 def robot_meta(robot) -> dict:
     """The robot's name and parameters, for a gait file (JSON-able)."""
     import json
@@ -307,9 +350,56 @@ class TaskSpaceGait(ReferenceGait):
     """
 
     grid_step: float = 1e-3
+    settings_class = None
+    """The planner's settings dataclass (its fields are saved with the gait)."""
+    file_version: int = 1
 
     def targets(self, tau) -> Targets:  # pragma: no cover - abstract
         raise NotImplementedError
+
+    def _check_reach(self, parameters: str, count: int = 201):
+        """InfeasibleGaitError when a knee would have to be straight (eq 1-45: cos Omega > -1), naming the
+        leg, the instant and the planner ``parameters`` (text) that ask for it."""
+        tau = np.linspace(0.0, self.half_period, count)
+        cos = knee_cosine(self.robot, self.targets(tau))
+        i, leg = np.unravel_index(np.argmin(cos), cos.shape)
+        worst = float(cos[i, leg])
+        if worst <= -1.0 + 1e-4:
+            which = ("stance", "swing")[leg]
+            raise InfeasibleGaitError(
+                f"the legs cannot reach: the {which} knee is straight (singular) at tau = {tau[i]:.3f} s with "
+                f"{parameters} (eq 1-45 needs cos Omega > -1; it is {worst:.4f})",
+                [("knee_singularity", worst, -1.0, f"{which} leg at tau = {tau[i]:.3f} s")])
+
+    # ------------------------------------------------------------------ persistence
+    def save(self, path) -> None:
+        """The planner's settings and the robot's parameters, as JSON in an .npz (the gait is re-planned
+        when loaded, in 20-40 ms)."""
+        import json
+        from dataclasses import asdict
+        from pathlib import Path
+
+        meta = {"version": self.file_version, "planner": self.planner, **robot_meta(self.robot),
+                "settings": asdict(self.settings)}
+        with open(Path(path), "wb") as fh:
+            np.savez(fh, meta=np.array(json.dumps(meta)))
+
+    @classmethod
+    def _settings_for_load(cls, settings: dict) -> dict:
+        return settings
+
+    @classmethod
+    def load(cls, path):
+        """The gait saved by :meth:`save`; ValueError for another planner's file or other robot parameters."""
+        import json
+        from pathlib import Path
+
+        with np.load(Path(path), allow_pickle=False) as data:
+            meta = json.loads(str(data["meta"]))
+        if meta.get("planner") != cls.planner or meta.get("version") != cls.file_version:
+            raise ValueError(f"{path} is not a version-{cls.file_version} {cls.planner} gait file")
+        robot = robot_from_meta(meta, path)
+        return cls(robot, cls.settings_class(**cls._settings_for_load(dict(meta["settings"]))))
 
     def _build_table(self, q_guess, check_limits: bool = True):
         T = self.half_period

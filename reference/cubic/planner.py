@@ -44,21 +44,17 @@ and a still swing ankle the sole, which must land flat.
 """
 from __future__ import annotations
 
-import json
-from dataclasses import asdict, dataclass, fields, replace
-from pathlib import Path
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
 from ..errors import InfeasibleGaitError
-from ..kinematics import KinematicsError, crouch, forward_kinematics
+from ..kinematics import KinematicsError, crouch
 from ..sway import lateral_sway
-from ..task_space import Targets, TaskSpaceGait, knee_cosine, robot_from_meta, robot_meta
+from ..task_space import Targets, TaskSpaceGait, flat_foot_swing, leg_geometry
 from ..validation import resolve_robot
 from .trajectories import (hip_forward, smooth_via, step_hip_forward, step_hip_height, step_swing_forward,
                            step_swing_height)
-
-FILE_VERSION = 1
 
 MIN_CLOSURE = 1e-3
 """The shortest time [s] left after T_p for the hip's quintic closure to the next step (one grid step)."""
@@ -217,9 +213,7 @@ def default_settings(robot_name: str, **overrides) -> CubicSettings:
 
 def leg_length(robot) -> float:
     """The straight-leg hip-centre height above the ground [m] (the upper bound of z_h)."""
-    F = forward_kinematics(robot, np.zeros(robot.n_joints))
-    centre = 0.5 * (F[robot.torso_link, :3, 3] + F[robot.torso_link + 1, :3, 3])
-    return float(centre[0])
+    return leg_geometry(resolve_robot(robot)).leg_length
 
 
 def _positive(name, value, what):
@@ -233,6 +227,7 @@ class CubicGait(TaskSpaceGait):
     v_xh1 (the velocity at T_1 that eq 19's continuity gives) [m/s], sway (or None for a planar robot)."""
 
     planner = "cubic"
+    settings_class = CubicSettings
 
     def __init__(self, robot, settings: CubicSettings):
         self.robot = resolve_robot(robot)
@@ -262,8 +257,9 @@ class CubicGait(TaskSpaceGait):
         if not s.T1 < s.Tp <= T - MIN_CLOSURE:
             raise ValueError(f"Tp (T_p, the end of eq 20) must lie in (T_1, T_s + T_d - {MIN_CLOSURE}] = ({s.T1}, "
                              f"{T - MIN_CLOSURE:.6g}] s (the hip's closure to the next step needs time), got {s.Tp!r}")
-        self._ankle_height = float(forward_kinematics(self.robot, np.zeros(self.robot.n_joints))[1, 0, 3])
-        L = leg_length(self.robot)
+        geo = leg_geometry(self.robot)
+        self._ankle_height = geo.ankle_height
+        L = geo.leg_length
         for name in ("z_hs", "z_he"):
             z = getattr(s, name)
             if not self._ankle_height < z < L:
@@ -277,11 +273,10 @@ class CubicGait(TaskSpaceGait):
         self.v_xh1 = hip_forward(s.x_hs, s.x_h1, s.x_he, s.v_xhs, s.v_xhe, s.a0, s.T1, s.Tp)[2]
         self.foot_x = step_swing_forward(-S, S, Ts)
         self.foot_z = step_swing_height(0.0, s.z_fm, 0.0, s.Tm, Ts)
-        F = forward_kinematics(self.robot, np.zeros(self.robot.n_joints))
-        self._width = float(abs(F[-1, 1, 3] - F[1, 1, 3]))
         H = 0.5 * (s.z_hs + s.z_he)
-        self.sway = None if self.robot.planar else lateral_sway(H, self._width, Ts, Td)
-        self._check_reach()
+        self.sway = None if self.robot.planar else lateral_sway(H, geo.width, Ts, Td)
+        self._check_reach(f"step_length = {S} m, z_hs = {s.z_hs} m, z_he = {s.z_he} m (x_hs = {s.x_hs} m, "
+                          f"x_he = {s.x_he} m)", count=401)
         try:
             self._build_table(crouch(self.robot, 0.6), check_limits=s.check_limits)
         except KinematicsError as exc:
@@ -314,7 +309,6 @@ class CubicGait(TaskSpaceGait):
     def targets(self, tau) -> Targets:
         tau = np.asarray(tau, dtype=float)
         s, shift = self.step_time(tau)
-        S, Td, Ts = self.settings.step_length, self.settings.double_support, self.settings.single_support
         hip = np.zeros((3,) + tau.shape + (3,))
         for k in range(3):
             hip[k, ..., 0] = self.hip_x(s, k)
@@ -324,41 +318,8 @@ class CubicGait(TaskSpaceGait):
             y = self.sway.sample(tau)
             for k in range(3):
                 hip[k, ..., 1] = y[k]
-        ankle = np.zeros_like(hip)
-        swing = tau >= Td
-        ts = np.clip(tau - Td, 0.0, Ts)
-        for k in range(3):
-            ankle[k, ..., 0] = np.where(swing, self.foot_x(ts, k), -S if k == 0 else 0.0)
-            ankle[k, ..., 2] = np.where(swing, self.foot_z(ts, k), 0.0)
-        ankle[0, ..., 2] += self._ankle_height
-        ankle[0, ..., 1] = self._width
+        ankle = flat_foot_swing(self, tau, self.foot_x, self.foot_z)
         return Targets(hip, ankle, np.zeros((3,) + tau.shape))
-
-    def _check_reach(self):
-        cos = knee_cosine(self.robot, self.targets(np.linspace(0.0, self.half_period, 401)))
-        worst = float(cos.min())
-        if worst <= -1.0 + 1e-4:
-            s = self.settings
-            leg = ("stance", "swing")[int(np.unravel_index(np.argmin(cos), cos.shape)[1])]
-            raise InfeasibleGaitError(
-                f"the legs cannot reach: step_length = {s.step_length} m with z_hs = {s.z_hs} m, z_he = {s.z_he} m "
-                f"(x_hs = {s.x_hs} m, x_he = {s.x_he} m) makes the {leg} knee singular (the knee must stay bent: "
-                f"cos Omega > -1; the straightest knee has cos Omega = {worst:.5f})",
-                [("knee_singularity", worst, -1.0, f"{leg} leg")])
-
-    # ------------------------------------------------------------------ persistence
-    def save(self, path) -> None:
-        meta = {"version": FILE_VERSION, "planner": "cubic", **robot_meta(self.robot), "settings": asdict(self.settings)}
-        with open(Path(path), "wb") as fh:
-            np.savez(fh, meta=np.array(json.dumps(meta)))
-
-    @classmethod
-    def load(cls, path) -> "CubicGait":
-        with np.load(Path(path), allow_pickle=False) as data:
-            meta = json.loads(str(data["meta"]))
-        if meta.get("planner") != "cubic" or meta.get("version") != FILE_VERSION:
-            raise ValueError(f"{path} is not a version-{FILE_VERSION} cubic gait file")
-        return cls(robot_from_meta(meta, path), CubicSettings(**meta["settings"]))
 
 
 def plan(robot, **settings) -> CubicGait:

@@ -19,21 +19,17 @@ Joint motion by :class:`reference.task_space.TaskSpaceGait`. The knee must not b
 """
 from __future__ import annotations
 
-import json
-from dataclasses import asdict, dataclass, replace
-from pathlib import Path
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..errors import InfeasibleGaitError
-from ..kinematics import crouch, forward_kinematics
+from ..kinematics import crouch
 from ..sway import lateral_sway
-from ..task_space import Targets, TaskSpaceGait, knee_cosine, robot_from_meta, robot_meta
+from ..task_space import Targets, TaskSpaceGait, flat_foot_swing, leg_geometry
 from ..validation import resolve_robot
 from .cog import cog_trajectory, double_support_duration, rho_for_double_support
 from .foot import fit_piecewise, foot_trajectory
-
-FILE_VERSION = 1
 
 
 @dataclass(frozen=True)
@@ -97,6 +93,7 @@ class LipmGait(TaskSpaceGait):
     (:class:`~.cog.CogTrajectory`), sway (:class:`~reference.sway.LateralSway` or None)."""
 
     planner = "lipm"
+    settings_class = LipmSettings
 
     def __init__(self, robot, settings: LipmSettings):
         self.robot = resolve_robot(robot)
@@ -121,7 +118,8 @@ class LipmGait(TaskSpaceGait):
                              f"rho={s.rho!r}, double_support={s.double_support!r}")
         if s.double_support is not None and not (np.isfinite(s.double_support) and s.double_support > 0):
             raise ValueError(f"double_support (T_d) must be a positive number [s], got {s.double_support!r}")
-        leg = self._leg_length()
+        geo = leg_geometry(self.robot)
+        leg = geo.leg_length
         if s.rho is None:
             rho = rho_for_double_support(H, Ts, s.double_support) if s.method != 3 else None
             if s.method == 3:
@@ -135,11 +133,6 @@ class LipmGait(TaskSpaceGait):
             if mismatch > 1e-9:
                 raise InfeasibleGaitError(f"eq 1-16 gives T_d = {self.cog.Td} s, not {s.double_support} s")
         self.settings = replace(s, rho=rho, double_support=self.cog.Td)
-        F = forward_kinematics(self.robot, np.zeros(self.robot.n_joints))
-        self._ankle_height = float(F[1, 0, 3])
-        self._width = float(abs(F[-1, 1, 3] - F[1, 1, 3]))
-        self._l7a = float(-F[1, 2, 3])  # ankle behind the toe [m]
-        self._l7b = float(self.robot.foot_length - self._l7a)  # ankle in front of the heel [m]
         if not (s.clearance is not None and np.isfinite(s.clearance) and s.clearance > 0):
             raise ValueError(f"clearance must be a positive number [m], got {s.clearance!r}")
         if not 0.0 < s.via_time < 1.0:
@@ -148,8 +141,8 @@ class LipmGait(TaskSpaceGait):
             raise ValueError(f"via_forward must lie in (-S, S) = ({-S}, {S}) m, got {s.via_forward!r}")
         self._swing = self._swing_polynomials()
         self.landing_impact = s.foot_case == 2  # case 2's swing foot lands at speed (eqs 1-25 to 1-28)
-        self.sway = None if self.robot.planar else lateral_sway(H, self._width, Ts, self.cog.Td)
-        self._check_reach()
+        self.sway = None if self.robot.planar else lateral_sway(H, geo.width, Ts, self.cog.Td)
+        self._check_reach(f"H = {H} m, step_length = {S} m, clearance = {s.clearance} m")
         self._build_table(crouch(self.robot, 0.6), check_limits=s.check_limits)
 
     # ------------------------------------------------------------------ timing
@@ -166,11 +159,6 @@ class LipmGait(TaskSpaceGait):
         return self.cog.S
 
     # ------------------------------------------------------------------ task space
-    def _leg_length(self):
-        F = forward_kinematics(self.robot, np.zeros(self.robot.n_joints))
-        centre = 0.5 * (F[self.robot.torso_link, :3, 3] + F[self.robot.torso_link + 1, :3, 3])
-        return float(centre[0])  # the straight-leg hip-centre height
-
     def _swing_polynomials(self):
         s, S, Ts = self.settings, self.cog.S, self.cog.Ts
         Tm = s.via_time * Ts
@@ -179,8 +167,9 @@ class LipmGait(TaskSpaceGait):
                 value = getattr(s, name)
                 if not (np.isfinite(value) and 0.0 < value < np.pi / 2):
                     raise ValueError(f"{name} must lie in (0, pi/2) rad, got {value!r}")
-            return foot_trajectory(s.foot_case, S, s.via_forward, s.clearance, self.cog.Td, Tm, Ts, self._l7a,
-                                   self._l7b, np.pi - s.toe_off, np.pi + s.heel_strike, pattern=s.pattern)
+            geo = leg_geometry(self.robot)
+            return foot_trajectory(s.foot_case, S, s.via_forward, s.clearance, self.cog.Td, Tm, Ts, geo.toe_to_ankle,
+                                   geo.heel_to_ankle, np.pi - s.toe_off, np.pi + s.heel_strike, pattern=s.pattern)
         knots = [0.0, Tm, Ts]
         if s.foot_case == 1:  # eqs 1-22 to 1-24 on the single support
             def fit(a, via, b):
@@ -207,15 +196,8 @@ class LipmGait(TaskSpaceGait):
                 hip[i, ..., 1] = y[i]
         if self.settings.pattern != 1:
             return self._turning_feet_targets(tau, hip)
-        ankle = np.zeros_like(hip)
-        ts = np.clip(tau - Td, 0.0, self.cog.Ts)
         fx, fz = self._swing
-        in_swing = tau >= Td
-        for i in range(3):
-            ankle[i, ..., 0] = np.where(in_swing, fx(ts, i), -S if i == 0 else 0.0)
-            ankle[i, ..., 2] = np.where(in_swing, fz(ts, i), 0.0)
-        ankle[0, ..., 2] += self._ankle_height
-        ankle[0, ..., 1] = self._width
+        ankle = flat_foot_swing(self, tau, fx, fz)
         return Targets(hip, ankle, np.zeros((3,) + tau.shape))
 
     def _turning_feet_targets(self, tau, hip):
@@ -237,7 +219,8 @@ class LipmGait(TaskSpaceGait):
             q7[1:] *= inside
             return ankle, q7
 
-        ha = self._ankle_height
+        geo = leg_geometry(self.robot)
+        ha = geo.ankle_height
         sw, q7 = sample(tau - lag)
         u = np.stack([np.cos(q7[0]), np.sin(q7[0])], axis=-1)  # toe -> heel
         n = np.stack([np.sin(q7[0]), -np.cos(q7[0])], axis=-1)  # the sole's upward normal
@@ -245,43 +228,16 @@ class LipmGait(TaskSpaceGait):
         sw = sw + ha * np.stack([n, u * q7[1][..., None], u * q7[2][..., None] - n * q7[1][..., None] ** 2])
         ankle = np.zeros_like(hip)
         ankle[..., 0], ankle[..., 2] = sw[..., 0], sw[..., 1]
-        ankle[0, ..., 1] = self._width
+        ankle[0, ..., 1] = geo.width
         swing_pitch = np.stack([np.pi - q7[0], -q7[1], -q7[2]])
         _, q7s = sample(tau + t4)  # the stance foot, [t4, t5] of its cycle, then flat
         stance_pitch = np.stack([np.pi - q7s[0], -q7s[1], -q7s[2]])
-        return Targets(hip, ankle, swing_pitch, stance_pitch, -self._l7b)
-
-    def _check_reach(self):
-        T = self.half_period
-        tau = np.linspace(0.0, T, 201)
-        cos = knee_cosine(self.robot, self.targets(tau))
-        i, leg = np.unravel_index(np.argmin(cos), cos.shape)
-        worst = float(cos[i, leg])
-        if worst <= -1.0 + 1e-4:
-            s = self.settings
-            which = ("stance", "swing")[leg]
-            raise InfeasibleGaitError(
-                f"the legs cannot reach: the {which} knee is straight (singular) at tau = {tau[i]:.3f} s with H = "
-                f"{s.H} m, step_length = {s.step_length} m, clearance = {s.clearance} m (eq 1-45 needs cos Omega > "
-                f"-1; it is {worst:.4f})",
-                [("knee_singularity", worst, -1.0, f"{which} leg at tau = {tau[i]:.3f} s")])
-
-    # ------------------------------------------------------------------ persistence
-    def save(self, path) -> None:
-        meta = {"version": FILE_VERSION, "planner": "lipm", **robot_meta(self.robot), "settings": asdict(self.settings)}
-        with open(Path(path), "wb") as fh:
-            np.savez(fh, meta=np.array(json.dumps(meta)))
+        return Targets(hip, ankle, swing_pitch, stance_pitch, -geo.heel_to_ankle)
 
     @classmethod
-    def load(cls, path) -> "LipmGait":
-        with np.load(Path(path), allow_pickle=False) as data:
-            meta = json.loads(str(data["meta"]))
-        if meta.get("planner") != "lipm" or meta.get("version") != FILE_VERSION:
-            raise ValueError(f"{path} is not a version-{FILE_VERSION} LIPM gait file")
-        robot = robot_from_meta(meta, path)
-        settings = dict(meta["settings"])
+    def _settings_for_load(cls, settings):
         settings["double_support"] = None  # rho (saved exactly) gives T_d again, bit for bit
-        return cls(robot, LipmSettings(**settings))
+        return settings
 
 
 def plan(robot, **settings) -> LipmGait:

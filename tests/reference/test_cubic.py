@@ -14,6 +14,7 @@ from reference.cubic import (DEFAULTS, PAPER_TABLE, CubicGait, Piecewise, ankle_
                              paper_settings, period_search, plan, scaled_in_time, support_interval, swing_forward,
                              swing_height, zmp_criterion, zmp_in_ground)
 from reference.cubic.trajectories import smooth_via, step_hip_forward, step_hip_height
+from reference.task_space import leg_geometry
 from reference.errors import InfeasibleGaitError
 from reference.kinematics import forward_kinematics
 from reference.optimal.geometry import hip_centre_pose
@@ -193,7 +194,8 @@ def test_targets_follow_the_timeline(dany):
     for k in range(3):
         assert abs(end[k, 0, 0] - S * (k == 0) - start[k, 0, 0]) <= TOL
         assert abs(end[k, 0, 2] - start[k, 0, 2]) <= TOL
-        assert abs(end[k, 0, 1] - (dany._width * (k == 0) - start[k, 0, 1])) <= 1e-9  # the sway, mirrored
+        width = leg_geometry(dany.robot).width
+        assert abs(end[k, 0, 1] - (width * (k == 0) - start[k, 0, 1])) <= 1e-9  # the sway, mirrored
     y = dany.sway.sample(np.linspace(0.0, T, 9))
     assert np.allclose(dany.targets(np.linspace(0.0, T, 9)).hip[:, :, 1], np.stack(y))
 
@@ -253,7 +255,7 @@ def test_bad_settings_name_themselves(bad, match):
 
 def test_an_unreachable_step_is_infeasible():
     assert leg_length(plan("dany_walker").robot) == pytest.approx(0.21)
-    with pytest.raises(InfeasibleGaitError, match="step_length = 0.15 m.*knee singular") as info:
+    with pytest.raises(InfeasibleGaitError, match=r"knee is straight \(singular\).*step_length = 0.15 m") as info:
         plan("dany_walker", step_length=0.15)
     assert info.value.violations[0][0] == "knee_singularity"
 
