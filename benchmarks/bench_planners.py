@@ -57,7 +57,7 @@ def bench_compensation(repeats: int):
     result = run()
     elapsed = median_time(run, repeats)
     one = median_time(lambda: plan("planar7", pattern=3, H=0.86, step_length=0.5, single_support=0.5,
-                                   double_support=0.125), repeats)
+                                   double_support=0.125, check_limits=False), repeats)
     return (f"compensation (planar7, pattern 3, Table 1-2's start, {len(result.history)} iterations): "
             f"{elapsed:.3f} s = {elapsed / 10.0:.4f} x the 10 s budget, {elapsed / one:.1f} x one plan "
             f"({1e3 * one:.1f} ms)")

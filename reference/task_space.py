@@ -189,8 +189,10 @@ def _task_rates(robot, des, order):
                            des["tip"][order][:, pos], des["tip_w"][order - 1][:, rot]], axis=1)
 
 
-def solve_inverse_kinematics(robot, targets: Targets, q_guess, tol: float = 1e-10, max_iter: int = 50):
-    """Joint motion (q, qd, qdd), each (K, n) in the stance convention, for the task motion ``targets``.
+def solve_inverse_kinematics(robot, targets: Targets, q_guess, tol: float = 1e-10, max_iter: int = 50,
+                             rates: bool = True):
+    """Joint motion (q, qd, qdd), each (K, n) in the stance convention, for the task motion ``targets``
+    (qd, qdd None unless ``rates``).
 
     Damped Newton iterations on all K instants at once from ``q_guess`` ((n,) or (K, n) [rad]).
 
@@ -212,8 +214,9 @@ def solve_inverse_kinematics(robot, targets: Targets, q_guess, tol: float = 1e-1
         JT = np.swapaxes(J, 1, 2)
         step = -np.linalg.solve(JT @ J + lam[:, None, None] * np.eye(n), JT @ r[..., None])[..., 0]
         q += step * np.minimum(1.0, 0.3 / np.maximum(np.abs(step).max(axis=1), 1e-300))[:, None]
-    r, J = _residual_jacobian(robot, q, des)
-    err = np.abs(r).max(axis=1)
+    else:
+        r, J = _residual_jacobian(robot, q, des)
+        err = np.abs(r).max(axis=1)
     if err.max() > tol:
         i = int(np.argmax(err))
         cos_knee = knee_cosine(robot, targets)[i]
@@ -221,6 +224,8 @@ def solve_inverse_kinematics(robot, targets: Targets, q_guess, tol: float = 1e-1
                               f"{targets.hip[0, i].round(4).tolist()} m, swing ankle {targets.ankle[0, i].round(4).tolist()} "
                               f"m in the stance ground frame); knee cosines (eq 1-44) {cos_knee.round(4).tolist()}: the "
                               "legs cannot reach (eq 1-45 needs -1 < cos < 1)")
+    if not rates:
+        return q, None, None
     qd = np.linalg.solve(J, _task_rates(robot, des, 1)[..., None])[..., 0]
     eps = 1e-6
     _, Jp = _residual_jacobian(robot, q + eps * qd, des, with_residual=False)
@@ -409,7 +414,7 @@ class TaskSpaceGait(ReferenceGait):
         if coarse[-1] != knots[-1]:
             coarse = np.append(coarse, knots[-1])
         # continuation: a coarse grid from the guess, then the fine grid from the coarse solution
-        qc, _, _ = solve_inverse_kinematics(self.robot, self.targets(coarse), q_guess)
+        qc, _, _ = solve_inverse_kinematics(self.robot, self.targets(coarse), q_guess, rates=False)
         guess = np.stack([np.interp(knots, coarse, qc[:, j]) for j in range(self.robot.n_joints)], axis=1)
         self._knots = knots
         self._table = solve_inverse_kinematics(self.robot, self.targets(knots), guess)
