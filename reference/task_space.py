@@ -104,6 +104,16 @@ class _Geometry:
     """((hip, knee, ankle) frame indices of the stance leg, of the swing leg)."""
 
 
+def pitch_joint(robot, word: str, stance: bool = True) -> int:
+    """Index of the stance (right, in the stance convention) or swing leg's ``word`` ("hip", "knee",
+    "ankle") pitch joint — the one about the lateral axis, not a roll or yaw joint."""
+    side = "r_" if stance else "l_"
+    for i, name in enumerate(robot.joint_names):
+        if name.startswith(side) and word in name and "roll" not in name and "yaw" not in name:
+            return i
+    raise ValueError(f"robot {robot.name} has no {side}{word} pitch joint")
+
+
 @lru_cache(maxsize=None)
 def _geometry(robot) -> _Geometry:
     F = forward_kinematics(robot, np.zeros(robot.n_joints))
@@ -111,15 +121,9 @@ def _geometry(robot) -> _Geometry:
     origin[0] = 0.0  # the stance ankle's ground projection
     tip0 = F[-1] @ robot.swing_foot_frame
     tip_from_ankle = _R0_FROM_G.T @ (tip0[:3, 3] - F[-1, :3, 3])
-    names = robot.joint_names
-
-    def frame_of(side, word):  # joint j (0-based) turns about the z axis of frame j + 1
-        idx = [i for i, name in enumerate(names) if name.startswith(side) and word in name
-               and "roll" not in name and "yaw" not in name]
-        return idx[0] + 1
-
-    stance = (frame_of("r_", "hip"), frame_of("r_", "knee"), frame_of("r_", "ankle"))
-    swing = (frame_of("l_", "hip"), frame_of("l_", "knee"), robot.n_joints)
+    # joint j (0-based) turns about the z axis of frame j + 1
+    stance = tuple(pitch_joint(robot, word, stance=True) + 1 for word in ("hip", "knee", "ankle"))
+    swing = (pitch_joint(robot, "hip", stance=False) + 1, pitch_joint(robot, "knee", stance=False) + 1, robot.n_joints)
     return _Geometry(_R0_FROM_G, origin, tip_from_ankle, F[robot.torso_link, :3, :3].copy(), tip0[:3, :3].copy(),
                      (stance, swing))
 
@@ -355,12 +359,27 @@ class TaskSpaceGait(ReferenceGait):
     """
 
     grid_step: float = 1e-3
+    settings = None
+    """The planner's settings; their ``single_support``, ``double_support`` [s] and ``step_length`` [m]
+    (resolved) are the gait's timing."""
     settings_class = None
     """The planner's settings dataclass (its fields are saved with the gait)."""
     file_version: int = 1
 
     def targets(self, tau) -> Targets:  # pragma: no cover - abstract
         raise NotImplementedError
+
+    @property
+    def single_support_duration(self) -> float:
+        return self.settings.single_support
+
+    @property
+    def double_support_duration(self) -> float:
+        return self.settings.double_support
+
+    @property
+    def step_length(self) -> float:
+        return self.settings.step_length
 
     def _check_reach(self, parameters: str, count: int = 201):
         """InfeasibleGaitError when a knee would have to be straight (eq 1-45: cos Omega > -1), naming the
@@ -407,6 +426,8 @@ class TaskSpaceGait(ReferenceGait):
         return cls(robot, cls.settings_class(**cls._settings_for_load(dict(meta["settings"]))))
 
     def _build_table(self, q_guess, check_limits: bool = True):
+        probe = self.targets(np.zeros(1))  # does the stance foot turn (cases 3, 4), and about which heel
+        self._stance_turns, self._stance_pivot = probe.stance_pitch is not None, probe.stance_pivot
         T = self.half_period
         count = max(int(np.ceil(T / self.grid_step)), 4)
         knots = np.linspace(0.0, T, count + 1)
@@ -483,9 +504,10 @@ class TaskSpaceGait(ReferenceGait):
     # ------------------------------------------------------------------ the turning stance foot
     def stance_pitch(self, tau) -> np.ndarray:
         """(3, ...) stance-foot pitch about its heel, rate, acceleration [rad, rad/s, rad/s^2] (0: flat)."""
+        if not self._stance_turns:
+            return np.zeros((3,) + np.shape(tau))
         t = self.targets(np.atleast_1d(np.asarray(tau, dtype=float)).ravel())
-        out = np.zeros((3, np.size(tau))) if t.stance_pitch is None else t.stance_pitch
-        return out.reshape((3,) + np.shape(tau))
+        return t.stance_pitch.reshape((3,) + np.shape(tau))
 
     def _stance_frame(self, tau):
         """Pose (K, 4, 4) of R0 in the ground frame G of the flat footprint, and the base motion (K, 6),
@@ -493,7 +515,7 @@ class TaskSpaceGait(ReferenceGait):
         geo = _geometry(self.robot)
         th, thd, thdd = self.stance_pitch(np.ravel(tau))
         K = th.shape[0]
-        o = np.array([self.targets(np.zeros(1)).stance_pivot, 0.0, 0.0])
+        o = np.array([self._stance_pivot, 0.0, 0.0])
         R = np.zeros((K, 3, 3))
         c, s = np.cos(th), np.sin(th)
         R[:, 0, 0], R[:, 0, 2], R[:, 1, 1], R[:, 2, 0], R[:, 2, 2] = c, s, 1.0, -s, c

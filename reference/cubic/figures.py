@@ -20,42 +20,24 @@ from pathlib import Path
 import numpy as np
 
 from .planner import PAPER_TABLE, plan
-from .stability import ankle_torque_bounds, support_interval, zmp_in_ground
+from ..plotting import pyplot, save_figure
+from ..task_space import pitch_joint
+from .stability import ankle_torque_series, support_interval, zmp_in_ground
 from .trajectories import Piecewise, hip_forward, hip_height, swing_forward, swing_height
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def _shade(ax, Td):
     ax.axvspan(0.0, Td, color="0.9", lw=0)
 
 
-def _joint(robot, word, stance: bool):
-    half = robot.n_joints // 2
-    names = robot.joint_names
-    side = range(half) if stance else range(half, robot.n_joints)
-    for i in side:
-        n = names[i]
-        if word in n and "roll" not in n and "yaw" not in n:
-            return i
-    raise ValueError(f"{robot.name} has no {word} pitch joint")
-
-
 def _leg_figure(gait, out: Path, stance: bool) -> Path:
-    plt = _plt()
+    plt = pyplot()
     tau = np.linspace(0.0, gait.half_period, 600)
     q, qd, _ = gait.half_step(tau)
     words = ("ankle", "knee") if stance else ("hip", "knee")
     fig, ax = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
     for word in words:
-        j = _joint(gait.robot, word, stance)
+        j = pitch_joint(gait.robot, word, stance)
         ax[0].plot(tau, q[:, j], label=gait.robot.joint_names[j])
         ax[1].plot(tau, qd[:, j], label=gait.robot.joint_names[j])
     for a in ax:
@@ -65,15 +47,11 @@ def _leg_figure(gait, out: Path, stance: bool) -> Path:
     ax[0].set(ylabel="position [rad]", title=f"{gait.robot.name}, {role}; shaded: double support")
     ax[1].set(ylabel="velocity [rad/s]", xlabel="half-step time tau [s]")
     ax[0].legend()
-    fig.tight_layout()
-    path = out / ("cubic_stance_leg.png" if stance else "cubic_swing_leg.png")
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / ("cubic_stance_leg.png" if stance else "cubic_swing_leg.png"))
 
 
 def _cycle_figure(gait, out: Path) -> Path:
-    plt = _plt()
+    plt = pyplot()
     t = np.linspace(0.0, gait.period, 1200, endpoint=False)
     q, qd, _ = gait.sample(t)
     fig, ax = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
@@ -89,15 +67,11 @@ def _cycle_figure(gait, out: Path) -> Path:
     ax[0].set(ylabel="q [rad]", title=f"{gait.robot.name}: right leg over a cycle (stance, then swing)")
     ax[1].set(ylabel="q' [rad/s]", xlabel="t [s]")
     ax[0].legend(fontsize=8)
-    fig.tight_layout()
-    path = out / "cubic_joints_cycle.png"
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / "cubic_joints_cycle.png")
 
 
 def _trajectory_figure(gait, out: Path) -> Path:
-    plt = _plt()
+    plt = pyplot()
     tau = np.linspace(0.0, gait.half_period, 600)
     tg = gait.targets(tau)
     fig, ax = plt.subplots(2, 2, figsize=(10, 6))
@@ -119,17 +93,11 @@ def _trajectory_figure(gait, out: Path) -> Path:
     for a in (ax[0, 0], ax[1, 0], ax[0, 1]):
         _shade(a, gait.double_support_duration)
     fig.suptitle(f"{gait.robot.name}: eqs 18, 20, 23, 24 over the half step (shaded: double support)")
-    fig.tight_layout()
-    path = out / "cubic_trajectories.png"
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / "cubic_trajectories.png")
 
 
 def _zmp_figure(gait, out: Path) -> Path:
-    plt = _plt()
-    from .stability import _stance_ankle_pitch
-
+    plt = pyplot()
     robot = gait.robot
     x_a, x_b = support_interval(robot)
     tau = np.linspace(0.0, gait.half_period, 400, endpoint=False)
@@ -144,25 +112,17 @@ def _zmp_figure(gait, out: Path) -> Path:
     ax[0].set(ylabel="x_ZMP [m] from the stance ankle", title=f"{robot.name}: ZMP criterion")
     ax[0].legend(fontsize=8)
     ss = tau >= Td
-    torque = gait.half_step_dynamics(tau[ss])[0][:, _stance_ankle_pitch(robot)]
-    hip = gait.targets(tau[ss]).hip[0]
-    dz = hip[:, 2] - gait._ankle_height
-    L, theta = np.hypot(hip[:, 0], dz), np.arctan2(hip[:, 0], dz)
-    ta, tb = np.array([ankle_torque_bounds(th, robot.total_mass, length, x_a, x_b) for th, length in zip(theta, L)]).T
+    torque, ta, tb = ankle_torque_series(gait, tau[ss])
     ax[1].plot(tau[ss], np.abs(torque), label="|planned stance-ankle torque|")
-    ax[1].plot(tau[ss], ta, "--", label="tau_xa (eq 13)")
+    ax[1].plot(tau[ss], ta, "--", label="tau_xa (heel, eq 13 with eq 12's sign)")
     ax[1].plot(tau[ss], tb, ":", label="tau_xb (eq 14)")
     ax[1].set(ylabel="[N m]", xlabel="tau [s]")
     ax[1].legend(fontsize=8)
-    fig.tight_layout()
-    path = out / "cubic_zmp.png"
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / "cubic_zmp.png")
 
 
 def _paper_figure(out: Path) -> Path:
-    plt = _plt()
+    plt = pyplot()
     t = {k: v for k, (v, _) in PAPER_TABLE.items()}
     Ts = t["T_s"]
     fig, ax = plt.subplots(2, 2, figsize=(10, 6))
@@ -185,11 +145,7 @@ def _paper_figure(out: Path) -> Path:
     ax[1, 1].set(xlabel="x_f [cm]", ylabel="z_f [cm]")
     for a in ax.flat:
         a.legend(fontsize=8)
-    fig.tight_layout()
-    path = out / "cubic_paper_table.png"
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / "cubic_paper_table.png")
 
 
 def main(argv=None) -> None:

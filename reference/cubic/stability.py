@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import InfeasibleGaitError
 from ..robots.model import GRAVITY
 from ..kinematics import forward_kinematics
+from ..task_space import leg_geometry, pitch_joint
 from ..validation import resolve_robot
 from .planner import CubicGait, CubicSettings, default_settings, scaled_in_time
 
@@ -116,13 +117,6 @@ def ankle_torque_bounds(theta, m: float, L: float, x_a: float, x_b: float, g: fl
     return tau_xa, tau_xb
 
 
-def _stance_ankle_pitch(robot) -> int:
-    for i, name in enumerate(robot.joint_names[: robot.n_joints // 2]):
-        if name in ("r_ankle", "r_ankle_pitch"):
-            return i
-    raise ValueError(f"robot {robot.name} has no stance ankle pitch joint")
-
-
 @dataclass(frozen=True)
 class AnkleTorqueCheck:
     """The planned stance-ankle pitch torque over the single support against eqs 13-14."""
@@ -137,27 +131,32 @@ class AnkleTorqueCheck:
     """(min, max) over the single support of tau_xa and of tau_xb: ((a_min, a_max), (b_min, b_max))."""
 
 
-def ankle_torque_check(gait: CubicGait, samples: int = 201) -> AnkleTorqueCheck:
-    """Planned stance-ankle pitch torque against eqs 13-14 over the single support: theta and L of the
-    pendulum from the stance ankle to the planned hip centre, m the robot's total mass, and the bound of
-    the side where the multibody ZMP lies — the toe's eq 14; the heel's eq 13 with the sign of its sin
-    term consistent with eq 12 (see the code)."""
+def ankle_torque_series(gait: CubicGait, tau):
+    """The planned stance-ankle pitch torque and the pendulum bounds (tau_xa, tau_xb) [N m] at single-
+    support times tau: theta and L of the pendulum from the stance ankle to the planned hip centre, m the
+    robot's total mass. The toe's bound is eq 14; the heel lies at x = -x_a in eq 12's convention (theta
+    > 0: hip ahead), so its bound is -eq 12 at -x_a without the centripetal term, m g x_a cos^2 / (1 +
+    x_a sin / L): the printed eq 13 has the toe's sign on its sin term (6 % looser at theta = 0.1, L =
+    0.17 m)."""
     robot = gait.robot
     x_a, x_b = support_interval(robot)
-    tau = np.linspace(gait.double_support_duration, gait.half_period, samples)
     hip = gait.targets(tau).hip[0]
-    ankle_h = gait._ankle_height
-    dx, dz = hip[:, 0], hip[:, 2] - ankle_h
+    dx, dz = hip[:, 0], hip[:, 2] - leg_geometry(robot).ankle_height
     L = np.hypot(dx, dz)
     theta = np.arctan2(dx, dz)
-    torque = gait.half_step_dynamics(tau)[0][:, _stance_ankle_pitch(robot)]
-    zmp = zmp_in_ground(gait, tau)[:, 0]
-    # the toe bound is eq 14; the heel lies at x = -x_a in eq 12's convention (theta > 0: hip ahead), so
-    # its bound is -eq 12 at -x_a without the centripetal term, m g x_a cos^2 / (1 + x_a sin / L): the
-    # printed eq 13 has the toe's sign on its sin term (6 % looser at theta = 0.1, L = 0.17 m)
+    torque = gait.half_step_dynamics(tau)[0][:, pitch_joint(robot, "ankle")]
     tb = np.array([float(ankle_torque_bounds(th, robot.total_mass, float(length), x_a, x_b)[1])
                    for th, length in zip(theta, L)])
     ta = -ankle_torque_eq_12(theta, 0.0, robot.total_mass, L, -x_a)
+    return torque, ta, tb
+
+
+def ankle_torque_check(gait: CubicGait, samples: int = 201) -> AnkleTorqueCheck:
+    """Planned stance-ankle pitch torque against the bounds of :func:`ankle_torque_series` over the
+    single support, the bound of the side where the multibody ZMP lies."""
+    tau = np.linspace(gait.double_support_duration, gait.half_period, samples)
+    torque, ta, tb = ankle_torque_series(gait, tau)
+    zmp = zmp_in_ground(gait, tau)[:, 0]
     bound = np.where(zmp >= 0.0, tb, ta)
     ratio = np.abs(torque) / bound
     i = int(np.argmax(np.abs(torque)))

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..plotting import pyplot, save_figure, stick_diagram
 from .cog import cog_trajectory, rho_for_double_support
 from .foot import swing_ankle_case_1, swing_ankle_case_2
 
@@ -27,11 +28,7 @@ H, S, TS, TD = 0.88, 0.5, 0.5, 0.125
 
 
 def figure_1_7(out: Path) -> Path:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     rho = rho_for_double_support(H, TS, TD)
     two, three = cog_trajectory(H, S, rho, TS, 2), cog_trajectory(H, S, rho, TS, 3)
     fig, ax = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
@@ -43,19 +40,11 @@ def figure_1_7(out: Path) -> Path:
     ax[1].set(ylabel="x' [m/s]")
     ax[2].set(ylabel="x'' [m/s^2]", xlabel="t [s]")
     ax[0].legend()
-    fig.tight_layout()
-    path = out / "fig_1_7_cog_methods_2_3.png"
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / "fig_1_7_cog_methods_2_3.png")
 
 
 def figure_feet(out: Path) -> Path:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 3))
     t = np.linspace(0.0, TD + TS, 300)
     for case, style in ((swing_ankle_case_1, "-"), (swing_ankle_case_2, "--")):
@@ -64,11 +53,7 @@ def figure_feet(out: Path) -> Path:
     ax.plot([0.02], [0.06], "k+", label="via point")
     ax.set(xlabel="x [m]", ylabel="y [m]", title="swing ankle, cases 1 and 2", aspect="equal")
     ax.legend()
-    fig.tight_layout()
-    path = out / "swing_ankle_cases_1_2.png"
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / "swing_ankle_cases_1_2.png")
 
 
 STICK = dict(H=0.86, step_length=0.4, single_support=0.5, double_support=0.125, check_limits=False)
@@ -76,32 +61,7 @@ STICK = dict(H=0.86, step_length=0.4, single_support=0.5, double_support=0.125, 
 limits in some cases, which the figures do not need)."""
 
 
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
-
-
-def _world_points(gait, t):
-    """World (x, z) of planar7's joints, feet and torso top at time t, for a stick diagram."""
-    from ..kinematics import forward_kinematics
-
-    robot = gait.robot
-    q = gait.sample(np.array([t]))[0][0]
-    T = gait.root_pose(np.array([t]))[0] @ forward_kinematics(robot, q)
-    joints = T[1:, :3, 3]
-    corners = np.c_[np.asarray(robot.sole_corners(), dtype=float), np.ones(4)]
-    right = (T[0] @ corners.T).T[[0, 1], :3]
-    left = (T[-1] @ robot.swing_foot_frame @ corners.T).T[[0, 1], :3]
-    k = robot.torso_link
-    top = T[k, :3, 3] + T[k, :3, 0] * robot.parameters.hat_length
-    return joints, right, left, top
-
-
 def figure_sticks(out: Path) -> list:
-    plt = _plt()
     from .planner import plan
 
     cases = [("fig_1_8_stick_case_1.png", dict(pattern=1, foot_case=1), "case 1 (flat, no impact)"),
@@ -114,22 +74,8 @@ def figure_sticks(out: Path) -> list:
     paths = []
     for name, kw, title in cases:
         gait = plan("planar7", **STICK, **kw)
-        fig, ax = plt.subplots(figsize=(8, 4))
-        for t in np.linspace(0.0, gait.half_period, 12):
-            joints, right, left, top = _world_points(gait, t)
-            hip = joints[gait.robot.torso_link - 1]
-            ax.plot(joints[:, 0], joints[:, 2], "-", color="0.3", lw=1)
-            ax.plot([hip[0], top[0]], [hip[2], top[2]], "-", color="0.6", lw=1)
-            for foot in (right, left):
-                ax.plot(foot[:, 0], foot[:, 2], "-", color="C0", lw=1.5)
-        ax.axhline(0.0, color="k", lw=0.5)
-        ax.set(xlabel="x [m]", ylabel="z [m]", aspect="equal", title=f"planar7, {title}: one step, every "
-               f"{gait.half_period / 11:.3f} s")
-        fig.tight_layout()
-        path = out / name
-        fig.savefig(path, dpi=90)
-        plt.close(fig)
-        paths.append(path)
+        paths.append(stick_diagram(gait, out / name, 1, 11, dpi=90, title=f"planar7, {title}: one step, "
+                                   f"every {gait.half_period / 11:.3f} s"))
     return paths
 
 
@@ -147,19 +93,12 @@ def _zmp_cog_world(gait, t):
     hi = base + np.array([c[:, 0].max() for c in contacts])
     q = gait.sample(t)[0]
     roots = gait.root_pose(t, q)
-    from ..kinematics import forward_kinematics
-    from ..chain import chain_arrays
-
-    ch = chain_arrays(gait.robot)
-    F = roots[:, None] @ forward_kinematics(gait.robot, q)
-    com = (np.einsum("knab,nb->kna", F[..., :3, :3], ch.com) + F[..., :3, 3]) * ch.mass[None, :, None]
-    com = com.sum(axis=1) / ch.mass.sum()
-    del center_of_mass
+    com = np.einsum("kab,kb->ka", roots[:, :3, :3], center_of_mass(gait.robot, q)) + roots[:, :3, 3]
     return base + zmp_G, com[:, 0], lo, hi
 
 
 def figure_compensation(out: Path) -> list:
-    plt = _plt()
+    plt = pyplot()
     from .compensation import compensate
     from .planner import plan
 
@@ -185,11 +124,7 @@ def figure_compensation(out: Path) -> list:
         ax.set(xlabel="t [s]", ylabel="x [m]", title=f"{title}: H = {g.H:.2f} m, rho = {g.rho:.4f}, "
                f"T_d = {g.double_support:.3f} s, T_s = {g.single_support:.2f} s")
         ax.legend(fontsize=8)
-        fig.tight_layout()
-        path = out / name
-        fig.savefig(path, dpi=90)
-        plt.close(fig)
-        paths.append(path)
+        paths.append(save_figure(fig, out / name))
     return paths
 
 

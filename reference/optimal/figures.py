@@ -5,63 +5,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..kinematics import forward_kinematics
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _skeleton(robot, q, root):
-    """World polylines of a stick figure: the legs through the joint centres, both soles, the torso."""
-    frames = root @ forward_kinematics(robot, q)
-    origins = frames[:, :3, 3]
-    # the legs: stance ankle -> ... -> swing ankle, dropping coincident joint centres
-    legs = [origins[1]]
-    for p in origins[2:]:
-        if np.linalg.norm(p - legs[-1]) > 1e-9:
-            legs.append(p)
-    tip = frames[-1] @ robot.swing_foot_frame
-    L = robot.foot_length
-
-    def sole(T, ankle):
-        toe, heel = T[:3, 3], (T @ np.array([0.0, 0.0, -L, 1.0]))[:3]
-        return np.array([heel, toe, ankle, heel])
-
-    k = robot.torso_link
-    hip = 0.5 * (origins[k] + origins[k + 1])
-    com = (frames[k] @ np.append(robot.links[k].com, 1.0))[:3]
-    torso = np.array([hip, hip + 2.0 * (com - hip)])
-    return [np.array(legs), sole(root, origins[1]), sole(tip, origins[-1]), torso]
-
-
-def stick_diagram(gait, path, half_steps: int = 1, frames_per_half_step: int = 5):
-    """Figs 3-4: the robot's chain in the sagittal plane (world x forward, z up) over half steps."""
-    plt = _plt()
-    robot = gait.robot
-    fig, ax = plt.subplots(figsize=(4 + 2.5 * half_steps, 4))
-    t = np.linspace(0.0, half_steps * gait.half_period, half_steps * frames_per_half_step + 1)
-    q, _, _ = gait.sample(t)
-    roots = gait.root_pose(t)
-    colors = plt.cm.viridis(np.linspace(0, 0.9, len(t)))
-    for k in range(len(t)):
-        for line in _skeleton(robot, q[k], roots[k]):
-            ax.plot(line[:, 0], line[:, 2], "-", lw=1.4, color=colors[k], marker="o", ms=2)
-    ax.axhline(0.0, color="k", lw=0.8)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x, forward [m]")
-    ax.set_ylabel("z, up [m]")
-    title = "a half step" if half_steps == 1 else f"{half_steps} steps"
-    ax.set_title(f"{robot.name}: optimal gait, {title} (d = {gait.step_length:.3f} m, v = {gait.speed:.3f} m/s)",
-                 fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+from ..plotting import pyplot as _plt
+from ..plotting import stick_diagram  # figs 3-4
 
 
 def normal_reaction(gait, path):
