@@ -273,7 +273,6 @@ class BipedWalkEnv(gym.Env):
         # same configuration with the legs' roles swapped), blended by its planned share of the load —
         # gains that treat a barely loaded front foot as the robot's root drive its light leg unstable
         rear = gait.rear_foot_share(tau)
-        M_rear = E @ mass_matrix(robot, q_stance @ E.T)[:, 6:, 6:] @ E.T
         n = robot.n_joints
 
         def table_of(M, compliant_leg):
@@ -288,9 +287,12 @@ class BipedWalkEnv(gym.Env):
                 t[:, j, j], t[:, j, n + j] = stance_ankle_gain * kp, stance_ankle_gain * kd
             return t
 
-        w = rear[:, None, None]
-        right = (1 - w) * table_of(M_front, 0) + w * table_of(M_rear, 1)
-        left = (1 - w) * table_of(E @ M_front @ E.T, 1) + w * table_of(E @ M_rear @ E.T, 0)
+        right, left = table_of(M_front, 0), table_of(E @ M_front @ E.T, 1)
+        if np.any(rear > 0):  # (none for an instantaneous double support: no second mass matrix)
+            M_rear = E @ mass_matrix(robot, q_stance @ E.T)[:, 6:, 6:] @ E.T
+            w = rear[:, None, None]
+            right = (1 - w) * right + w * table_of(M_rear, 1)
+            left = (1 - w) * left + w * table_of(E @ M_rear @ E.T, 0)
         table = np.concatenate([right, left])  # physical joint order: right stance, then left stance
         self._gain_table = table
         self._gain_rows_per_half = count

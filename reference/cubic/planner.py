@@ -284,19 +284,6 @@ class CubicGait(TaskSpaceGait):
                                       f"z_hs = {s.z_hs} m, z_he = {s.z_he} m): {exc}",
                                       [("inverse_kinematics", float("nan"), 0.0, str(exc))]) from exc
 
-    # ------------------------------------------------------------------ timing
-    @property
-    def single_support_duration(self) -> float:
-        return self.settings.single_support
-
-    @property
-    def double_support_duration(self) -> float:
-        return self.settings.double_support
-
-    @property
-    def step_length(self) -> float:
-        return self.settings.step_length
-
     # ------------------------------------------------------------------ task space
     def step_time(self, tau):
         """Cuevas' step time s [s] and the frame shift [m] (-S in the double support, whose step stood on

@@ -145,19 +145,6 @@ class LipmGait(TaskSpaceGait):
         self._check_reach(f"H = {H} m, step_length = {S} m, clearance = {s.clearance} m")
         self._build_table(crouch(self.robot, 0.6), check_limits=s.check_limits)
 
-    # ------------------------------------------------------------------ timing
-    @property
-    def single_support_duration(self) -> float:
-        return self.cog.Ts
-
-    @property
-    def double_support_duration(self) -> float:
-        return self.cog.Td
-
-    @property
-    def step_length(self) -> float:
-        return self.cog.S
-
     # ------------------------------------------------------------------ task space
     def _swing_polynomials(self):
         s, S, Ts = self.settings, self.cog.S, self.cog.Ts
