@@ -1,0 +1,90 @@
+"""Golden rollouts: seeded episodes of every env id x control x planner, hashed bit for bit.
+
+``python -m tests.golden --write`` records the hashes in ``tests/data/golden_rollouts.json`` (done
+once, on the code before a refactor); ``tests/biped_envs/test_golden.py`` replays the rollouts and
+compares. Each rollout: two seeded episodes (random phase, default reset noise) of up to
+``STEPS`` control steps, actions = the planner's expert's plus seeded uniform noise, every
+observation, reward, reward term, flag and the scalar info entries hashed in float64 bytes.
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+import biped_envs
+
+IDS = {"spejbl": "biped_envs/SpejblWalk-v1", "planar7": "biped_envs/Planar7Walk-v1",
+       "dany_walker": "biped_envs/DanyWalkerWalk-v1"}
+CONTROLS = ("torque", "pd", "residual")
+PLANNERS = ("optimal", "lipm", "cubic")
+STEPS = 40
+NOISE = 0.05
+PATH = Path(__file__).resolve().parent / "data" / "golden_rollouts.json"
+
+
+def polygon_points(info) -> np.ndarray:
+    """The support polygon's vertices (k, 2) [m] of a step's info (empty with no foot down)."""
+    polygon = info["support_polygon"]
+    return np.zeros((0, 2)) if polygon is None else np.asarray(polygon, dtype=float)
+
+
+EXTRA = {
+    "spejbl/residual/optimal/no_feedforward": ("spejbl", "residual", "optimal", {"feedforward": False}),
+    "planar7/pd/lipm/frame_skip_4": ("planar7", "pd", "lipm", {"frame_skip": 4, "reset_noise_scale": 0.02}),
+    "dany_walker/residual/cubic/start_of_cycle": ("dany_walker", "residual", "cubic",
+                                                  {"reference_state_init": False, "residual_scale": 0.1}),
+    "spejbl/torque/optimal/weights": ("spejbl", "torque", "optimal", {"torque": 0.5, "progress": 1.0}),
+}
+"""Non-default keywords, each a case of its own."""
+
+
+def rollout_hash(robot: str, control: str, planner: str, steps: int = STEPS, **kwargs) -> str:
+    env = gym.make(IDS[robot], control=control, planner=planner, **kwargs)
+    expert = biped_envs.make_expert(env)
+    digest = hashlib.sha256()
+
+    def add(*values):
+        for v in values:
+            digest.update(np.asarray(v, dtype=np.float64).tobytes())
+
+    rng = np.random.default_rng(11)
+    for seed in (0, 1):
+        obs, _ = env.reset(seed=seed)
+        add(obs)
+        for _ in range(steps):
+            action = expert.predict(obs)[0] + rng.uniform(-NOISE, NOISE, env.action_space.shape)
+            action = np.clip(action, -1, 1).astype(np.float32)
+            obs, reward, terminated, truncated, info = env.step(action)
+            terms = info["reward_terms"]
+            add(obs, reward, terminated, truncated, [terms[k] for k in sorted(terms)],
+                info["foot_forces"], info["hip_centre"], info["q_error"], info["torso_tilt"],
+                info["torques"], info["torque_square_integral"], info["fall"], info["ground_contact"],
+                info["diverged"], np.nan if info["zmp_margin"] is None else info["zmp_margin"],
+                [np.nan, np.nan] if info["zmp"] is None else info["zmp"], polygon_points(info))
+            if terminated or truncated:
+                break
+    env.close()
+    return digest.hexdigest()
+
+
+def all_hashes() -> dict:
+    hashes = {f"{r}/{c}/{p}": rollout_hash(r, c, p) for r in IDS for c in CONTROLS for p in PLANNERS}
+    hashes.update({key: rollout_hash(r, c, p, **kw) for key, (r, c, p, kw) in EXTRA.items()})
+    return hashes
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--write", action="store_true", help="record the hashes (only before a refactor)")
+    args = parser.parse_args()
+    hashes = all_hashes()
+    for key, value in hashes.items():
+        print(key, value)
+    if args.write:
+        PATH.write_text(json.dumps(hashes, indent=1) + "\n", encoding="utf-8")
+        print("wrote", PATH)
