@@ -81,10 +81,14 @@ def all_hashes() -> dict:
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--write", action="store_true", help="record the hashes (only before a refactor)")
+    parser.add_argument("--check", action="store_true", help="compare with the recorded hashes")
     args = parser.parse_args()
     hashes = all_hashes()
+    recorded = json.loads(PATH.read_text(encoding="utf-8")) if args.check else {}
     for key, value in hashes.items():
-        print(key, value)
+        print(key, value, ("same" if recorded.get(key) == value else "DIFFERENT") if args.check else "")
+    if args.check and any(recorded.get(k) != v for k, v in hashes.items()):
+        raise SystemExit("golden rollouts differ")
     if args.write:
         PATH.write_text(json.dumps(hashes, indent=1) + "\n", encoding="utf-8")
         print("wrote", PATH)
