@@ -15,7 +15,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
-import pybullet as pb  # noqa: E402
+from biped_envs.bullet import pb  # noqa: E402
 
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402

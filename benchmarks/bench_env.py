@@ -26,11 +26,12 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
-import pybullet as pb  # noqa: E402
 
 import biped_envs  # noqa: E402,F401
+from biped_envs.bullet import pb  # noqa: E402
+from biped_envs.registry import ENV_IDS  # noqa: E402
 
-IDS = ("biped_envs/SpejblWalk-v1", "biped_envs/Planar7Walk-v1", "biped_envs/DanyWalkerWalk-v1")
+IDS = tuple(ENV_IDS.values())
 
 
 def record(env, steps):
@@ -43,8 +44,8 @@ def record(env, steps):
     length = 0
     action = np.zeros(env.action_space.shape, dtype=np.float32)
     for _ in range(steps):
-        q_refs, qd_refs, tau_refs = env._track.window(env._tick, fs)
-        G = env._gain_table[env._track.extra("gain_row", env._tick, fs)]
+        q_refs, qd_refs, tau_refs = env.track.window(env.tick, fs)
+        G = env.controller.schedule.table[env.track.extra("gain_row", env.tick, fs)]
         bias = np.einsum("kij,kj->ki", G, np.concatenate([q_refs, qd_refs], axis=1))
         biases.append(bias if tau_refs is None else bias + tau_refs)
         gains.append(G)
@@ -74,7 +75,7 @@ def bare_loop(env, starts, lengths, biases, gains):
     sim = env.sim
     c, body, joints, plane = sim.client, sim.body, sim.joints, sim.plane
     limit = sim.torque_limits
-    links = sim._snapshot_links
+    links = sim.snapshot_links
     free = sim.foot_links[0] == -1
     step = 0
     t0 = time.perf_counter()

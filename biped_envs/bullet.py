@@ -1,15 +1,48 @@
 """PyBullet plumbing shared by the envs, the render command and the tests.
 
-Every call goes through an explicit client id; nothing touches PyBullet's default client.
+Every call goes through an explicit client id; nothing touches PyBullet's default client. Import
+PyBullet from here (``from biped_envs.bullet import pb``): this import silences its build banner.
 """
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import os
+import socket
+import sys
 
 import numpy as np
-import pybullet as pb
 
 from reference.robots import Robot
+
+
+def _import_pybullet_quietly():
+    """``import pybullet`` without its build-time banner (C stdio, written at import): the process's
+    stdout and stderr point to the null device for the import, and C's buffers are flushed there."""
+    if "pybullet" in sys.modules:
+        return sys.modules["pybullet"]
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        saved = [os.dup(1), os.dup(2)]
+    except (OSError, ValueError, AttributeError):  # no usable standard streams: nothing to silence
+        import pybullet
+        return pybullet
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
+        import pybullet
+        ctypes.CDLL(ctypes.util.find_library("c")).fflush(None)
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, devnull):
+            os.close(fd)
+    return pybullet
+
+
+pb = _import_pybullet_quietly()
 from reference.spatial import matrix_from_quaternion_xyzw, quaternion_xyzw_from_matrix
 
 from .robot_files import urdf_path
@@ -19,15 +52,62 @@ class DisplayError(RuntimeError):
     """``render_mode="human"`` was asked for on a machine without a display."""
 
 
+def x_display_reachable(display: str, timeout: float = 1.0) -> bool:
+    """Whether an X server answers at ``display`` (a ``DISPLAY`` value such as ``:0``, ``host:1.0``):
+    libX11's ``XOpenDisplay`` where the library exists (what PyBullet's GUI does), otherwise a
+    connection to the server's socket (``/tmp/.X11-unix/X<n>``, or TCP port 6000 + n). ``timeout`` [s]."""
+    library = ctypes.util.find_library("X11")
+    if library:
+        x11 = ctypes.CDLL(library)
+        x11.XOpenDisplay.restype, x11.XOpenDisplay.argtypes = ctypes.c_void_p, [ctypes.c_char_p]
+        x11.XCloseDisplay.argtypes = [ctypes.c_void_p]
+        handle = x11.XOpenDisplay(display.encode())
+        if handle:
+            x11.XCloseDisplay(handle)
+        return bool(handle)
+    host, _, rest = display.rpartition(":")
+    number = rest.split(".")[0]
+    if not number.isdigit():
+        return False
+    try:
+        if host in ("", "unix"):
+            path = f"/tmp/.X11-unix/X{number}"
+            for address in (path, "\0" + path):  # the file, then Linux's abstract socket of the same name
+                with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as s:
+                    s.settimeout(timeout)
+                    try:
+                        s.connect(address)
+                        return True
+                    except OSError:
+                        continue
+            return False
+        with socket.create_connection((host, 6000 + int(number)), timeout=timeout):
+            return True
+    except OSError:
+        return False
+
+
+def check_display() -> None:
+    """Raise :class:`DisplayError` unless PyBullet's GUI can open a window here: its connection ends the
+    whole process (exit 1, no Python exception) when there is no X server, so it is probed first."""
+    if sys.platform == "darwin" or os.name == "nt":
+        return  # native windows, no X server involved
+    display = os.environ.get("DISPLAY")
+    if not display:
+        raise DisplayError("render_mode='human' needs a display (DISPLAY is not set); use 'rgb_array'")
+    if not x_display_reachable(display):
+        raise DisplayError(f"render_mode='human' needs a display: no X server answers at DISPLAY={display!r}; "
+                           "use 'rgb_array'")
+
+
 def connect(gui: bool = False) -> int:
     """A new PyBullet client (DIRECT, or GUI) with deterministic contact ordering; returns its id.
 
     PyBullet's GUI connection ends the whole process when there is no display, so that case is
-    checked first and raises :class:`DisplayError` instead.
+    checked first (:func:`check_display`) and raises :class:`DisplayError` instead.
     """
     if gui:
-        if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
-            raise DisplayError("render_mode='human' needs a display (DISPLAY is not set); use 'rgb_array'")
+        check_display()
         client = pb.connect(pb.GUI)
     else:
         client = pb.connect(pb.DIRECT)

@@ -1,6 +1,6 @@
 """How well each planner's reference executes in physics: the expert report.
 
-    python -m biped_envs.expert_report [--robots spejbl planar7 dany_walker] [--steps 24] [--out docs/expert]
+    python -m biped_envs.expert_report [--robots spejbl planar7 dany_walker] [--steps 22] [--out runs/expert]
 
 For each robot x planner, the expert (:mod:`biped_envs.experts`) drives the env in residual control from
 the start of the cycle (no reset noise) for ``--steps`` half steps, and the report gives: distance
@@ -23,11 +23,10 @@ import numpy as np
 
 from reference.spatial import inverse_transform
 
-ENV_IDS = {"spejbl": "biped_envs/SpejblWalk-v1", "planar7": "biped_envs/Planar7Walk-v1",
-           "dany_walker": "biped_envs/DanyWalkerWalk-v1"}
-PLANNERS = {"spejbl": ("optimal", "lipm", "cubic"), "planar7": ("optimal", "lipm", "cubic"),
-            "dany_walker": ("optimal", "lipm", "cubic")}
-"""The planners whose experts the report runs for each robot."""
+from .registry import ROBOT_ENVS
+
+DEFAULT_HALF_STEPS = 22
+"""Half steps per run (the README's table)."""
 
 
 @dataclass
@@ -57,12 +56,12 @@ class Rollout:
     frames: list = field(default_factory=list)
 
 
-def run_expert(robot: str, planner: str = "optimal", half_steps: int = 24, seed: int = 0,
+def run_expert(robot: str, planner: str = "optimal", half_steps: int = DEFAULT_HALF_STEPS, seed: int = 0,
                gif_steps: int = 0, progress: bool = True) -> Rollout:
     """Run the expert for ``half_steps`` half steps (or until it falls) and record it."""
     import biped_envs
 
-    env = gym.make(ENV_IDS[robot], planner=planner, control="residual", reference_state_init=False,
+    env = gym.make(ROBOT_ENVS[robot].env_id, planner=planner, control="residual", reference_state_init=False,
                    reset_noise_scale=0.0, max_episode_steps=10 ** 7, render_mode="rgb_array" if gif_steps else None)
     u = env.unwrapped
     gait = u.gait
@@ -70,7 +69,7 @@ def run_expert(robot: str, planner: str = "optimal", half_steps: int = 24, seed:
     expert = biped_envs.make_expert(env)
     obs, _ = env.reset(seed=seed)
     out = Rollout(robot, planner, u.dt, gait.half_period, gait.speed)
-    x0 = u._frame["hip"][0]
+    x0 = u.frame.hip[0]
     out.hip_x.append(0.0)
     out.times.append(u.t)
     started = time.perf_counter()
@@ -80,15 +79,14 @@ def run_expert(robot: str, planner: str = "optimal", half_steps: int = 24, seed:
         t = u.t
         out.times.append(t)
         out.hip_x.append(info["hip_centre"][0] - x0)
-        n = u.robot.n_joints
-        out.q.append(obs[:n].astype(float))
+        out.q.append(u.observation_layout.get(obs, "joint_position").astype(float))
         out.q_ref.append(gait.sample(np.array([t]))[0][0])
         out.torques.append(info["torques"])
         out.torques_planned.append(gait.torques(np.array([t - u.sim.timestep]))[0])
         out.torque_square += info["torque_square_integral"]
-        out.margin.append(np.nan if info["zmp_margin"] is None else info["zmp_margin"])
+        out.margin.append(info["zmp_margin"])  # NaN where undefined
         leg = int(gait.stance_leg(np.array(t)))
-        cop_sole, planned_sole = _cop_in_sole(u, info, t, leg)
+        cop_sole, planned_sole = cop_in_sole(u, info, t, leg)
         out.cop_in_sole.append(cop_sole)
         out.cop_planned_in_sole.append(planned_sole)
         out.normal_force.append(float(np.sum(info["foot_forces"])))
@@ -107,13 +105,13 @@ def run_expert(robot: str, planner: str = "optimal", half_steps: int = 24, seed:
     return out
 
 
-def _cop_in_sole(env, info, t, leg):
+def cop_in_sole(env, info, t, leg):
     """Measured and planned CoP (forward, lateral) [m] in the stance sole (toe at 0, forward along the
     foot, lateral outward), from the simulated stance foot's pose; the measured one is NaN unless the
     stance foot alone carries the robot."""
     planned = env.gait.zmp_in_sole(np.array([t]))[0]  # (0, y, z) in the stance convention frame
     planned_sole = np.array([planned[2], planned[1]])
-    if info["zmp"] is None or info["foot_forces"][1 - leg] > 0.0:
+    if np.isnan(info["zmp"][0]) or info["foot_forces"][1 - leg] > 0.0:
         return np.array([np.nan, np.nan]), planned_sole
     sim = env.sim
     tip = sim.link_pose(sim.foot_links[leg])  # the right foot's link frame is its tip frame R0
@@ -221,22 +219,22 @@ def markdown(rows) -> str:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--robots", nargs="+", default=list(ENV_IDS), choices=list(ENV_IDS))
-    parser.add_argument("--steps", type=int, default=24, help="half steps per run")
+    parser.add_argument("--robots", nargs="+", default=list(ROBOT_ENVS), choices=list(ROBOT_ENVS))
+    parser.add_argument("--steps", type=int, default=DEFAULT_HALF_STEPS, help="half steps per run")
     parser.add_argument("--gif-steps", type=int, default=150, help="control steps in the GIF (0: none)")
-    parser.add_argument("--out", default="docs/expert", help="output folder")
+    parser.add_argument("--out", default="runs/expert", help="output folder (the README's: docs/expert)")
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rows = []
     for robot in args.robots:
-        for planner in PLANNERS[robot]:
+        for planner in ROBOT_ENVS[robot].planners:
             r = run_expert(robot, planner, args.steps, gif_steps=args.gif_steps)
             rows.append(summarise(r))
             write_plots(r, out)
     table = markdown(rows)
     (out / "report.md").write_text("# Expert report\n\nCommand: `python -m biped_envs.expert_report "
-                                   f"--steps {args.steps}`\n\n" + table + "\n")
+                                   f"--steps {args.steps} --out {args.out}`\n\n" + table + "\n")
     print(table)
 
 

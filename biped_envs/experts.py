@@ -1,8 +1,9 @@
 """Expert policies from the planners: the env action that makes the robot follow the reference.
 
-The expert is a pure function of the observation (it reads the gait phase from it, so it runs in
-vectorised envs too) and of what it took from the env when it was made: the reference gait, the PD
-gain table and the control mode. Per control mode:
+The expert is a pure function of the observation (it reads the gait phase from it, by name in the
+env's observation layout, so it runs in vectorised envs too) and of what it took from the env when it
+was made: the reference gait and the env's control law (:mod:`biped_envs.control`: its mode and PD
+gain schedule). Per control mode:
 
 | control | expert action |
 |---|---|
@@ -21,6 +22,7 @@ import math
 
 import numpy as np
 
+from .control import ControlLaw
 from .reference_track import ReferenceTrack
 
 
@@ -35,26 +37,26 @@ class PlannerExpert:
 
     def __init__(self, env, torque_frequency: float = 8.0):
         env = env.unwrapped
-        self.control, self.robot, self.gait = env.control, env.robot, env.gait
+        law: ControlLaw = env.controller
+        self.law, self.control, self.robot, self.gait = law, law.mode, env.robot, env.gait
         self.n = self.robot.n_joints
         self.observation_space, self.action_space = env.observation_space, env.action_space
-        self.dt, self.frame_skip = env.dt, env.frame_skip
-        self.residual_scale = env.residual_scale
-        self.env_feedforward = bool(env.feedforward)
-        self._env_frequency, self._env_damping = env.pd_frequency, env.pd_damping
-        self._gain_table, self._gain_rows = env._gain_table.copy(), env._gain_rows
+        self.layout = env.observation_layout
+        self.dt = env.dt
+        self.residual_scale = law.config.residual_scale
+        self.env_feedforward = bool(law.config.feedforward)
+        self.schedule = law.schedule
         # Kp^-1 per gain row, for the modes that encode the planned torque in the PD's set point
         needs_inverse = self.control == "pd" or (self.control == "residual" and not self.env_feedforward)
-        self._kp_inverse = np.linalg.inv(self._gain_table[:, :, :env.robot.n_joints]) if needs_inverse else None
-        self._mid = 0.5 * (self.robot.upper_limits + self.robot.lower_limits)
-        self._half = 0.5 * (self.robot.upper_limits - self.robot.lower_limits)
+        self._kp_inverse = np.linalg.inv(self.schedule.table[:, :, :self.n]) if needs_inverse else None
         if not (np.isfinite(torque_frequency) and 0 < torque_frequency < 0.25 / env.dt):
             raise ValueError(f"torque_frequency must be in (0, {0.25 / env.dt:.0f}) rad/s, got {torque_frequency!r}")
         self.torque_frequency = float(torque_frequency)
         # the planned torques at every physics step of the cycle, read from the same half-step table as
         # the env's feed-forward, then looked up by index (predict runs every control step)
-        count = int(np.ceil(self.gait.period / env.sim.timestep))
-        self._tau_table = ReferenceTrack(self.gait, env.sim.timestep, torques=True).torques(
+        timestep = env.config.sim.timestep
+        count = int(np.ceil(self.gait.period / timestep))
+        self._tau_table = ReferenceTrack(self.gait, timestep, torques=True).torques(
             self.gait.period * np.arange(count) / count)
         self.clipped_fraction = 0.0
         self._calls = 0
@@ -64,8 +66,7 @@ class PlannerExpert:
         """Reference time [s] modulo the period at which the observation was taken (its gait phase is
         the one of the next control step), snapped to the control-step grid the env's episodes run on
         (the float32 phase alone is off by up to 1e-7 s, enough to pick the wrong side of a switch)."""
-        n = self.n
-        s, c = float(obs[2 * n + 13]), float(obs[2 * n + 14])
+        s, c = (float(v) for v in self.layout.get(obs, "phase"))
         phase = (math.atan2(s, c) / (2 * math.pi)) % 1.0
         t = (phase * self.gait.period - self.dt) % self.gait.period
         return (round(t / self.dt) * self.dt) % self.gait.period
@@ -94,23 +95,22 @@ class PlannerExpert:
         else:
             t = self.reference_time(obs)
             tau_ff = self._feedforward(t)
-            row = int(self._gain_rows(np.array([t]))[0])
+            row = int(self.schedule.rows(np.array([t]))[0])
             if self.control == "residual":
                 raw = self._kp_inverse[row] @ tau_ff / self.residual_scale
             else:
-                q, qd = obs[:n], obs[n:2 * n]
+                q, qd = self.layout.get(obs, "joint_position"), self.layout.get(obs, "joint_velocity")
                 q_ref, qd_ref, _ = (a[0] for a in self.gait.sample(np.array([t])))
-                G = self._gain_table[row]
+                G = self.schedule.table[row]
                 Kp, Kd = G[:, :n], G[:, n:]
                 if self.control == "pd":
-                    q_des = q_ref + self._kp_inverse[row] @ (Kd @ qd_ref + tau_ff)
-                    raw = (q_des - self._mid) / self._half
+                    raw = self.law.pd_action(q_ref + self._kp_inverse[row] @ (Kd @ qd_ref + tau_ff))
                 else:
                     # the env's gains scaled to the torque expert's bandwidth w (damping ratio 1):
                     # Kp' = w^2 M = (w / w_env)^2 Kp, Kd' = 2 w M = (w / w_env) / zeta_env Kd
-                    ratio = self.torque_frequency / self._env_frequency
-                    tau = tau_ff + ratio ** 2 * (Kp @ (q_ref - q)) + ratio / self._env_damping * (Kd @ (qd_ref - qd))
-                    raw = tau / self.robot.torque_limits
+                    ratio = self.torque_frequency / self.schedule.frequency
+                    tau = tau_ff + ratio ** 2 * (Kp @ (q_ref - q)) + ratio / self.schedule.damping * (Kd @ (qd_ref - qd))
+                    raw = self.law.torque_action(tau)
         self._calls += 1
         self.clipped_fraction += (float(np.mean(np.abs(raw) > 1.0)) - self.clipped_fraction) / self._calls
         return np.clip(raw, -1.0, 1.0)

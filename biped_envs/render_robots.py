@@ -1,8 +1,9 @@
 """Render each robot standing to a PNG, headless (PyBullet's TinyRenderer).
 
-    python -m biped_envs.render_robots --out docs
+    python -m biped_envs.render_robots --out docs --env
 
-writes ``docs/<robot>.png`` for every robot (the README's pictures).
+writes ``docs/<robot>.png`` (and ``docs/env_<robot>.png``) for every robot, the README's pictures
+(default ``--out runs/robots``).
 """
 from __future__ import annotations
 
@@ -10,12 +11,12 @@ import argparse
 from pathlib import Path
 
 import numpy as np
-import pybullet as pb
 import pybullet_data
 
 from reference.robots import ROBOT_NAMES, get_robot
 
-from .bullet import connect, load_robot, set_configuration
+from .bullet import connect, load_robot, pb, set_configuration
+from .registry import ROBOT_ENVS
 
 
 def render_standing(name: str, width: int = 480, height: int = 480, q=None) -> np.ndarray:
@@ -52,8 +53,7 @@ def render_env(name: str, width: int, height: int) -> np.ndarray:
 
     import biped_envs  # noqa: F401
 
-    ids = {"spejbl": "SpejblWalk-v1", "planar7": "Planar7Walk-v1", "dany_walker": "DanyWalkerWalk-v1"}
-    env = gym.make(f"biped_envs/{ids[name]}", render_mode="rgb_array", width=width, height=height,
+    env = gym.make(ROBOT_ENVS[name].env_id, render_mode="rgb_array", width=width, height=height,
                    reference_state_init=False, reset_noise_scale=0.0)
     env.reset(seed=0)
     for _ in range(int(0.25 * env.unwrapped.gait.half_period / env.unwrapped.dt)):
@@ -65,7 +65,8 @@ def render_env(name: str, width: int, height: int) -> np.ndarray:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", type=Path, default=Path("docs"), help="output directory (default: docs)")
+    parser.add_argument("--out", type=Path, default=Path("runs/robots"),
+                        help="output directory (default: runs/robots; the README's pictures: docs)")
     parser.add_argument("--robot", choices=ROBOT_NAMES, action="append",
                         help="robot to render (repeatable; default: all)")
     parser.add_argument("--size", type=int, default=480, help="image width and height [pixels]")

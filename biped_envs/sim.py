@@ -1,21 +1,25 @@
 """One PyBullet world with one robot: loading once, resets by restoring state, torque stepping, and the
-physical accessors the environments read (dm_control style: physics apart from the task).
+physical accessors the environments read (dm_control style: physics apart from the task). The
+PyBullet backend of :class:`biped_envs.simulation.Simulation`.
 
-Every call goes through this simulation's own client id.
+Every call goes through this simulation's own client id; a simulation dropped without ``close()``
+disconnects its client when it is garbage-collected.
 """
 from __future__ import annotations
 
+import weakref
 from pathlib import Path
 
 import numpy as np
-import pybullet as pb
 import pybullet_data
 
 from reference.robots import Robot
 from reference.spatial import inverse_transform, matrix_from_quaternion_xyzw, quaternion_xyzw_from_matrix
 
-from .bullet import connect, load_robot
+from .bullet import connect, load_robot, pb
+from .contact import foot_contact
 from .robot_files import urdf_path
+from .simulation import SimFrame, Simulation, body_points
 
 
 def _pose(position, quaternion) -> np.ndarray:
@@ -107,8 +111,16 @@ class Snapshot:
         return self._feet[i]
 
 
-class BipedSim:
-    """A floating-base robot on a flat ground plane.
+def _disconnect(client: int) -> None:
+    """Disconnect a PyBullet client (the finaliser of a dropped simulation; safe if already gone)."""
+    try:
+        pb.disconnect(physicsClientId=client)
+    except pb.error:
+        pass
+
+
+class BulletSim(Simulation):
+    """A floating-base robot on a flat ground plane, in PyBullet.
 
     Args:
         robot: the description (its generated URDF is loaded with its own inertias).
@@ -120,7 +132,11 @@ class BipedSim:
     def __init__(self, robot: Robot, timestep: float = 0.002, friction: float | None = None, gui: bool = False):
         self.robot = robot
         self.timestep = float(timestep)
+        self._closed = True
         self.client = connect(gui=gui)
+        self._closed = False
+        # a simulation dropped without close() still disconnects its client (each holds ~30 MB)
+        self._finalizer = weakref.finalize(self, _disconnect, self.client)
         c = self.client
         pb.setGravity(0.0, 0.0, -9.81, physicsClientId=c)
         pb.setTimeStep(self.timestep, physicsClientId=c)
@@ -169,7 +185,21 @@ class BipedSim:
         self._negative_torque_limits = -self.torque_limits
         self._disable_motors()
         self._baseline = pb.saveState(physicsClientId=c)
-        self._closed = False
+        # the points the task reads, in PyBullet's centre-of-mass frames of their links (which it reports)
+        points = body_points(robot)
+        R_link_in_com = self._frame_in_com[self._torso_id][:3, :3]
+        com = np.asarray(robot.links[robot.torso_link].com, dtype=float)
+        self._hip_in_torso_com = (R_link_in_com @ (points.hip_in_torso - com)).tolist()
+        self._up_in_torso_com = (R_link_in_com @ points.up_in_torso).tolist()
+        self._sole_corners_in_foot_com = [
+            (pts @ F[:3, :3].T + F[:3, 3]).tolist()
+            for pts, F in zip(points.sole_corners, (self._frame_in_com[link] for link in self.foot_links))]
+
+    @property
+    def snapshot_links(self) -> list:
+        """The PyBullet links :meth:`snapshot` reads in one ``getLinkStates`` call (torso, left foot,
+        the root unless it is the base)."""
+        return list(self._snapshot_links)
 
     def link_id(self, j: int) -> int:
         """PyBullet link index of the robot's link j (0: the right foot; -1 is the base of a free robot)."""
@@ -261,11 +291,49 @@ class BipedSim:
 
     def close(self) -> None:
         if not self._closed:
-            try:
-                pb.disconnect(physicsClientId=self.client)
-            except pb.error:
-                pass
+            self._finalizer()
             self._closed = True
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    # ------------------------------------------------------------------ what a control step reads
+    def read(self) -> SimFrame:
+        """Everything a control step reads (:meth:`snapshot`), with the hip centre's position and
+        velocity and the torso's upright axis computed from the torso's centre-of-mass frame, and the
+        feet's contact forces and CoP."""
+        snap = self.snapshot()
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = snap.torso_com_rotation.tolist()
+        # the hip centre is fixed in the torso: at r from its centre of mass, moving at v_com + w x r
+        a, b, c = self._hip_in_torso_com
+        rx, ry, rz = r00 * a + r01 * b + r02 * c, r10 * a + r11 * b + r12 * c, r20 * a + r21 * b + r22 * c
+        px, py, pz = snap.torso_com_position
+        (vx, vy, vz), w = snap.torso_com_velocity
+        wx, wy, wz = w
+        a, b, c = self._up_in_torso_com
+        forces, cop, other_link = foot_contact(snap.contacts, self.foot_links)
+        corners = self._sole_corners_in_foot_com
+        return SimFrame(
+            q=snap.q, qd=snap.qd, torso_quaternion=snap.torso_quaternion, torso_angular_velocity=w,
+            hip=(px + rx, py + ry, pz + rz),
+            hip_velocity=(vx + wy * rz - wz * ry, vy + wz * rx - wx * rz, vz + wx * ry - wy * rx),
+            torso_up=(r00 * a + r01 * b + r02 * c, r10 * a + r11 * b + r12 * c, r20 * a + r21 * b + r22 * c),
+            base_velocity=snap.root_com_velocity[0], foot_forces=forces, cop=cop, ground_contact=other_link,
+            sole_corners_xy=lambda i: snap.foot_points_xy(i, corners[i]))
+
+    def render(self, width: int, height: int, target, distance: float, yaw: float = 60.0,
+               pitch: float = -15.0) -> np.ndarray:
+        """PyBullet's TinyRenderer (headless)."""
+        c = self.client
+        view = pb.computeViewMatrixFromYawPitchRoll(cameraTargetPosition=list(map(float, target)),
+                                                    distance=float(distance), yaw=yaw, pitch=pitch, roll=0.0,
+                                                    upAxisIndex=2, physicsClientId=c)
+        proj = pb.computeProjectionMatrixFOV(fov=45.0, aspect=width / height, nearVal=0.01, farVal=20.0,
+                                             physicsClientId=c)
+        _, _, rgba, _, _ = pb.getCameraImage(width, height, view, proj, renderer=pb.ER_TINY_RENDERER,
+                                             physicsClientId=c)
+        return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[..., :3].copy()
 
     # ------------------------------------------------------------------ accessors
     def joint_state(self):
@@ -357,3 +425,7 @@ class BipedSim:
         if foot == 1:
             T = T @ self.robot.swing_foot_frame
         return (T[:3, :3] @ self.robot.sole_corners().T).T + T[:3, 3]
+
+
+BipedSim = BulletSim
+"""The former name of :class:`BulletSim`."""

@@ -28,8 +28,12 @@ PATH = Path(__file__).resolve().parent / "data" / "golden_rollouts.json"
 
 
 def polygon_points(info) -> np.ndarray:
-    """The support polygon's vertices (k, 2) [m] of a step's info (empty with no foot down)."""
+    """The support polygon's vertices (k, 2) [m] of a step's info (empty with no foot down): the first
+    ``support_polygon_size`` rows of the padded array (before the fixed-shape info: the array itself,
+    or None)."""
     polygon = info["support_polygon"]
+    if "support_polygon_size" in info:
+        return np.asarray(polygon, dtype=float)[:info["support_polygon_size"]]
     return np.zeros((0, 2)) if polygon is None else np.asarray(polygon, dtype=float)
 
 

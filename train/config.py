@@ -5,9 +5,9 @@ import tomllib
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
+from biped_envs.registry import ENV_IDS
+
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
-ENV_IDS = {"spejbl": "biped_envs/SpejblWalk-v1", "planar7": "biped_envs/Planar7Walk-v1",
-           "dany_walker": "biped_envs/DanyWalkerWalk-v1"}
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ def evaluate(policy, config, normalizer, episodes: int, steps: int, seed: int, f
     (joint tracking; the measured and planned CoP (forward, lateral) [m] in the stance sole, NaN off
     single support)."""
     import biped_envs
-    from biped_envs.expert_report import _cop_in_sole as cop_in_sole
+    from biped_envs.expert_report import cop_in_sole
 
     from .data import make_env
 
@@ -22,7 +22,7 @@ def evaluate(policy, config, normalizer, episodes: int, steps: int, seed: int, f
     rows, trace = [], None
     for e in range(episodes):
         obs, _ = env.reset(seed=seed + e)
-        x0 = u._frame["hip"][0]
+        x0 = u.frame.hip[0]
         total = square = 0.0
         margins, errors, cop, cop_planned, times, q, q_ref, images = [], [], [], [], [], [], [], []
         fell = False
@@ -31,12 +31,11 @@ def evaluate(policy, config, normalizer, episodes: int, steps: int, seed: int, f
             obs, reward, term, trunc, info = env.step(action)
             total += reward
             square += info["torque_square_integral"]
-            margins.append(np.nan if info["zmp_margin"] is None else info["zmp_margin"])
+            margins.append(info["zmp_margin"])  # NaN where undefined
             errors.append(info["q_error"])
             if e == 0:
-                n = u.robot.n_joints
                 times.append(u.t)
-                q.append(obs[:n].astype(float))
+                q.append(u.observation_layout.get(obs, "joint_position").astype(float))
                 q_ref.append(u.gait.sample(np.array([u.t]))[0][0])
                 leg = int(u.gait.stance_leg(np.array(u.t)))
                 measured, planned = cop_in_sole(u, info, u.t, leg)
@@ -51,7 +50,8 @@ def evaluate(policy, config, normalizer, episodes: int, steps: int, seed: int, f
         margins = np.array(margins)
         rows.append({"return": total, "steps": k + 1, "distance [m]": distance, "fell": fell,
                      "half steps": (k + 1) * u.dt / u.gait.half_period,
-                     "J_r [N^2 m s]": square / distance if distance > 1e-3 else float("inf"),
+                     # J_r of a run that did not walk (1 mm or less) is undefined, not infinite
+                     "J_r [N^2 m s]": square / distance if distance > 1e-3 else float("nan"),
                      "ZMP margin mean [mm]": 1e3 * float(np.nanmean(margins)) if np.any(np.isfinite(margins)) else float("nan"),
                      "ZMP margin min [mm]": 1e3 * float(np.nanmin(margins)) if np.any(np.isfinite(margins)) else float("nan"),
                      "joint rms error [rad]": float(np.sqrt(np.mean(np.square(errors))))})
@@ -60,6 +60,8 @@ def evaluate(policy, config, normalizer, episodes: int, steps: int, seed: int, f
                      "cop_in_sole": np.array(cop), "cop_planned_in_sole": np.array(cop_planned), "frames": images}
     env.close()
     summary = {key: float(np.mean([r[key] for r in rows])) for key in rows[0] if key != "fell"}
+    walked = [r["J_r [N^2 m s]"] for r in rows if np.isfinite(r["J_r [N^2 m s]"])]
+    summary["J_r [N^2 m s]"] = float(np.mean(walked)) if walked else float("nan")  # over the runs that walked
     summary["falls per episode"] = float(np.mean([r["fell"] for r in rows]))
     summary["ZMP margin min [mm]"] = float(np.min([r["ZMP margin min [mm]"] for r in rows]))
     return {"summary": summary, "episodes": rows, "trace": trace}

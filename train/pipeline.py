@@ -166,7 +166,9 @@ def write_report(out: Path, config, results: dict, curves: dict) -> None:
              f"actions; PPO budget {config.ppo_timesteps} steps.", "",
              "| policy | " + " | ".join(keys) + " |", "|---|" + "---|" * len(keys)]
     for name, r in results.items():
-        lines.append(f"| {name} | " + " | ".join(f"{r['summary'][k]:.4g}" for k in keys) + " |")
+        # an undefined figure (J_r of a policy that did not walk) is a dash, not nan
+        lines.append(f"| {name} | " + " | ".join("—" if np.isnan(r["summary"][k]) else f"{r['summary'][k]:.4g}"
+                                                   for k in keys) + " |")
     (out / "evaluation.md").write_text("\n".join(lines) + "\n")
 
     with open(out / "learning_curves.csv", "w", newline="") as f:

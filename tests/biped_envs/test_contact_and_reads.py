@@ -68,7 +68,7 @@ def test_snapshot_matches_the_per_link_accessors(env_id):
                       [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
         assert np.abs(R - snap.torso[:3, :3]).max() < 1e-12
         assert np.allclose(info["hip_centre"], sim.hip_centre(), atol=1e-12)
-        assert obs[2 * n + 7] == np.float32(info["hip_centre"][2])
+        assert env.observation_layout.get(obs, "hip_height")[0] == np.float32(info["hip_centre"][2])
         if term:
             break
     env.close()
@@ -91,11 +91,11 @@ def test_hip_velocity_is_the_derivative_of_the_hip_position(env_id):
         env.step(env.action_space.sample() * 0.2)
         tau = rng.uniform(-0.2, 0.2, env.robot.n_joints) * sim.torque_limits
         for _ in range(10):
-            env._read_frame()
-            h0, v0 = np.array(env._frame["hip"]), np.array(env._frame["hip_velocity"])
+            frame = sim.read()
+            h0, v0 = np.array(frame.hip), np.array(frame.hip_velocity)
             sim.step(tau)
-            env._read_frame()
-            h1, v1 = np.array(env._frame["hip"]), np.array(env._frame["hip_velocity"])
+            frame = sim.read()
+            h1, v1 = np.array(frame.hip), np.array(frame.hip_velocity)
             worst = max(worst, np.abs((h1 - h0) / dt - v1).max())
             largest = max(largest, np.abs(v0).max())
             step_change = max(step_change, np.abs(v1 - v0).max())

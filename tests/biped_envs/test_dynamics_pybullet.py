@@ -1,6 +1,6 @@
 """The Newton–Euler core of reference against PyBullet's own inverse dynamics and mass matrix."""
 import numpy as np
-import pybullet as pb
+from biped_envs.bullet import pb
 import pytest
 
 from biped_envs.bullet import connect, load_robot, pybullet_inverse_dynamics

@@ -87,7 +87,7 @@ def test_pd_expert_reproduces_the_feedforward_pd_law():
     action, _ = expert.predict(obs)
     t = expert.reference_time(obs)  # the time of the step the action is for
     assert t == pytest.approx(env.t % env.gait.period, abs=1e-6)
-    G = env.gains(env.t)
+    G = env.controller.schedule.at(env.t)
     q, qd = env.sim.joint_state()
     q_ref, qd_ref, _ = (x[0] for x in env.gait.sample(np.array([env.t])))
     mid = 0.5 * (env.robot.upper_limits + env.robot.lower_limits)
@@ -129,13 +129,13 @@ def test_pd_expert_law_holds_on_every_substep_of_a_cycle_and_it_walks(env_id):
     worst, checked = 0.0, 0
     cycle = int(round(env.gait.period / env.dt))
     for _ in range(cycle):
-        tick = env._tick
+        tick = env.tick
         action, _ = expert.predict(obs)
         obs, _, term, _, _ = env.step(action)
         assert not term
         bias, G = captured[-1]
-        q_refs, qd_refs, _ = env._track.window(tick, 1)
-        tau_ref = env.gait.torques(np.array([env._track.time(tick)]))[0]
+        q_refs, qd_refs, _ = env.track.window(tick, 1)
+        tau_ref = env.gait.torques(np.array([env.track.time(tick)]))[0]
         law = G @ np.concatenate([q_refs[0], qd_refs[0]]) + tau_ref  # (fs, n): each substep's gains
         if np.all(np.abs(action) < 1.0 - 1e-6):  # the action space clipped no target (Kp couples them all)
             checked += 1

@@ -1,6 +1,6 @@
 """The generated URDF is the described robot: PyBullet reads back the same masses, joints and frames."""
 import numpy as np
-import pybullet as pb
+from biped_envs.bullet import pb
 import pytest
 
 from biped_envs.bullet import connect, link_frames, load_robot, set_configuration, total_mass

@@ -199,7 +199,7 @@ def test_contact_zmp_equals_the_dynamics_zmp_standing_still_on_one_foot():
     """Held still on one foot (the joints locked by stiff position motors, on a single-support pose whose
     CoM lies well inside the sole), the ZMP measured from PyBullet's contact forces equals the analytic
     ZMP of the dynamics core, the CoM's ground projection (<= 1 mm)."""
-    import pybullet as pb
+    from biped_envs.bullet import pb
 
     from reference.dynamics import inverse_dynamics, support_margin, zmp
 
@@ -281,10 +281,10 @@ def test_planar_robot_stays_in_its_sagittal_plane():
 def _episode_return(env_id, policy, steps=400, seed=0):
     env = gym.make(env_id).unwrapped
     obs, _ = env.reset(seed=seed)
-    n = env.robot.n_joints
-    q_start, total = obs[:n].copy(), 0.0
+    layout = env.observation_layout
+    q_start, total = layout.get(obs, "joint_position").copy(), 0.0
     for k in range(steps):
-        q_ref = obs[2 * n + 15: 3 * n + 15]  # the reference q in the observation
+        q_ref = layout.get(obs, "reference_joint_position")
         obs, reward, term, _, _ = env.step(np.clip(policy(env, q_start, q_ref, k), -1, 1).astype(np.float32))
         total += reward
         if term:

@@ -1,0 +1,304 @@
+"""The environment's configuration: one tree of frozen dataclasses, validated in one place.
+
+Groups: :class:`SimConfig`, :class:`ControlConfig`, :class:`ResetConfig`, :class:`TerminationConfig`,
+:class:`RewardConfig` (weights and kernel scales) and :class:`RenderConfig`, under :class:`EnvConfig`.
+Every field is also a flat ``gym.make`` keyword (its name, or the one in its metadata):
+
+>>> from biped_envs.config import EnvConfig
+>>> config = EnvConfig.from_kwargs(robot="planar7", frame_skip=5, torque=0.1)
+>>> config.sim.frame_skip, config.reward.weights.torque
+(5, 0.1)
+
+A bad value raises ``ValueError`` naming the keyword, the value and what is allowed; bools must be
+bools and numbers numbers (a string, a bool for a number, NaN or inf are refused).
+"""
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass, field, fields, replace
+
+import numpy as np
+
+from reference.gait import ReferenceGait
+from reference.robots import ROBOT_NAMES
+
+PLANNER_NAMES = ("optimal", "lipm", "cubic")
+CONTROL_MODES = ("torque", "pd", "residual")
+RENDER_MODES = (None, "rgb_array", "human")
+MAX_IMAGE_SIDE = 4096
+"""[pixels] the largest render width or height (PyBullet's renderer aborts the process on sizes it
+cannot allocate)."""
+
+
+def _spec(kind, low=None, high=None, *, keyword=None, low_open=False, high_open=False, choices=None,
+          optional=False):
+    """Field metadata: the check of a value and the flat keyword that sets it."""
+    return {"kind": kind, "low": low, "high": high, "low_open": low_open, "high_open": high_open,
+            "choices": choices, "optional": optional, "keyword": keyword}
+
+
+def _describe(spec) -> str:
+    kind = spec["kind"]
+    if kind == "bool":
+        text = "a bool (True or False)"
+    elif kind == "choice":
+        text = f"one of {spec['choices']}"
+    else:
+        noun = "an integer" if kind == "int" else "a finite number"
+        lo, hi = spec["low"], spec["high"]
+        if lo is None and hi is None:
+            text = noun
+        else:
+            left = "(" if spec["low_open"] else "["
+            right = ")" if spec["high_open"] or hi is None else "]"
+            text = f"{noun} in {left}{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}{right}"
+    return text + (" or None" if spec["optional"] else "")
+
+
+def _check(keyword: str, value, spec):
+    """The value, converted to its plain Python type; ValueError naming ``keyword`` otherwise."""
+    if value is None and spec["optional"]:
+        return None
+    kind = spec["kind"]
+    bad = ValueError(f"{keyword} must be {_describe(spec)}, got {value!r} ({type(value).__name__})")
+    if kind == "bool":
+        if not isinstance(value, (bool, np.bool_)):
+            raise bad
+        return bool(value)
+    if kind == "choice":
+        if not isinstance(value, str) or value not in spec["choices"]:
+            raise bad
+        return value
+    # numbers: a bool is not a number here, nor is a numeric string
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise bad
+    if kind == "int":
+        if not isinstance(value, numbers.Integral):
+            raise bad
+        value = int(value)
+    else:
+        value = float(value)
+        if not math.isfinite(value):
+            raise bad
+    lo, hi = spec["low"], spec["high"]
+    if lo is not None and (value < lo or (spec["low_open"] and value == lo)):
+        raise bad
+    if hi is not None and (value > hi or (spec["high_open"] and value == hi)):
+        raise bad
+    return value
+
+
+class _Validated:
+    """Checks (and normalises) every field of a config dataclass against its metadata when built."""
+
+    def __post_init__(self):
+        for f in fields(self):
+            if "kind" in f.metadata:
+                keyword = f.metadata["keyword"] or f.name
+                object.__setattr__(self, f.name, _check(keyword, getattr(self, f.name), f.metadata))
+
+
+@dataclass(frozen=True)
+class SimConfig(_Validated):
+    """The physics."""
+
+    timestep: float = field(default=0.001, metadata=_spec("float", 0.0, 0.02, low_open=True, keyword="sim_timestep"))
+    """Physics step [s] (keyword ``sim_timestep``)."""
+    frame_skip: int = field(default=10, metadata=_spec("int", 1, 1000))
+    """Physics steps per action: the control step is ``frame_skip x sim_timestep``."""
+
+
+@dataclass(frozen=True)
+class ControlConfig(_Validated):
+    """What an action means (:mod:`biped_envs.control`)."""
+
+    mode: str = field(default="residual", metadata=_spec("choice", choices=CONTROL_MODES, keyword="control"))
+    """``torque``, ``pd`` or ``residual`` (keyword ``control``)."""
+    residual_scale: float = field(default=0.3, metadata=_spec("float", 0.0))
+    """[rad] per unit of action in residual control."""
+    pd_frequency: float = field(default=30.0, metadata=_spec("float", 0.0, low_open=True))
+    """PD bandwidth w [rad/s] (registered per robot: :data:`biped_envs.registry.ROBOT_ENVS`)."""
+    pd_damping: float = field(default=1.0, metadata=_spec("float", 0.0, low_open=True))
+    """PD damping ratio zeta."""
+    stance_ankle_gain: float = field(default=0.05, metadata=_spec("float", 0.0, 1.0, low_open=True))
+    """The loaded foot's ankle PD as a fraction of its diagonal inertia gains."""
+    feedforward: bool = field(default=True, metadata=_spec("bool"))
+    """Add the planned torques in residual control."""
+
+
+@dataclass(frozen=True)
+class ResetConfig(_Validated):
+    """Where an episode starts (:mod:`biped_envs.reset`)."""
+
+    noise_scale: float = field(default=0.01, metadata=_spec("float", 0.0, keyword="reset_noise_scale"))
+    """Uniform joint noise [rad] and rate noise [rad/s] x this (keyword ``reset_noise_scale``)."""
+    reference_state_init: bool = field(default=True, metadata=_spec("bool"))
+    """Start at a random phase of the reference (on the control-step grid); False: at its start."""
+
+
+@dataclass(frozen=True)
+class TerminationConfig(_Validated):
+    """When an episode ends (a fall; non-foot contact and divergence always end it)."""
+
+    fall_height: float = field(default=0.6, metadata=_spec("float", 0.0, 1.0))
+    """Hip height below this fraction of the reference's is a fall."""
+    fall_tilt: float = field(default=0.8, metadata=_spec("float", 0.0, math.pi))
+    """Torso tilt from the reference torso's upright axis above this [rad] is a fall."""
+
+
+@dataclass(frozen=True)
+class RewardWeights(_Validated):
+    """Weights of the named reward terms (each a ``gym.make`` keyword of the same name), >= 0."""
+
+    tracking_joint_position: float = field(default=0.5, metadata=_spec("float", 0.0))
+    """reward_tracking_joint_position = exp(-scale ||q - q_ref||^2 / n), DeepMimic-style."""
+    tracking_joint_velocity: float = field(default=0.1, metadata=_spec("float", 0.0))
+    """exp(-scale ||qd - qd_ref||^2 / n)."""
+    tracking_torso: float = field(default=0.2, metadata=_spec("float", 0.0))
+    """exp(-scale (hip-height error^2 / l^2 + tilt^2)), l the leg length, tilt the angle between the
+    torso's upright axis and the reference torso's."""
+    progress: float = field(default=0.3, metadata=_spec("float", 0.0))
+    """exp(-((v - v_ref) / v_ref)^2): the hip centre's forward speed v against the reference's mean
+    speed (rushing forward earns no more than standing still)."""
+    alive: float = field(default=0.2, metadata=_spec("float", 0.0))
+    """Per control step while the episode goes on."""
+    zmp_margin: float = field(default=0.1, metadata=_spec("float", 0.0))
+    """Signed distance of the measured ZMP to the support polygon's edge / sole length (-1 airborne)."""
+    torque: float = field(default=0.05, metadata=_spec("float", 0.0))
+    """cost: mean_i (tau_i / tau_max,i)^2 over the step's physics substeps (the per-step form of J_r)."""
+
+
+@dataclass(frozen=True)
+class RewardScales(_Validated):
+    """Kernel scales of the tracking terms (keywords ``<term>_scale``), > 0."""
+
+    tracking_joint_position: float = field(default=5.0, metadata=_spec(
+        "float", 0.0, low_open=True, keyword="tracking_joint_position_scale"))
+    """[1/rad^2]"""
+    tracking_joint_velocity: float = field(default=0.1, metadata=_spec(
+        "float", 0.0, low_open=True, keyword="tracking_joint_velocity_scale"))
+    """[s^2/rad^2]"""
+    tracking_torso: float = field(default=10.0, metadata=_spec(
+        "float", 0.0, low_open=True, keyword="tracking_torso_scale"))
+    """[1] (the hip-height error is divided by the leg length)."""
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """The reward: ``sum(weight * term)`` over the named terms of :mod:`biped_envs.rewards`."""
+
+    weights: RewardWeights = field(default_factory=RewardWeights)
+    scales: RewardScales = field(default_factory=RewardScales)
+
+
+@dataclass(frozen=True)
+class RenderConfig(_Validated):
+    """Rendering."""
+
+    mode: str | None = field(default=None, metadata=_spec("choice", choices=RENDER_MODES[1:], optional=True,
+                                                          keyword="render_mode"))
+    """None, ``rgb_array`` (headless) or ``human`` (needs a display; keyword ``render_mode``)."""
+    width: int = field(default=320, metadata=_spec("int", 1, MAX_IMAGE_SIDE))
+    """[pixels]"""
+    height: int = field(default=240, metadata=_spec("int", 1, MAX_IMAGE_SIDE))
+    """[pixels]"""
+
+
+GROUPS = {"sim": SimConfig, "control": ControlConfig, "reset": ResetConfig, "termination": TerminationConfig,
+          "render": RenderConfig}
+"""The flat groups of :class:`EnvConfig` (the reward's two are ``reward.weights``, ``reward.scales``)."""
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Everything a :class:`~biped_envs.walk_env.BipedWalkEnv` is made from."""
+
+    robot: str = "spejbl"
+    """Robot name (:data:`reference.robots.ROBOT_NAMES`)."""
+    planner: object = "optimal"
+    """``"optimal"``, ``"lipm"``, ``"cubic"`` or a :class:`~reference.gait.ReferenceGait` for the robot."""
+    step_duration: float | None = None
+    """Optimal planner: Ts [s] to solve for at construction (None: the shipped gait)."""
+    speed: float | None = None
+    """Optimal planner: imposed speed [m/s] to solve for at construction (None: free)."""
+    sim: SimConfig = field(default_factory=SimConfig)
+    control: ControlConfig = field(default_factory=ControlConfig)
+    reset: ResetConfig = field(default_factory=ResetConfig)
+    termination: TerminationConfig = field(default_factory=TerminationConfig)
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    render: RenderConfig = field(default_factory=RenderConfig)
+
+    def __post_init__(self):
+        if not isinstance(self.robot, str) or self.robot not in ROBOT_NAMES:
+            raise ValueError(f"robot must be one of {ROBOT_NAMES}, got {self.robot!r}")
+        if isinstance(self.planner, ReferenceGait):
+            if self.planner.robot.name != self.robot:
+                raise ValueError(f"planner gait is for {self.planner.robot.name!r}, not {self.robot!r}")
+            if self.step_duration is not None or self.speed is not None:
+                raise ValueError("step_duration and speed are planner parameters: give them with a planner name")
+        elif not isinstance(self.planner, str) or self.planner not in PLANNER_NAMES:
+            raise ValueError(f"planner must be one of {PLANNER_NAMES} or a ReferenceGait, got {self.planner!r}")
+        for name in ("step_duration", "speed"):
+            value = _check(name, getattr(self, name), _spec("float", 0.0, low_open=True, optional=True))
+            object.__setattr__(self, name, value)
+        if (self.step_duration is not None or self.speed is not None) and self.planner in ("lipm", "cubic"):
+            raise ValueError(f"step_duration and speed are optimal-planner parameters; for {self.planner!r} pass a "
+                             f"gait planned with reference.{self.planner}.plan(robot, ...) as the planner")
+        c, dt = self.control, self.sim.timestep
+        if 2 * c.pd_damping * c.pd_frequency * dt > 0.5:
+            raise ValueError(f"pd_frequency x pd_damping too high for sim_timestep {dt} s: 2 zeta w dt = "
+                             f"{2 * c.pd_damping * c.pd_frequency * dt:.3g} must stay below 0.5 for a stable "
+                             "explicit PD")
+
+    @property
+    def control_timestep(self) -> float:
+        """The control step [s]: frame_skip physics steps."""
+        return self.sim.timestep * self.sim.frame_skip
+
+    # ------------------------------------------------------------------ flat keywords
+    @classmethod
+    def keywords(cls) -> dict:
+        """{flat keyword: (group path, field name)} of every nested field."""
+        out = {}
+        for path, group in {**GROUPS, "reward.weights": RewardWeights, "reward.scales": RewardScales}.items():
+            for f in fields(group):
+                out[f.metadata.get("keyword") or f.name] = (path, f.name)
+        return out
+
+    @classmethod
+    def from_kwargs(cls, **kwargs) -> "EnvConfig":
+        """The config of the flat ``gym.make`` keywords (every one optional); ValueError naming an
+        unknown keyword."""
+        return cls().replace(**kwargs)
+
+    def replace(self, **kwargs) -> "EnvConfig":
+        """A copy with flat keywords overridden (validated)."""
+        table = self.keywords()
+        top = {f.name for f in fields(EnvConfig)} - set(GROUPS) - {"reward"}
+        unknown = sorted(set(kwargs) - set(table) - top)
+        if unknown:
+            raise ValueError(f"unknown keyword(s) {unknown}; the env takes {sorted(top | set(table))}")
+        groups = {path: {} for path in (*GROUPS, "reward.weights", "reward.scales")}
+        for key, value in kwargs.items():
+            if key in table:
+                path, name = table[key]
+                groups[path][name] = value
+        new = {path: replace(self._group(path), **values) for path, values in groups.items() if values}
+        reward = self.reward
+        if "reward.weights" in new or "reward.scales" in new:
+            reward = RewardConfig(new.pop("reward.weights", reward.weights), new.pop("reward.scales", reward.scales))
+        return replace(self, **{k: v for k, v in kwargs.items() if k in top}, **new, reward=reward)
+
+    def _group(self, path: str):
+        value = self
+        for part in path.split("."):
+            value = getattr(value, part)
+        return value
+
+    def to_kwargs(self) -> dict:
+        """The flat keywords that rebuild this config (``EnvConfig.from_kwargs(**c.to_kwargs()) == c``)."""
+        out = {name: getattr(self, name) for name in ("robot", "planner", "step_duration", "speed")}
+        for key, (path, name) in self.keywords().items():
+            out[key] = getattr(self._group(path), name)
+        return out

@@ -1,0 +1,55 @@
+"""The reference's hip-centre height and torso upright axis in the world, tabulated over one cycle.
+
+The fall check and the torso tracking term compare the robot with them at every control step; the
+planner's gait gives joint motion only, so they come from the forward kinematics of the placed
+reference, computed once for the whole cycle (one vectorised call, a few milliseconds) on a uniform
+grid about every physics step and read linearly between rows.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from reference.kinematics import forward_kinematics
+
+
+class ReferenceTorso:
+    """Rows (hip height [m], upright axis (3,)) of the reference, world frame.
+
+    Args:
+        gait: any :class:`~reference.gait.ReferenceGait` (periodic).
+        timestep: the table's approximate spacing [s] (the physics step).
+        up_in_torso: the torso's upright axis in its own link frame (3,).
+    """
+
+    def __init__(self, gait, timestep: float, up_in_torso):
+        self.gait = gait
+        robot = gait.robot
+        times = np.linspace(0.0, gait.period, int(np.ceil(gait.period / timestep)) + 1)
+        self.spacing = times[1] - times[0]
+        q = gait.sample(times)[0]
+        frames = gait.root_pose(times, q)[:, None] @ forward_kinematics(robot, q)
+        k = robot.torso_link
+        hip = 0.5 * (frames[:, k, :3, 3] + frames[:, k + 1, :3, 3])
+        up = frames[:, k, :3, :3] @ np.asarray(up_in_torso, dtype=float)
+        self.table = np.concatenate([hip[:, 2:3], up], axis=1)
+        """(m, 4) rows at times i x spacing, i = 0..m-1, over one period."""
+        self.table.setflags(write=False)
+
+    def at(self, times) -> np.ndarray:
+        """(k, 4) rows (hip height [m], upright axis (3,)) at reference times (k,) [s], linear between
+        the table's rows."""
+        x = np.mod(times, self.gait.period) / self.spacing
+        i = np.minimum(x.astype(np.int64), len(self.table) - 2)
+        a = (x - i)[:, None]
+        return (1.0 - a) * self.table[i] + a * self.table[i + 1]
+
+    def hip_height(self, t) -> float:
+        """The reference hip centre's height at time t [s] [m]."""
+        return float(self.at(np.array([float(t)]))[0, 0])
+
+    def up(self, t) -> np.ndarray:
+        """The reference torso's upright axis in the world at time t [s] (unit vector)."""
+        up = self.at(np.array([float(t)]))[0, 1:]
+        return up / math.sqrt(up @ up)

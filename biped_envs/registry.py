@@ -1,0 +1,71 @@
+"""The per-robot table of the environments: one row per robot, read by the registration, the render
+command, the expert report, the training configs, the benchmarks and the tests.
+
+>>> from biped_envs.registry import ROBOT_ENVS
+>>> ROBOT_ENVS["spejbl"].env_id
+'biped_envs/SpejblWalk-v1'
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from reference.robots import ROBOT_NAMES
+
+
+@dataclass(frozen=True)
+class RobotEnv:
+    """What the environments need to know of one robot beyond its description."""
+
+    robot: str
+    """Name of the robot description (:func:`reference.robots.get_robot`)."""
+    env_id: str
+    """The Gymnasium id registered for it."""
+    label: str
+    """Name in tables and figure titles."""
+    pd_frequency: float
+    """PD bandwidth w [rad/s] registered with its env (see :class:`biped_envs.config.ControlConfig`)."""
+    default_planner: str = "optimal"
+    """The planner whose gait the env tracks unless told otherwise."""
+    planners: tuple = ("optimal", "lipm", "cubic")
+    """Planners whose experts walk it (the expert report runs each)."""
+    max_episode_steps: int = 1000
+    """Registered time limit [control steps]."""
+    why: str = ""
+    """The reason for the robot's values (measured where it says so)."""
+
+
+ROBOT_ENVS = {row.robot: row for row in (
+    RobotEnv("spejbl", "biped_envs/SpejblWalk-v1", "SPEJBL", 40.0,
+             why="the 3D robots need 40 rad/s to hold their yaw and roll (expert report, tests/biped_envs/"
+                 "test_experts.py)"),
+    RobotEnv("planar7", "biped_envs/Planar7Walk-v1", "planar7", 20.0,
+             why="torque limits of 150-200 N m for 70 kg saturate above about 25 rad/s (measured: expert "
+                 "report)"),
+    RobotEnv("dany_walker", "biped_envs/DanyWalkerWalk-v1", "Dany Walker", 40.0,
+             why="as SPEJBL: a 3D robot holding its yaw and roll"),
+)}
+"""Every robot with an env, in :data:`reference.robots.ROBOT_NAMES` order."""
+
+ENV_IDS = {name: row.env_id for name, row in ROBOT_ENVS.items()}
+"""robot name -> env id."""
+
+if tuple(ROBOT_ENVS) != ROBOT_NAMES:  # one row per robot description, in its order
+    raise RuntimeError(f"ROBOT_ENVS {tuple(ROBOT_ENVS)} must list the robots {ROBOT_NAMES}")
+
+
+def robot_env(robot: str) -> RobotEnv:
+    """The row of ``robot`` (a robot name); ValueError naming the known ones otherwise."""
+    if robot not in ROBOT_ENVS:
+        raise ValueError(f"robot must be one of {tuple(ROBOT_ENVS)}, got {robot!r}")
+    return ROBOT_ENVS[robot]
+
+
+def register_all() -> None:
+    """Register every robot's env id with Gymnasium (``import biped_envs`` does it)."""
+    from gymnasium.envs.registration import register, registry
+
+    for row in ROBOT_ENVS.values():
+        if row.env_id not in registry:
+            register(id=row.env_id, entry_point="biped_envs.walk_env:BipedWalkEnv",
+                     kwargs={"robot": row.robot, "pd_frequency": row.pd_frequency},
+                     max_episode_steps=row.max_episode_steps)
