@@ -27,6 +27,7 @@ import numpy as np
 from reference.dynamics import mass_matrix
 
 from .config import ControlConfig
+from .gait_tables import gait_table
 
 
 def stance_ankle_joints(robot) -> tuple:
@@ -56,7 +57,14 @@ class GainSchedule:
                  control_timestep: float):
         self.robot, self.gait = robot, gait
         self.frequency, self.damping = float(frequency), float(damping)
-        count = max(int(np.ceil(gait.half_period / control_timestep)), 2)
+        self.rows_per_half_step = max(int(np.ceil(gait.half_period / control_timestep)), 2)
+        self.table = gait_table(gait, ("gains", self.frequency, self.damping, float(stance_ankle_gain),
+                                       float(control_timestep)),
+                                lambda: self._build(robot, gait, frequency, damping, stance_ankle_gain))
+        """(2 K, n, 2n) [N m/rad | N m s/rad]: rows 0..K-1 the right stance's, K.. the left's."""
+
+    def _build(self, robot, gait, frequency, damping, stance_ankle_gain) -> np.ndarray:
+        count = self.rows_per_half_step
         t_step = gait.half_period * np.arange(count) / count  # [s] into the half step
         q_stance, _, _ = gait.half_step(t_step)
         E = np.asarray(robot.leg_exchange, dtype=float)
@@ -82,10 +90,9 @@ class GainSchedule:
             w = rear[:, None, None]
             right = (1 - w) * right + w * table_of(M_rear, 1)
             left = (1 - w) * left + w * table_of(E @ M_rear @ E.T, 0)
-        self.table = np.concatenate([right, left])
-        """(2 K, n, 2n) [N m/rad | N m s/rad]: rows 0..K-1 the right stance's, K.. the left's."""
-        self.table.setflags(write=False)
-        self.rows_per_half_step = count
+        table = np.concatenate([right, left])
+        table.setflags(write=False)
+        return table
 
     def rows(self, times) -> np.ndarray:
         """Row of the table in force at each reference time [s]: the latest row of the same half step."""

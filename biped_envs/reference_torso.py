@@ -13,6 +13,8 @@ import numpy as np
 
 from reference.kinematics import forward_kinematics
 
+from .gait_tables import gait_table
+
 
 class ReferenceTorso:
     """Rows (hip height [m], upright axis (3,)) of the reference, world frame.
@@ -25,17 +27,23 @@ class ReferenceTorso:
 
     def __init__(self, gait, timestep: float, up_in_torso):
         self.gait = gait
+        up = tuple(float(v) for v in up_in_torso)
+        self.spacing, self.table = gait_table(gait, ("torso", float(timestep), up),
+                                              lambda: self._build(gait, timestep, up))
+        """(m, 4) rows at times i x spacing, i = 0..m-1, over one period."""
+
+    @staticmethod
+    def _build(gait, timestep, up_in_torso):
         robot = gait.robot
         times = np.linspace(0.0, gait.period, int(np.ceil(gait.period / timestep)) + 1)
-        self.spacing = times[1] - times[0]
         q = gait.sample(times)[0]
         frames = gait.root_pose(times, q)[:, None] @ forward_kinematics(robot, q)
         k = robot.torso_link
         hip = 0.5 * (frames[:, k, :3, 3] + frames[:, k + 1, :3, 3])
         up = frames[:, k, :3, :3] @ np.asarray(up_in_torso, dtype=float)
-        self.table = np.concatenate([hip[:, 2:3], up], axis=1)
-        """(m, 4) rows at times i x spacing, i = 0..m-1, over one period."""
-        self.table.setflags(write=False)
+        table = np.concatenate([hip[:, 2:3], up], axis=1)
+        table.setflags(write=False)
+        return times[1] - times[0], table
 
     def at(self, times) -> np.ndarray:
         """(k, 4) rows (hip height [m], upright axis (3,)) at reference times (k,) [s], linear between

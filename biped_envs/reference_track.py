@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .gait_tables import gait_table
+
 
 class ReferenceTrack:
     """Reference q [rad], qd [rad/s] (and the planned torques [N m] if asked) at t0 + i * timestep.
@@ -30,10 +32,8 @@ class ReferenceTrack:
         self.extras = dict(extras or {})
         self.with_torques = bool(torques)
         if self.with_torques:
-            count = max(int(np.ceil(gait.half_period / self.timestep)), 2)
-            self._tau_grid = gait.half_period * np.arange(count + 1) / count
-            # the end point is the half step's last instant, before the impact
-            self._tau_table = gait.half_step_dynamics(np.minimum(self._tau_grid, np.nextafter(gait.half_period, 0)))[0]
+            self._grid, self._torque_table = gait_table(gait, ("torques", self.timestep),
+                                                         lambda: _torque_table(gait, self.timestep))
         self.start(0.0)
 
     def start(self, t0: float) -> None:
@@ -55,11 +55,11 @@ class ReferenceTrack:
     def torques(self, times) -> np.ndarray:
         """Planned torques (k, n) [N m] at times (k,), physical joint order, from the half-step table."""
         gait = self.gait
-        k, tau = gait._split(times)
-        x = tau / gait.half_period * (len(self._tau_grid) - 1)
-        i = np.minimum(x.astype(np.int64), len(self._tau_grid) - 2)
+        k, t_step = gait._split(times)
+        x = t_step / gait.half_period * (len(self._grid) - 1)
+        i = np.minimum(x.astype(np.int64), len(self._grid) - 2)
         a = (x - i)[:, None]
-        stance = (1.0 - a) * self._tau_table[i] + a * self._tau_table[i + 1]
+        stance = (1.0 - a) * self._torque_table[i] + a * self._torque_table[i + 1]
         return gait._to_physical(k % 2, stance)[0]
 
     def extra(self, name: str, tick: int, count: int = 1):
@@ -77,3 +77,14 @@ class ReferenceTrack:
             self._tau = self.torques(times) if self.with_torques else None
             self._extras = {name: f(times) for name, f in self.extras.items()}
             self._first = tick
+
+
+def _torque_table(gait, timestep):
+    """(grid (m,) [s], planned torques (m, n) [N m]) over a half step, about one sample per physics step."""
+    count = max(int(np.ceil(gait.half_period / timestep)), 2)
+    grid = gait.half_period * np.arange(count + 1) / count
+    # the end point is the half step's last instant, before the impact
+    table = gait.half_step_dynamics(np.minimum(grid, np.nextafter(gait.half_period, 0)))[0]
+    for a in (grid, table):
+        a.setflags(write=False)
+    return grid, table
