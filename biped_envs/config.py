@@ -23,6 +23,8 @@ import numpy as np
 from reference.gait import ReferenceGait
 from reference.robots import ROBOT_NAMES
 
+from .registry import ROBOT_ENVS
+
 PLANNER_NAMES = ("optimal", "lipm", "cubic")
 CONTROL_MODES = ("torque", "pd", "residual")
 RENDER_MODES = (None, "rgb_array", "human")
@@ -117,8 +119,8 @@ class ControlConfig(_Validated):
     """``torque``, ``pd`` or ``residual`` (keyword ``control``)."""
     residual_scale: float = field(default=0.3, metadata=_spec("float", 0.0))
     """[rad] per unit of action in residual control."""
-    pd_frequency: float = field(default=30.0, metadata=_spec("float", 0.0, low_open=True))
-    """PD bandwidth w [rad/s] (registered per robot: :data:`biped_envs.registry.ROBOT_ENVS`)."""
+    pd_frequency: float | None = field(default=None, metadata=_spec("float", 0.0, low_open=True, optional=True))
+    """PD bandwidth w [rad/s]; None: the robot's (:data:`biped_envs.registry.ROBOT_ENVS`, with its reason)."""
     pd_damping: float = field(default=1.0, metadata=_spec("float", 0.0, low_open=True))
     """PD damping ratio zeta."""
     stance_ankle_gain: float = field(default=0.05, metadata=_spec("float", 0.0, 1.0, low_open=True))
@@ -245,6 +247,8 @@ class EnvConfig:
         if (self.step_duration is not None or self.speed is not None) and self.planner in ("lipm", "cubic"):
             raise ValueError(f"step_duration and speed are optimal-planner parameters; for {self.planner!r} pass a "
                              f"gait planned with reference.{self.planner}.plan(robot, ...) as the planner")
+        if self.control.pd_frequency is None:
+            object.__setattr__(self, "control", replace(self.control, pd_frequency=ROBOT_ENVS[self.robot].pd_frequency))
         c, dt = self.control, self.sim.timestep
         if 2 * c.pd_damping * c.pd_frequency * dt > 0.5:
             raise ValueError(f"pd_frequency x pd_damping too high for sim_timestep {dt} s: 2 zeta w dt = "
@@ -270,10 +274,12 @@ class EnvConfig:
     def from_kwargs(cls, **kwargs) -> "EnvConfig":
         """The config of the flat ``gym.make`` keywords (every one optional); ValueError naming an
         unknown keyword."""
-        return cls().replace(**kwargs)
+        robot = kwargs.pop("robot", "spejbl")
+        return cls(robot=robot).replace(**kwargs)
 
     def replace(self, **kwargs) -> "EnvConfig":
-        """A copy with flat keywords overridden (validated)."""
+        """A copy with flat keywords overridden (validated). A new ``robot`` without ``pd_frequency``
+        takes the new robot's PD bandwidth."""
         table = self.keywords()
         top = {f.name for f in fields(EnvConfig)} - set(GROUPS) - {"reward"}
         unknown = sorted(set(kwargs) - set(table) - top)
@@ -284,6 +290,8 @@ class EnvConfig:
             if key in table:
                 path, name = table[key]
                 groups[path][name] = value
+        if kwargs.get("robot", self.robot) != self.robot and "pd_frequency" not in kwargs:
+            groups["control"]["pd_frequency"] = None
         new = {path: replace(self._group(path), **values) for path, values in groups.items() if values}
         reward = self.reward
         if "reward.weights" in new or "reward.scales" in new:

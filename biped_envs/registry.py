@@ -67,5 +67,5 @@ def register_all() -> None:
     for row in ROBOT_ENVS.values():
         if row.env_id not in registry:
             register(id=row.env_id, entry_point="biped_envs.walk_env:BipedWalkEnv",
-                     kwargs={"robot": row.robot, "pd_frequency": row.pd_frequency},
+                     kwargs={"robot": row.robot},  # the PD bandwidth and the rest: EnvConfig's defaults
                      max_episode_steps=row.max_episode_steps)

@@ -1,20 +1,28 @@
-"""Regenerate the committed assets from the robot descriptions.
+"""Generate the assets from the robot descriptions: the URDF files and, with ``--gaits``, the default
+reference gaits.
 
-    python -m biped_envs.assets            # the URDF files (instant)
-    python -m biped_envs.assets --gaits    # also solve and write the default reference gaits (~1 min)
+    python -m biped_envs.assets                             # the URDF files, to runs/assets (instant)
+    python -m biped_envs.assets --out biped_envs/assets     # rewrite the shipped URDF files
+    python -m biped_envs.assets --gaits --out biped_envs/assets   # and re-solve the shipped gaits (~1 min)
+
+The gaits go to ``<out>/gaits``. The env loads the shipped files (``biped_envs/assets``); the tests check
+that they equal what the descriptions generate.
 """
 import argparse
+from pathlib import Path
 
 from biped_envs.robot_files import write_assets
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--gaits", action="store_true", help="also solve the default optimal gaits")
+    parser.add_argument("--out", type=Path, default=Path("runs/assets"),
+                        help="output directory (default runs/assets; the shipped files: biped_envs/assets)")
     args = parser.parse_args()
-    for path in write_assets():
+    for path in write_assets(args.out):
         print(f"wrote {path}")
     if args.gaits:
         from biped_envs.gaits import write_gaits
 
-        for path in write_gaits():
+        for path in write_gaits(args.out / "gaits"):
             print(f"wrote {path}")
