@@ -14,13 +14,12 @@ import os
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import numpy as np  # noqa: E402
-from biped_envs.bullet import pb  # noqa: E402
-
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from biped_envs.bullet import connect, load_robot  # noqa: E402
+import numpy as np  # noqa: E402
+
+from biped_envs.bullet import connect, load_robot, pb  # noqa: E402
 from reference.dynamics import impact, inverse_dynamics, mass_matrix  # noqa: E402
 from reference.robots import ROBOT_NAMES, get_robot  # noqa: E402
 from reference.spatial import matrix_from_quaternion_xyzw  # noqa: E402

@@ -24,7 +24,6 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 
-import biped_envs  # noqa: E402
 from biped_envs import gait_tables  # noqa: E402
 from biped_envs.registry import ROBOT_ENVS  # noqa: E402
 from biped_envs.sim import BulletSim  # noqa: E402

@@ -21,8 +21,8 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import numpy as np  # noqa: E402
-
 from _timing import median_time  # noqa: E402
+
 from reference.dynamics import inverse_dynamics  # noqa: E402
 
 ROBOTS = ("planar7", "spejbl", "dany_walker")

@@ -14,6 +14,9 @@ import sys
 import numpy as np
 
 from reference.robots import Robot
+from reference.spatial import matrix_from_quaternion_xyzw, quaternion_xyzw_from_matrix
+
+from .robot_files import urdf_path
 
 
 def _import_pybullet_quietly():
@@ -43,9 +46,6 @@ def _import_pybullet_quietly():
 
 
 pb = _import_pybullet_quietly()
-from reference.spatial import matrix_from_quaternion_xyzw, quaternion_xyzw_from_matrix
-
-from .robot_files import urdf_path
 
 
 class DisplayError(RuntimeError):

@@ -5,16 +5,21 @@ env's observation layout, so it runs in vectorised envs too) and of what it took
 was made: the reference gait and the env's control law (:mod:`biped_envs.control`: its mode and PD
 gain schedule). Per control mode:
 
-| control | expert action |
-|---|---|
-| ``residual`` | 0 when the env adds the planned torques (its PD on the reference plus the inverse-dynamics feed-forward is the expert's law, run at every physics step); otherwise the residual that puts the planned torque into the PD, Kp^-1 tau_ff / residual_scale |
-| ``pd`` | the joint targets q_des = q_ref + Kp^-1 (Kd qd_ref + tau_ff) that make the env's PD towards q_des equal PD on the reference plus the feed-forward at the step's first substep (the targets are held over the step; a step that mixed two stance legs would mix two gain regimes, which the env's control-step grid avoids for the shipped gaits) |
-| ``torque`` | tau_ff + PD on the reference, evaluated once per control step (held over the substeps), at a bandwidth stable at the control step: ``torque_frequency`` |
+* ``residual``: 0 when the env adds the planned torques (its PD on the reference plus the
+  inverse-dynamics feed-forward is the expert's law, run at every physics step); otherwise the residual
+  that puts the planned torque into the PD, Kp^-1 tau_ff / residual_scale.
+* ``pd``: the joint targets q_des = q_ref + Kp^-1 (Kd qd_ref + tau_ff) that make the env's PD towards
+  q_des equal PD on the reference plus the feed-forward at the step's first substep (the targets are
+  held over the step; a step that mixed two stance legs would mix two gain regimes, which the env's
+  control-step grid avoids for the shipped gaits).
+* ``torque``: tau_ff + PD on the reference, evaluated once per control step (held over the substeps),
+  at a bandwidth stable at the control step: ``torque_frequency``.
 
 The feed-forward is the planner's inverse dynamics with the stance foot flat (Tlalolini section 2.3,
 :meth:`reference.gait.ReferenceGait.torques`), from the half-step table of
-:class:`~biped_envs.reference_track.ReferenceTrack` (one sample per physics step), made with the expert. Actions are clipped to the action space; an expert action outside [-1, 1] before
-clipping is counted in ``clipped_fraction``.
+:class:`~biped_envs.reference_track.ReferenceTrack` (one sample per physics step), made with the
+expert. Actions are clipped to the action space; an expert action outside [-1, 1] before clipping is
+counted in ``clipped_fraction``.
 """
 from __future__ import annotations
 
@@ -80,8 +85,8 @@ class PlannerExpert:
         """(action, None) for one observation (obs_dim,) or a batch (k, obs_dim), like an SB3 model."""
         obs = np.asarray(obs, dtype=np.float64)
         if obs.shape[-1:] != self.observation_space.shape or obs.ndim not in (1, 2):
-            raise ValueError(f"obs must have shape {self.observation_space.shape} or (k, {self.observation_space.shape[0]}),"
-                             f" got {obs.shape}")
+            shape = self.observation_space.shape
+            raise ValueError(f"obs must have shape {shape} or (k, {shape[0]}), got {obs.shape}")
         if not np.all(np.isfinite(obs)):
             raise ValueError("obs must be finite")
         if obs.ndim == 2:
@@ -109,7 +114,8 @@ class PlannerExpert:
                     # the env's gains scaled to the torque expert's bandwidth w (damping ratio 1):
                     # Kp' = w^2 M = (w / w_env)^2 Kp, Kd' = 2 w M = (w / w_env) / zeta_env Kd
                     ratio = self.torque_frequency / self.schedule.frequency
-                    tau = tau_ff + ratio ** 2 * (Kp @ (q_ref - q)) + ratio / self.schedule.damping * (Kd @ (qd_ref - qd))
+                    tau = (tau_ff + ratio ** 2 * (Kp @ (q_ref - q))
+                           + ratio / self.schedule.damping * (Kd @ (qd_ref - qd)))
                     raw = self.law.torque_action(tau)
         self._calls += 1
         self.clipped_fraction += (float(np.mean(np.abs(raw) > 1.0)) - self.clipped_fraction) / self._calls

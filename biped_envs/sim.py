@@ -300,27 +300,40 @@ class BulletSim(Simulation):
 
     # ------------------------------------------------------------------ what a control step reads
     def read(self) -> SimFrame:
-        """Everything a control step reads (:meth:`snapshot`), with the hip centre's position and
-        velocity and the torso's upright axis computed from the torso's centre-of-mass frame, and the
-        feet's contact forces and CoP."""
-        snap = self.snapshot()
-        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = snap.torso_com_rotation.tolist()
+        """Everything a control step reads, in the PyBullet calls of :meth:`snapshot`: the hip centre's
+        position and velocity and the torso's upright axis from the torso's centre-of-mass frame, the
+        feet's contact forces and CoP — in plain float arithmetic (the env reads this every step)."""
+        c, body = self.client, self.body
+        states = pb.getJointStates(body, self.joints, physicsClientId=c)
+        q = np.array([s[0] for s in states])
+        qd = np.array([s[1] for s in states])
+        links = pb.getLinkStates(body, self._snapshot_links, computeLinkVelocity=1, computeForwardKinematics=1,
+                                 physicsClientId=c)
+        if self._root_id == -1:
+            root = pb.getBasePositionAndOrientation(body, physicsClientId=c)
+            base_velocity = pb.getBaseVelocity(body, physicsClientId=c)[0]
+        else:
+            root, base_velocity = (links[2][0], links[2][1]), links[2][6]
+        pts = pb.getContactPoints(bodyA=body, bodyB=self.plane, physicsClientId=c)
+        torso = links[0]
+        x, y, z, w = quaternion = torso[1]
+        # the torso's centre-of-mass rotation, as _rotation_fast
+        r00, r01, r02 = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
+        r10, r11, r12 = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
+        r20, r21, r22 = 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)
         # the hip centre is fixed in the torso: at r from its centre of mass, moving at v_com + w x r
-        a, b, c = self._hip_in_torso_com
-        rx, ry, rz = r00 * a + r01 * b + r02 * c, r10 * a + r11 * b + r12 * c, r20 * a + r21 * b + r22 * c
-        px, py, pz = snap.torso_com_position
-        (vx, vy, vz), w = snap.torso_com_velocity
-        wx, wy, wz = w
-        a, b, c = self._up_in_torso_com
-        forces, cop, other_link = foot_contact(snap.contacts, self.foot_links)
-        corners = self._sole_corners_in_foot_com
+        a, b, cc = self._hip_in_torso_com
+        rx, ry, rz = r00 * a + r01 * b + r02 * cc, r10 * a + r11 * b + r12 * cc, r20 * a + r21 * b + r22 * cc
+        px, py, pz = torso[0]
+        vx, vy, vz = torso[6]
+        wx, wy, wz = omega = torso[7]
+        a, b, cc = self._up_in_torso_com
+        forces, cop, other_link = foot_contact([(p[3], p[6], p[9]) for p in pts], self.foot_links)
         return SimFrame(
-            q=snap.q, qd=snap.qd, torso_quaternion=snap.torso_quaternion, torso_angular_velocity=w,
-            hip=(px + rx, py + ry, pz + rz),
-            hip_velocity=(vx + wy * rz - wz * ry, vy + wz * rx - wx * rz, vz + wx * ry - wy * rx),
-            torso_up=(r00 * a + r01 * b + r02 * c, r10 * a + r11 * b + r12 * c, r20 * a + r21 * b + r22 * c),
-            base_velocity=snap.root_com_velocity[0], foot_forces=forces, cop=cop, ground_contact=other_link,
-            sole_corners_xy=lambda i: snap.foot_points_xy(i, corners[i]))
+            q, qd, _quaternion_product(quaternion, self._torso_frame_in_com_quaternion), omega,
+            (px + rx, py + ry, pz + rz), (vx + wy * rz - wz * ry, vy + wz * rx - wx * rz, vz + wx * ry - wy * rx),
+            (r00 * a + r01 * b + r02 * cc, r10 * a + r11 * b + r12 * cc, r20 * a + r21 * b + r22 * cc),
+            base_velocity, forces, cop, other_link, (root, (links[1][0], links[1][1])), self._sole_corners_in_foot_com)
 
     def render(self, width: int, height: int, target, distance: float, yaw: float = 60.0,
                pitch: float = -15.0) -> np.ndarray:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -41,7 +40,7 @@ def body_points(robot) -> BodyPoints:
     return BodyPoints(hip, up, (corners, corners @ tip[:3, :3].T + tip[:3, 3]))
 
 
-@dataclass
+@dataclass(slots=True)
 class SimFrame:
     """What one environment step reads of the simulation (world frame: z up, x forward)."""
 
@@ -68,9 +67,18 @@ class SimFrame:
     None when no foot presses on the ground."""
     ground_contact: bool
     """A link other than a foot touches the ground."""
-    sole_corners_xy: Callable
-    """sole_corners_xy(i) -> the world (x, y) [m] of foot i's sole corners (0 right, 1 left), a list
-    of pairs."""
+    feet: tuple
+    """Per foot (0 right, 1 left): (position (3,), quaternion (x, y, z, w)) of a frame fixed to it."""
+    sole_corners_in_feet: tuple
+    """Per foot: its sole corners [m] in that frame, a list of (x, y, z)."""
+
+    def sole_corners_xy(self, i: int) -> list:
+        """The world (x, y) [m] of foot i's sole corners (0 right, 1 left), a list of pairs."""
+        (px, py, _), (x, y, z, w) = self.feet[i]
+        r00, r01, r02 = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
+        r10, r11, r12 = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
+        return [(px + r00 * a + r01 * b + r02 * c, py + r10 * a + r11 * b + r12 * c)
+                for a, b, c in self.sole_corners_in_feet[i]]
 
 
 class Simulation(ABC):

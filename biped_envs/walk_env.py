@@ -19,8 +19,16 @@ from .observation import walking_layout
 from .reference_torso import ReferenceTorso
 from .reference_track import ReferenceTrack
 from .reset import ResetSampler
-from .rewards import (cost_torque, reward_alive, reward_progress, reward_tracking_joint_position,
-                      reward_tracking_joint_velocity, reward_tracking_torso, reward_zmp_margin, weighted_terms)
+from .rewards import (
+    cost_torque,
+    reward_alive,
+    reward_progress,
+    reward_tracking_joint_position,
+    reward_tracking_joint_velocity,
+    reward_tracking_torso,
+    reward_zmp_margin,
+    weighted_terms,
+)
 from .sim import BulletSim
 from .simulation import body_points
 
@@ -76,11 +84,11 @@ class BipedWalkEnv(gym.Env):
     ## Info (fixed shapes and dtypes, so vector envs stack them)
     ``zmp`` measured ZMP, world (x, y) [m] (NaN when no foot presses); ``support_polygon`` (8, 2) [m]:
     the hull of the soles down, counter-clockwise, its first ``support_polygon_size`` rows (padded by
-    repeating the first vertex; zeros with no foot down); ``zmp_margin`` [m] (signed distance to its edge, NaN when undefined; planar7's is the forward
-    one: its rig carries the roll moment); ``foot_forces`` [N]; ``hip_centre`` [m];
-    ``reference_hip_height`` [m]; ``q_error`` (rms [rad]); ``torso_tilt`` [rad]; ``torques`` (the last
-    substep's [N m]); ``torque_square_integral`` (sum over the substeps of tau^T tau dt [N^2 m^2 s]);
-    ``time`` [s]; the termination flags.
+    repeating the first vertex; zeros with no foot down); ``zmp_margin`` [m] (signed distance to its
+    edge, NaN when undefined; planar7's is the forward one: its rig carries the roll moment);
+    ``foot_forces`` [N]; ``hip_centre`` [m]; ``reference_hip_height`` [m]; ``q_error`` (rms [rad]);
+    ``torso_tilt`` [rad]; ``torques`` (the last substep's [N m]); ``torque_square_integral`` (sum over
+    the substeps of tau^T tau dt [N^2 m^2 s]); ``time`` [s]; the termination flags.
 
     ## Episode end
     ``terminated`` when the robot falls (hip height below ``fall_height`` x its reference, or torso tilt

@@ -1,9 +1,10 @@
 """The training configuration: one dataclass, read from ``train/configs/<robot>.toml``."""
 from __future__ import annotations
 
-import tomllib
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
+
+import tomllib
 
 from biped_envs.registry import ENV_IDS
 

@@ -48,16 +48,18 @@ def evaluate(policy, config, normalizer, episodes: int, steps: int, seed: int, f
                 break
         distance = float(info["hip_centre"][0] - x0)
         margins = np.array(margins)
+        defined = np.any(np.isfinite(margins))
         rows.append({"return": total, "steps": k + 1, "distance [m]": distance, "fell": fell,
                      "half steps": (k + 1) * u.dt / u.gait.half_period,
                      # J_r of a run that did not walk (1 mm or less) is undefined, not infinite
                      "J_r [N^2 m s]": square / distance if distance > 1e-3 else float("nan"),
-                     "ZMP margin mean [mm]": 1e3 * float(np.nanmean(margins)) if np.any(np.isfinite(margins)) else float("nan"),
-                     "ZMP margin min [mm]": 1e3 * float(np.nanmin(margins)) if np.any(np.isfinite(margins)) else float("nan"),
+                     "ZMP margin mean [mm]": 1e3 * float(np.nanmean(margins)) if defined else float("nan"),
+                     "ZMP margin min [mm]": 1e3 * float(np.nanmin(margins)) if defined else float("nan"),
                      "joint rms error [rad]": float(np.sqrt(np.mean(np.square(errors))))})
         if e == 0:
             trace = {"times": np.array(times), "q": np.array(q), "q_ref": np.array(q_ref),
-                     "cop_in_sole": np.array(cop), "cop_planned_in_sole": np.array(cop_planned), "frames": images}
+                     "cop_in_sole": np.array(cop), "cop_planned_in_sole": np.array(cop_planned),
+                     "frames": images}
     env.close()
     summary = {key: float(np.mean([r[key] for r in rows])) for key in rows[0] if key != "fell"}
     walked = [r["J_r [N^2 m s]"] for r in rows if np.isfinite(r["J_r [N^2 m s]"])]

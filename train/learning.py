@@ -39,9 +39,11 @@ def new_model(config, vec_env, learning_rate: float | None = None, seed: int | N
     """The PPO model whose ``policy`` is the student."""
     torch.manual_seed(config.seed if seed is None else seed)
     arch = list(config.net_arch)
-    return PPO("MlpPolicy", vec_env, learning_rate=config.ppo_learning_rate if learning_rate is None else learning_rate,
+    return PPO("MlpPolicy", vec_env,
+               learning_rate=config.ppo_learning_rate if learning_rate is None else learning_rate,
                n_steps=config.ppo_n_steps, batch_size=config.ppo_batch_size, n_epochs=config.ppo_epochs,
-               clip_range=config.ppo_clip_range, target_kl=config.ppo_target_kl, seed=config.seed if seed is None else seed,
+               clip_range=config.ppo_clip_range, target_kl=config.ppo_target_kl,
+               seed=config.seed if seed is None else seed,
                policy_kwargs={"net_arch": {"pi": arch, "vf": arch}, "activation_fn": torch.nn.Tanh},
                device="cpu", verbose=0)
 
@@ -54,7 +56,8 @@ def behaviour_cloning(policy, obs, actions, epochs: int, batch_size: int, learni
     rng = np.random.default_rng(seed)
     obs_t = torch.as_tensor(obs, dtype=torch.float32)
     act_t = torch.as_tensor(actions, dtype=torch.float32)
-    params = [p for name, p in policy.named_parameters() if not name.startswith(("value_net", "mlp_extractor.value_net"))]
+    critic = ("value_net", "mlp_extractor.value_net")
+    params = [p for name, p in policy.named_parameters() if not name.startswith(critic)]
     optimizer = torch.optim.Adam(params, lr=learning_rate)
     policy.set_training_mode(True)
     history = []

@@ -27,8 +27,15 @@ def run(config, out: Path, log=print) -> dict:
 
     from .data import Normalizer, collect, make_env, save_dataset
     from .evaluate import evaluate
-    from .learning import (behaviour_cloning, finetune, from_scratch, make_vec_env, new_model, save_checkpoint,
-                           student_function)
+    from .learning import (
+        behaviour_cloning,
+        finetune,
+        from_scratch,
+        make_vec_env,
+        new_model,
+        save_checkpoint,
+        student_function,
+    )
 
     torch.set_num_threads(1)
     out.mkdir(parents=True, exist_ok=True)
@@ -50,14 +57,16 @@ def run(config, out: Path, log=print) -> dict:
 
     log("== expert check")
     expert_eval = evaluate(None, config, None, config.eval_episodes, config.eval_steps, config.seed + 500)
-    log(f"  expert: {expert_eval['summary']['half steps']:.1f} half steps, falls {expert_eval['summary']['falls per episode']:.2f}")
+    summary = expert_eval["summary"]
+    log(f"  expert: {summary['half steps']:.1f} half steps, falls {summary['falls per episode']:.2f}")
     stage("expert check")
 
     log("== dataset: expert rollouts with DART noise")
     data = collect(config, config.dataset_episodes, config.dataset_steps, config.dart_sigma, config.seed, log=log)
-    save_dataset(out / "dataset.npz", data, {"robot": config.robot, "planner": config.planner, "control": config.control,
-                                            "env_kwargs": config.env_kwargs, "seed": config.seed,
-                                            "dart_sigma": config.dart_sigma, "env_id": config.env_id})
+    save_dataset(out / "dataset.npz", data, {"robot": config.robot, "planner": config.planner,
+                                            "control": config.control, "env_kwargs": config.env_kwargs,
+                                            "seed": config.seed, "dart_sigma": config.dart_sigma,
+                                            "env_id": config.env_id})
     normalizer = Normalizer.fit(data["obs"])
     stage("dataset")
 
@@ -167,8 +176,8 @@ def write_report(out: Path, config, results: dict, curves: dict) -> None:
              "| policy | " + " | ".join(keys) + " |", "|---|" + "---|" * len(keys)]
     for name, r in results.items():
         # an undefined figure (J_r of a policy that did not walk) is a dash, not nan
-        lines.append(f"| {name} | " + " | ".join("—" if np.isnan(r["summary"][k]) else f"{r['summary'][k]:.4g}"
-                                                   for k in keys) + " |")
+        cells = ("—" if np.isnan(r["summary"][k]) else f"{r['summary'][k]:.4g}" for k in keys)
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
     (out / "evaluation.md").write_text("\n".join(lines) + "\n")
 
     with open(out / "learning_curves.csv", "w", newline="") as f:
@@ -182,7 +191,8 @@ def write_report(out: Path, config, results: dict, curves: dict) -> None:
         if rows:
             rows = np.array(rows, dtype=float)
             ax.plot(rows[:, 0], rows[:, 1], label=name)
-    ax.set(xlabel="environment steps", ylabel="mean episode return (training)", title=f"{config.robot}: learning curves")
+    ax.set(xlabel="environment steps", ylabel="mean episode return (training)",
+           title=f"{config.robot}: learning curves")
     ax.legend()
     fig.tight_layout()
     fig.savefig(out / "learning_curves.png", dpi=90)

@@ -52,7 +52,7 @@ def test_snapshot_matches_the_per_link_accessors(env_id):
     env = gym.make(env_id).unwrapped
     env.reset(seed=1)
     env.action_space.seed(1)  # reproducible random actions
-    sim, n = env.sim, env.robot.n_joints
+    sim = env.sim
     for _ in range(30):
         obs, _, term, _, info = env.step(env.action_space.sample() * 0.2)
         snap = sim.snapshot()

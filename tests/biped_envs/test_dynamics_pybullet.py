@@ -1,9 +1,8 @@
 """The Newton–Euler core of reference against PyBullet's own inverse dynamics and mass matrix."""
 import numpy as np
-from biped_envs.bullet import pb
 import pytest
 
-from biped_envs.bullet import connect, load_robot, pybullet_inverse_dynamics
+from biped_envs.bullet import connect, load_robot, pb, pybullet_inverse_dynamics
 from reference.dynamics import inverse_dynamics, mass_matrix
 from tests.conftest import random_configurations
 

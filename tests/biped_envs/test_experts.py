@@ -117,7 +117,6 @@ def test_pd_expert_law_holds_on_every_substep_of_a_cycle_and_it_walks(env_id):
     env = gym.make(env_id, control="pd").unwrapped
     expert = biped_envs.make_expert(env)
     obs, _ = env.reset(seed=4)
-    n, fs = env.robot.n_joints, env.frame_skip
     captured = []
     step_pd = env.sim.step_pd
 

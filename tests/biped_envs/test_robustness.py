@@ -52,7 +52,6 @@ def test_make_vec_runs_a_thousand_random_steps_and_closes(env_id, mode):
 
 
 def _make_planar7():
-    import biped_envs  # noqa: F401
 
     return gym.make("biped_envs/Planar7Walk-v1")
 

@@ -1,9 +1,8 @@
 """The generated URDF is the described robot: PyBullet reads back the same masses, joints and frames."""
 import numpy as np
-from biped_envs.bullet import pb
 import pytest
 
-from biped_envs.bullet import connect, link_frames, load_robot, set_configuration, total_mass
+from biped_envs.bullet import connect, link_frames, load_robot, pb, set_configuration, total_mass
 from biped_envs.robot_files import asset_path, urdf_path, write_assets
 from reference.kinematics import forward_kinematics
 from reference.robots import ROBOT_NAMES, get_robot

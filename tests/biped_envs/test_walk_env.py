@@ -174,7 +174,6 @@ def test_copied_env_is_independent():
 
 
 def _make_spejbl():
-    import biped_envs  # noqa: F401
 
     return gym.make(IDS[0])
 
@@ -200,7 +199,6 @@ def test_contact_zmp_equals_the_dynamics_zmp_standing_still_on_one_foot():
     CoM lies well inside the sole), the ZMP measured from PyBullet's contact forces equals the analytic
     ZMP of the dynamics core, the CoM's ground projection (<= 1 mm)."""
     from biped_envs.bullet import pb
-
     from reference.dynamics import inverse_dynamics, support_margin, zmp
 
     env = gym.make(IDS[0], reference_state_init=False, reset_noise_scale=0.0).unwrapped

@@ -9,8 +9,14 @@ import torch
 from train.config import load_config
 from train.data import Normalizer, collect, load_dataset, make_env, save_dataset
 from train.evaluate import evaluate
-from train.learning import (behaviour_cloning, load_checkpoint, make_vec_env, new_model, save_checkpoint,
-                            student_function)
+from train.learning import (
+    behaviour_cloning,
+    load_checkpoint,
+    make_vec_env,
+    new_model,
+    save_checkpoint,
+    student_function,
+)
 
 
 @pytest.fixture(autouse=True)
