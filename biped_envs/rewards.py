@@ -54,10 +54,13 @@ TERMS = ("tracking_joint_position", "tracking_joint_velocity", "tracking_torso",
 COSTS = ("torque",)
 
 
+_KEYS = tuple((name, f"cost_{name}" if name in COSTS else f"reward_{name}", name in COSTS) for name in TERMS)
+
+
 def weighted_terms(weights, values: dict) -> dict:
     """{"reward_x": w_x * value_x, ..., "cost_y": -w_y * value_y} in :data:`TERMS` order."""
     out = {}
-    for name in TERMS:
+    for name, key, cost in _KEYS:
         w = getattr(weights, name)
-        out[f"cost_{name}" if name in COSTS else f"reward_{name}"] = (-w if name in COSTS else w) * values[name]
+        out[key] = (-w if cost else w) * values[name]
     return out
