@@ -17,6 +17,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
+from .dynamics import inverse_dynamics
 from .kinematics import forward_kinematics
 from .spatial import inverse_transform, rot_z
 from .validation import check_array
@@ -75,8 +76,6 @@ class ReferenceGait(ABC):
         motion with the stance foot flat on the ground — exact for single support; a planner with a
         finite double support, where the feet share the load, overrides it.
         """
-        from .dynamics import inverse_dynamics
-
         q, qd, qdd = self.half_step(tau)
         n = self.robot.n_joints
         torques, wrench = inverse_dynamics(self.robot, q.reshape(-1, n), qd.reshape(-1, n), qdd.reshape(-1, n))

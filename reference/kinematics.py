@@ -7,16 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .spatial import inverse_transform
+from .chain import chain_arrays
+from .spatial import inverse_transform, rot_x
 from .validation import check_array, check_configuration, resolve_robot
-
-
-def chain_transforms_zero(joints) -> np.ndarray:
-    """T_{0, j}(q = 0) for j = 0..n, shape (n+1, 4, 4)."""
-    frames = [np.eye(4)]
-    for joint in joints:
-        frames.append(frames[-1] @ joint.transform(0.0))
-    return np.stack(frames)
 
 
 def forward_kinematics(robot, q) -> np.ndarray:
@@ -31,8 +24,6 @@ def forward_kinematics(robot, q) -> np.ndarray:
     """
     robot = resolve_robot(robot)
     q = check_configuration(robot, q, "q")
-    from .chain import chain_arrays
-
     ch = chain_arrays(robot)
     batch = q.shape[:-1]
     n = robot.n_joints
@@ -106,8 +97,6 @@ def flat_foot_pose(lateral: float, forward: float, yaw: float = 0.0) -> np.ndarr
         forward: z of the swing-foot tip in R0 [m].
         yaw: rotation of the swing foot about the vertical x0 [rad].
     """
-    from .spatial import rot_x
-
     T = np.eye(4)
     T[:3, :3] = rot_x(yaw) @ np.diag([-1.0, -1.0, 1.0])
     T[:3, 3] = [0.0, lateral, forward]

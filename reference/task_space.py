@@ -30,7 +30,7 @@ import numpy as np
 from .gait import ReferenceGait
 from .errors import InfeasibleGaitError
 from .kinematics import KinematicsError, forward_kinematics
-from .optimal.geometry import _rotation_error, hip_centre_pose, layout
+from .pose_tasks import hip_centre_pose, layout, pose_residual_jacobian
 from .robots.model import GRAVITY
 from .spatial import rot_y
 from .validation import check_array
@@ -163,27 +163,9 @@ def _desired(robot, targets: Targets):
                 torso_w=torso_w, tip_w=np.stack([w, wd]))
 
 
-def _residual_jacobian(robot, q, des, with_residual=True):
-    lay = layout(robot)
-    pos, rot = list(lay.position_components), list(lay.rotation_components)
-    frames = forward_kinematics(robot, q)
-    centre, R_torso = hip_centre_pose(robot, frames)
-    tip = frames[:, -1] @ robot.swing_foot_frame
-    axes = frames[:, 1:, :3, 2]
-    origins = frames[:, 1:, :3, 3]
-    k = robot.torso_link
-    J_centre = np.cross(axes, centre[:, None, :] - origins)
-    J_centre[:, k:] = 0.0
-    J_trot = axes.copy()
-    J_trot[:, k:] = 0.0
-    J_tip = np.cross(axes, tip[:, None, :3, 3] - origins)
-    J = np.swapaxes(np.concatenate([J_centre[..., pos], J_trot[..., rot], J_tip[..., pos], axes[..., rot]], axis=2), 1, 2)
-    if not with_residual:
-        return None, J
-    r = np.concatenate([(centre - des["hip"][0])[:, pos], _rotation_error(R_torso, des["R_torso"])[:, rot],
-                        (tip[:, :3, 3] - des["tip"][0])[:, pos], _rotation_error(tip[:, :3, :3], des["R_tip"])[:, rot]],
-                       axis=1)
-    return r, J
+def _pose_targets(des):
+    """The pose-task targets of :func:`reference.pose_tasks.pose_residual_jacobian` from :func:`_desired`."""
+    return des["hip"][0], des["R_torso"], des["tip"][0], des["R_tip"]
 
 
 def _task_rates(robot, des, order):
@@ -210,7 +192,7 @@ def solve_inverse_kinematics(robot, targets: Targets, q_guess, tol: float = 1e-1
     q = np.repeat(q, K, axis=0) if q.shape[0] == 1 else q.copy()
     n = robot.n_joints
     for _ in range(max_iter):
-        r, J = _residual_jacobian(robot, q, des)
+        r, J = pose_residual_jacobian(robot, q, _pose_targets(des))
         err = np.abs(r).max(axis=1)
         if err.max() <= tol:
             break
@@ -219,7 +201,7 @@ def solve_inverse_kinematics(robot, targets: Targets, q_guess, tol: float = 1e-1
         step = -np.linalg.solve(JT @ J + lam[:, None, None] * np.eye(n), JT @ r[..., None])[..., 0]
         q += step * np.minimum(1.0, 0.3 / np.maximum(np.abs(step).max(axis=1), 1e-300))[:, None]
     else:
-        r, J = _residual_jacobian(robot, q, des)
+        r, J = pose_residual_jacobian(robot, q, _pose_targets(des))
         err = np.abs(r).max(axis=1)
     if err.max() > tol:
         i = int(np.argmax(err))
@@ -232,8 +214,8 @@ def solve_inverse_kinematics(robot, targets: Targets, q_guess, tol: float = 1e-1
         return q, None, None
     qd = np.linalg.solve(J, _task_rates(robot, des, 1)[..., None])[..., 0]
     eps = 1e-6
-    _, Jp = _residual_jacobian(robot, q + eps * qd, des, with_residual=False)
-    _, Jm = _residual_jacobian(robot, q - eps * qd, des, with_residual=False)
+    _, Jp = pose_residual_jacobian(robot, q + eps * qd)
+    _, Jm = pose_residual_jacobian(robot, q - eps * qd)
     Jd_qd = ((Jp - Jm) @ qd[..., None])[..., 0] / (2 * eps)
     qdd = np.linalg.solve(J, (_task_rates(robot, des, 2) - Jd_qd)[..., None])[..., 0]
     return q, qd, qdd

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .robots import ROBOT_NAMES, Robot, get_robot
+
 
 def check_array(value, name: str, last_dim: int | None = None) -> np.ndarray:
     """Float array of ``value``; raises ValueError naming ``name`` on a bad shape or non-finite entry."""
@@ -25,8 +27,6 @@ def check_configuration(robot, q, name: str = "q") -> np.ndarray:
 
 def resolve_robot(robot):
     """A :class:`~reference.robots.Robot` from a Robot or a robot name; ValueError otherwise."""
-    from .robots import ROBOT_NAMES, Robot, get_robot
-
     if isinstance(robot, Robot):
         return robot
     if isinstance(robot, str):

@@ -23,8 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..kinematics import check_configuration
-from ..validation import check_array, resolve_robot
+from ..validation import check_array, check_configuration, resolve_robot
 from .floating import mass_matrix, swing_foot_jacobian
 
 TAKEOFF_TOLERANCE = 1e-12

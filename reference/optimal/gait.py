@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..dynamics import support_margin, zmp
 from ..dynamics.newton_euler import _inverse_dynamics_flat
 from ..gait import ReferenceGait
 from ..robots import get_robot
@@ -109,8 +110,6 @@ class OptimalGait(ReferenceGait):
     @property
     def min_cop_margin(self) -> float:
         """Smallest distance of the CoP to the sole's edge over the single support [m]."""
-        from ..dynamics import support_margin, zmp
-
         w = self.dense.wrench[:, 0]
         if self.robot.planar:
             w = w[:, [0, 2, 4]]

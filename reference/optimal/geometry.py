@@ -2,11 +2,11 @@
 
 The paper fixes the initial double-support configuration q0 by the situation of the middle of the
 hips (x_h, y_h, z_h, theta_h) and of the swing (left) foot (y_lf, z_lf, phi_lf), all in R0, the two
-other hip angles being zero, and solves the inverse kinematics of each leg. Here:
+other hip angles being zero, and solves the inverse kinematics of each leg. Here, with the pose task of
+:mod:`reference.pose_tasks`:
 
-* the *hip centre* is the midpoint of the two hip joints on the pelvis (origins of the frames of the
-  torso link and of the next link); its height above the stance sole is x_h, its lateral position y_h,
-  its forward position z_h (R0: x up, y lateral, z forward);
+* the hip centre's height above the stance sole is x_h, its lateral position y_h, its forward position
+  z_h (R0: x up, y lateral, z forward);
 * theta_h is the pitch of the torso link from upright, positive leaning forward; its roll and yaw are
   zero;
 * the swing foot is flat on the ground, its toe at (0, y_lf, z_lf), turned by phi_lf about the vertical.
@@ -14,50 +14,17 @@ other hip angles being zero, and solves the inverse kinematics of each leg. Here
 A robot's legs have as many joints as pose components can be imposed: SPEJBL's six-joint legs take all
 seven parameters; Dany Walker's five-joint legs (no hip yaw) leave the yaws free, so phi_lf is not a
 parameter; planar7's three-joint legs take (x_h, z_h, theta_h, z_lf). Both legs are solved at once by
-Newton's method on the stacked pose errors (the Jacobian is block triangular: the stance leg carries the
-pelvis, both legs carry the swing foot).
+damped Newton iterations on the stacked pose errors.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
 from ..kinematics import flat_foot_pose, forward_kinematics
+from ..pose_tasks import hip_centre_pose, layout, pose_residual_jacobian
 from ..spatial import rot_y
-
-
-@dataclass(frozen=True)
-class GeometryLayout:
-    names: tuple
-    """Names of the geometric parameters, in order."""
-    position_components: tuple
-    """Components of the position errors imposed (R0 axes)."""
-    rotation_components: tuple
-    """Components of the rotation errors imposed (R0 axes: 0 about the vertical x0)."""
-
-
-@lru_cache(maxsize=None)
-def _layout(planar: bool, leg_joints: int) -> GeometryLayout:
-    if planar:
-        return GeometryLayout(("x_h", "z_h", "theta_h", "z_lf"), (0, 2), (1,))
-    if leg_joints == 6:
-        return GeometryLayout(("x_h", "y_h", "z_h", "theta_h", "y_lf", "z_lf", "phi_lf"), (0, 1, 2), (0, 1, 2))
-    if leg_joints == 5:
-        return GeometryLayout(("x_h", "y_h", "z_h", "theta_h", "y_lf", "z_lf"), (0, 1, 2), (1, 2))
-    raise ValueError(f"no double-support parametrisation for legs of {leg_joints} joints")
-
-
-def layout(robot) -> GeometryLayout:
-    return _layout(robot.planar, robot.n_joints // 2)
-
-
-def hip_centre_pose(robot, frames):
-    """Hip centre (..., 3) and torso-link orientation (..., 3, 3) from link frames (..., N, 4, 4)."""
-    k = robot.torso_link
-    centre = 0.5 * (frames[..., k, :3, 3] + frames[..., k + 1, :3, 3])
-    return centre, frames[..., k, :3, :3]
 
 
 @lru_cache(maxsize=None)
@@ -85,33 +52,6 @@ def targets(robot, p):
     return centre, R_torso, foot
 
 
-def _rotation_error(R, R_des):
-    """Rotation vector (approx.) from R_des to R, R0 axes: vee(R R_des^T - R_des R^T) / 2."""
-    M = R @ np.swapaxes(R_des, -1, -2)
-    return 0.5 * np.stack([M[..., 2, 1] - M[..., 1, 2], M[..., 0, 2] - M[..., 2, 0], M[..., 1, 0] - M[..., 0, 1]], -1)
-
-
-def _residual_and_jacobian(robot, q, centre_des, R_des, foot_des):
-    lay = layout(robot)
-    pos, rot = list(lay.position_components), list(lay.rotation_components)
-    frames = forward_kinematics(robot, q)  # (K, N, 4, 4)
-    centre, R_torso = hip_centre_pose(robot, frames)
-    foot = frames[:, -1] @ robot.swing_foot_frame
-    r = np.concatenate([(centre - centre_des)[:, pos], _rotation_error(R_torso, R_des)[:, rot],
-                        (foot[:, :3, 3] - foot_des[:, :3, 3])[:, pos],
-                        _rotation_error(foot[:, :3, :3], foot_des[:, :3, :3])[:, rot]], axis=1)
-    axes = frames[:, 1:, :3, 2]  # z_j (K, n, 3)
-    origins = frames[:, 1:, :3, 3]
-    k = robot.torso_link
-    J_centre = np.cross(axes, centre[:, None, :] - origins)  # (K, n, 3)
-    J_centre[:, k:] = 0.0
-    J_trot = axes.copy()
-    J_trot[:, k:] = 0.0
-    J_foot = np.cross(axes, foot[:, None, :3, 3] - origins)
-    J = np.concatenate([J_centre[..., pos], J_trot[..., rot], J_foot[..., pos], axes[..., rot]], axis=2)
-    return r, np.swapaxes(J, 1, 2)  # (K, m), (K, m, n)
-
-
 def double_support_configuration(robot, p, q_guess, tol: float = 1e-12, max_iter: int = 60):
     """q0 (K, n) in double support for geometric parameters p (K, n_geo), by Newton's method.
 
@@ -127,7 +67,8 @@ def double_support_configuration(robot, p, q_guess, tol: float = 1e-12, max_iter
     active = np.ones(q.shape[0], dtype=bool)
     r_norm = np.full(q.shape[0], np.inf)
     for _ in range(max_iter):
-        r, J = _residual_and_jacobian(robot, q[active], centre_des[active], R_des[active], foot_des[active])
+        r, J = pose_residual_jacobian(robot, q[active], (centre_des[active], R_des[active], foot_des[active, :3, 3],
+                                                         foot_des[active, :3, :3]))
         r_norm[active] = np.abs(r).max(axis=1)
         still = r_norm[active] > tol
         if not np.any(still):
@@ -142,5 +83,6 @@ def double_support_configuration(robot, p, q_guess, tol: float = 1e-12, max_iter
         q[idx] += step * scale[:, None]
         active = np.zeros_like(active)
         active[idx] = True
-    r, _ = _residual_and_jacobian(robot, q, centre_des, R_des, foot_des)
+    r, _ = pose_residual_jacobian(robot, q, (centre_des, R_des, foot_des[:, :3, 3], foot_des[:, :3, :3]),
+                                  jacobian=False)
     return q, np.abs(r).max(axis=1)

@@ -22,7 +22,8 @@ from ..dynamics import impact as impact_map
 from ..dynamics.floating import swing_foot_jacobian
 from ..dynamics.newton_euler import _inverse_dynamics_flat
 from ..kinematics import crouch, forward_kinematics
-from .geometry import double_support_configuration, layout
+from ..pose_tasks import layout
+from .geometry import double_support_configuration
 from .spline import SplineBasis, extreme_values
 
 CONSTRAINT_DOCS = {

@@ -242,7 +242,10 @@ class Robot:
         return robot_to_urdf(self, planar_rig)
 
     def forward_kinematics(self, q):
-        """Link frames T_{0, j}(q) for j = 0..n, shape (..., n+1, 4, 4); see :mod:`reference.kinematics`."""
+        """Transition alias of ``reference.kinematics.forward_kinematics(robot, q)`` (link frames in R0,
+        (..., n+1, 4, 4)), kept only until biped_envs calls that function itself (issue 13). New code
+        must not use it: the data layer calls no algorithm."""
+        # the one upward import of the layers, allowed by name in tests/test_floors.py until then
         from ..kinematics import forward_kinematics
 
         return forward_kinematics(self, q)
@@ -256,6 +259,16 @@ class Robot:
 
 
 # --------------------------------------------------------------------------- building
+def chain_transforms_zero(joints) -> np.ndarray:
+    """T_{0, j}(q = 0) for j = 0..n, shape (n+1, 4, 4): the zero configuration the link data is authored
+    in (the data layer builds itself from its own joints; :func:`reference.kinematics.forward_kinematics`
+    is the batched map for any q)."""
+    frames = [np.eye(4)]
+    for joint in joints:
+        frames.append(frames[-1] @ joint.transform(0.0))
+    return np.stack(frames)
+
+
 def _leg_exchange_matrix(signs) -> np.ndarray:
     """Anti-diagonal E with E[i, n-1-i] = signs[i] (paired signs equal, so E E = I)."""
     n = len(signs)
@@ -304,8 +317,6 @@ def build_robot(*, name, source, parameters, joints_right, exchange_signs, link_
         torso_elements: MassElements of the torso link (must be symmetric about the sagittal plane).
         swing_foot_frame: T_{n, n+1} (4, 4).
     """
-    from ..kinematics import chain_transforms_zero
-
     n = len(joints_right)
     signs = np.asarray(exchange_signs, dtype=float)
     if len(signs) != n or np.any(signs != signs[::-1]) or np.any(np.abs(signs) != 1):

@@ -17,7 +17,7 @@ from reference.cubic.trajectories import smooth_via, step_hip_forward, step_hip_
 from reference.task_space import leg_geometry
 from reference.errors import InfeasibleGaitError
 from reference.kinematics import forward_kinematics
-from reference.optimal.geometry import hip_centre_pose
+from reference.pose_tasks import hip_centre_pose
 
 TOL = 1e-9
 P = {k: v for k, (v, _) in PAPER_TABLE.items()}  # the table as printed: cm, s

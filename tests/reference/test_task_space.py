@@ -7,7 +7,7 @@ import pytest
 from reference.dynamics.floating import swing_foot_jacobian
 from reference.kinematics import forward_kinematics
 from reference.lipm import plan
-from reference.optimal.geometry import hip_centre_pose
+from reference.pose_tasks import hip_centre_pose
 from reference.task_space import _R0_FROM_G, _geometry
 from reference.chain import chain_arrays
 
