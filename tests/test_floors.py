@@ -129,7 +129,8 @@ def imported_modules(name: str, path: Path, modules: dict, allowed=()) -> set:
     those in ``allowed``: (importer, function, module, names)). Importing ``a.b.c`` also runs the packages
     ``a.b`` and ``a``; those that are not ``name``'s own packages (already running when ``name`` runs)
     count too."""
-    targets = {t for t, names, scope in import_statements(name, path, modules) if (name, scope, t, names) not in allowed}
+    targets = {t for t, names, scope in import_statements(name, path, modules)
+               if (name, scope, t, names) not in allowed}
     own = set(_ancestors(name))
     loaded = set(targets)
     for t in targets:

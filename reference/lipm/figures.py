@@ -82,11 +82,11 @@ def figure_sticks(out: Path) -> list:
 def _zmp_cog_world(gait, t):
     """World x [m] of the multibody ZMP, the CoM and the support polygon's ends at times t."""
     from ..kinematics import center_of_mass
-    from ..task_space import _geometry
+    from ..task_space.frames import task_frames
 
     k, tau = gait._split(t)
     zmp_G = gait.total_zmp(tau)[:, 0]
-    origin = np.r_[_geometry(gait.robot).G_origin_in_R0, 1.0]
+    origin = np.r_[task_frames(gait.robot).G_origin_in_R0, 1.0]
     base = np.array([(gait.footprint(int(kk)) @ origin)[0] for kk in k])
     contacts = gait.contact_points(tau)
     lo = base + np.array([c[:, 0].min() for c in contacts])

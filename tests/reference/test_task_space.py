@@ -8,7 +8,7 @@ from reference.dynamics.floating import swing_foot_jacobian
 from reference.kinematics import forward_kinematics
 from reference.lipm import plan
 from reference.pose_tasks import hip_centre_pose
-from reference.task_space import _R0_FROM_G, _geometry
+from reference.task_space.frames import R0_FROM_G, task_frames
 from reference.chain import chain_arrays
 
 ROBOTS = ("planar7", "spejbl", "dany_walker")
@@ -20,8 +20,8 @@ def gait(request):
 
 
 def _in_G(robot, points_R0):
-    geo = _geometry(robot)
-    return (points_R0 - geo.G_origin_in_R0) @ _R0_FROM_G
+    geo = task_frames(robot)
+    return (points_R0 - geo.G_origin_in_R0) @ R0_FROM_G
 
 
 def test_inverse_kinematics_puts_hip_and_swing_ankle_on_their_targets(gait):
@@ -160,7 +160,7 @@ def test_a_turning_stance_foot_keeps_its_heel_and_its_zmp_follows_the_momentum_r
         moment = Ld - np.cross(com, m * gvec)
         zmp_world_x = -moment[1] / force[2]  # M_y = -x F_z on the ground (z = 0) when p = (x, y, 0)
         footprint = gait.footprint(0)
-        geo = _geometry(gait.robot)
+        geo = task_frames(gait.robot)
         expected = (footprint @ np.r_[geo.G_origin_in_R0, 1.0])[0] + gait.total_zmp(np.array([tt]))[0, 0]
         # the whole ground wrench of the moving-base recursion, in the world: force and moment
         from reference.dynamics.newton_euler import _inverse_dynamics_flat
@@ -168,7 +168,7 @@ def test_a_turning_stance_foot_keeps_its_heel_and_its_zmp_follows_the_momentum_r
         n = gait.robot.n_joints
         qq, qdq, qddq = (a.reshape(1, n) for a in gait.half_step(np.array([tt])))
         _, w = _inverse_dynamics_flat(gait.robot, qq, qdq, qddq, vel, acc, gravity=False)
-        G_in_world = footprint @ np.linalg.inv(np.r_[np.c_[_R0_FROM_G.T, -_R0_FROM_G.T @ geo.G_origin_in_R0],
+        G_in_world = footprint @ np.linalg.inv(np.r_[np.c_[R0_FROM_G.T, -R0_FROM_G.T @ geo.G_origin_in_R0],
                                                       [[0, 0, 0, 1]]])
         R0_in_world = G_in_world @ Ts_[0]
         f_world = R0_in_world[:3, :3] @ w[0, :3]
@@ -220,8 +220,8 @@ def test_double_support_cops_stay_on_their_contacts_where_the_zmp_allows(kwargs)
     T, _, _ = gait._stance_frame(tau)
     wrench = gait.ground_wrench(tau)
     f_rear, p_rear = gait.rear_foot_reaction(tau)
-    from reference.task_space import _zmp_on_ground
-    stance_cop = _zmp_on_ground(T, wrench)
+    from reference.task_space.load_split import zmp_on_ground
+    stance_cop = zmp_on_ground(T, wrench)
     rear_cop = np.einsum("kab,kb->ka", T[:, :3, :3], p_rear) + T[:, :3, 3]
     contacts = gait.contact_points(tau)
     margin = np.interp(tau, check.tau, check.margin)
