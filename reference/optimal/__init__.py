@@ -10,12 +10,13 @@ import numpy as np
 
 from ..errors import InfeasibleGaitError
 from ..validation import resolve_robot
+from .constraints import CONSTRAINT_DOCS, ConstraintLayout
 from .gait import OptimalGait
-from .problem import CONSTRAINT_DOCS, HalfStepProblem, ProblemSettings
+from .problem import HalfStepProblem, ProblemSettings
 from .solver import SolverSettings, check_dense, format_violations, solve
 
 __all__ = ["optimize_gait", "DEFAULT_STEP_DURATION", "OptimalGait", "ProblemSettings", "SolverSettings", "InfeasibleGaitError",
-           "CONSTRAINT_DOCS", "HalfStepProblem"]
+           "CONSTRAINT_DOCS", "ConstraintLayout", "HalfStepProblem"]
 
 
 def optimize_gait(robot, step_duration: float | None = None, speed: float | None = None, *, samples: int = 50,

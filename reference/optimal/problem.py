@@ -10,7 +10,9 @@ cyclic by construction. Then (Step 5–6) Newton–Euler on a time grid gives th
 wrench, the cost J_r (eq 44) and the constraints of §3.2.
 
 Every constraint is a named group of values g >= 0, each divided by a natural scale (the torque limit,
-the speed limit, m g times a length, ...) so that all groups weigh alike in the solver.
+the speed limit, m g times a length, ...) so that all groups weigh alike in the solver; the groups, the
+axes of their values and their place in the flat constraint vector are a
+:class:`~reference.optimal.constraints.ConstraintLayout` (:meth:`HalfStepProblem.constraint_layout`).
 """
 from __future__ import annotations
 
@@ -23,28 +25,11 @@ from ..dynamics.floating import swing_foot_jacobian
 from ..dynamics.newton_euler import _inverse_dynamics_flat
 from ..kinematics import crouch, forward_kinematics
 from ..pose_tasks import layout
+from .constraints import CONSTRAINT_DOCS, Axis, ConstraintLayout
 from .geometry import double_support_configuration
 from .spline import SplineBasis, extreme_values
 
-CONSTRAINT_DOCS = {
-    "torque": "eq 25: |Gamma_i| <= Gamma_max,i on the grid",
-    "joint_velocity": "eq 26: |qd_i| <= qd_max,i on the grid",
-    "joint_limits": "eq 27: q_min <= q <= q_max on the grid",
-    "hip_foot_distance": "eq 28: each hip to its ankle <= l_hip in double support",
-    "lateral_foot_clearance": "eq 31: every swing-sole corner at y <= -a, a > l_p / 2, through the half step",
-    "swing_foot_height": "swing-sole corners above the ground in single support, by a clearance envelope",
-    "landing": "every swing-sole corner comes down onto the ground just before the impact",
-    "friction": "eq 32: sqrt(Fy^2 + Fz^2) <= mu Fx on the grid (squared form)",
-    "impact_friction": "eq 33: the impact impulse inside the friction cone (squared form)",
-    "unilateral": "eq 34: Fx >= 0 on the grid",
-    "impact_unilateral": "eq 35: the normal impulse >= 0",
-    "cop": "eqs 36-37: the CoP inside the sole (-l_p/2 <= y <= l_p/2, -L_p <= z <= 0), times Fx",
-    "takeoff": "section 2.4: every rear-sole corner moves up just after impact",
-    "double_support_closure": "the inverse kinematics of p reached its targets",
-    "step_length": "a forward half step: d >= d_min",
-    "speed": "imposed speed d / Ts = v (equality)",
-}
-
+__all__ = ["CONSTRAINT_DOCS", "Evaluation", "HalfStepProblem", "ProblemSettings"]
 
 @dataclass(frozen=True)
 class ProblemSettings:
@@ -79,8 +64,12 @@ class Evaluation:
     """Everything computed for a batch of K parameter vectors."""
 
     cost: np.ndarray
+    layout: ConstraintLayout
+    """The groups of the constraint vector, their axes and slices."""
+    values: np.ndarray
+    """(K, layout.size) the flat constraint vector (inequalities, then the equality 'speed')."""
     constraints: dict
-    """name -> (K, m) values g, feasible where g >= 0 (or == 0 for 'speed')."""
+    """name -> (K, m) values g (views of ``values``), feasible where g >= 0 (or == 0 for 'speed')."""
     q0: np.ndarray
     qd0: np.ndarray
     q_T: np.ndarray
@@ -94,6 +83,10 @@ class Evaluation:
     wrench: np.ndarray = field(repr=False)
     impact: object = field(repr=False)
     closure_residual: np.ndarray = field(repr=False)
+    foot_times: np.ndarray = field(repr=False)
+    """The times [s] of the swing-sole checks, both double supports included (the axis "foot_time")."""
+    air_times: np.ndarray = field(repr=False)
+    """The single-support ones among them, 0 < t < Ts (the axis "air_time")."""
 
 
 class HalfStepProblem:
@@ -116,6 +109,7 @@ class HalfStepProblem:
         self.a = (robot.foot_width / 2 + 0.005) if settings.lateral_clearance is None else settings.lateral_clearance
         self.E = np.asarray(robot.leg_exchange)
         self._q_guess = None
+        self._layouts = {}  # constraint layouts by their sizes: every SQP evaluation has the same
         self.ik_fallback = False
         # stretched hip-to-ankle distance, for eq 28
         frames0 = forward_kinematics(robot, np.zeros(n))
@@ -163,6 +157,59 @@ class HalfStepProblem:
         hi = [np.tile(robot.upper_limits, m - 1), robot.velocity_limits, [geo[k][1] for k in self.geometry.names]]
         return np.concatenate(lo), np.concatenate(hi)
 
+    # ------------------------------------------------------------------ constraint layout
+    def _foot_times(self, times, check: bool):
+        """The swing-sole check times [s]: the grid's interior (finer by ``kinematic_factor`` unless
+        ``check``) plus points close to both ends, where the rising and landing foot is nearest the
+        ground; and which of them are in the air (0 < t < Ts)."""
+        s = self.settings
+        Ts = s.step_duration
+        ends = Ts * np.array([0.002, 0.005, 0.01, 0.02])
+        fine = np.linspace(0.0, Ts, s.kinematic_factor * (len(times) - 1) + 1) if not check else times
+        foot_times = np.unique(np.concatenate([fine, ends, Ts - ends]))  # includes both double supports
+        return foot_times, (foot_times > 0) & (foot_times < Ts)
+
+    def constraint_layout(self, times=None, check: bool = False) -> ConstraintLayout:
+        """The layout of the constraints :meth:`evaluate` returns for ``times`` and ``check``."""
+        s = self.settings
+        times = np.linspace(0.0, s.step_duration, s.samples) if times is None else np.asarray(times, dtype=float)
+        foot_times, in_air = self._foot_times(times, check)
+        return self._layout(len(times), check, len(foot_times), int(np.count_nonzero(in_air)))
+
+    def _layout(self, samples: int, check: bool, foot_samples: int, air_samples: int) -> ConstraintLayout:
+        key = (samples, check, foot_samples, air_samples)
+        cache = self._layouts
+        if key not in cache:
+            robot, m = self.robot, self.settings.segments
+            time = Axis("time", samples)
+            joint = Axis("joint", self.n, robot.joint_names)
+            # positions and rates at the grid (check) or at their closed-form extrema (extreme_values)
+            q_at = time if check else Axis("extremum", 3 * m + 1)
+            qd_at = time if check else Axis("extremum", 2 * m + 1)
+            upper_lower, lower_upper = Axis("bound", 2, ("upper", "lower")), Axis("bound", 2, ("lower", "upper"))
+            corner = Axis("corner", 4)  # robot.sole_corners() order
+            edges = ("heel", "toe") if robot.planar else ("heel", "toe", "outer", "inner")
+            groups = [("torque", (time, upper_lower, joint)),
+                      ("joint_velocity", (qd_at, upper_lower, joint)),
+                      ("joint_limits", (q_at, lower_upper, joint)),
+                      ("hip_foot_distance", (Axis("leg", 2, ("stance", "swing")),))]
+            if not robot.planar:
+                groups.append(("lateral_foot_clearance", (Axis("foot_time", foot_samples), corner)))
+            groups += [("swing_foot_height", (Axis("air_time", air_samples), corner)),
+                       ("landing", (corner,)),
+                       ("friction", (time,)),
+                       ("unilateral", (time,)),
+                       ("cop", (time, Axis("edge", len(edges), edges))),
+                       ("impact_friction", ()),
+                       ("impact_unilateral", ()),
+                       ("takeoff", (corner,)),
+                       ("double_support_closure", ()),
+                       ("step_length", ())]
+            if self.settings.speed is not None:
+                groups.append(("speed", (), True))
+            cache[key] = ConstraintLayout.of(groups)
+        return cache[key]
+
     # ------------------------------------------------------------------ evaluation
     def evaluate(self, P, times=None, check: bool = False) -> Evaluation:
         """Cost and constraints for P (K, n_P) on ``times`` (default: the optimisation grid).
@@ -199,16 +246,12 @@ class HalfStepProblem:
         # Step 5: Newton-Euler on the grid
         tau, wrench = _inverse_dynamics_flat(robot, q.reshape(-1, n), qd.reshape(-1, n), qdd.reshape(-1, n))
         tau, wrench = tau.reshape(N, K, n), wrench.reshape(N, K, 6)
-        # the swing sole during single support: the grid's interior plus points close to both ends,
-        # where the rising and landing foot is nearest the ground
+        # the swing sole during single support
         Ts = s.step_duration
-        ends = Ts * np.array([0.002, 0.005, 0.01, 0.02])
-        fine = np.linspace(0.0, Ts, s.kinematic_factor * (len(times) - 1) + 1) if not check else times
-        foot_times = np.unique(np.concatenate([fine, ends, Ts - ends]))  # includes both double supports
+        foot_times, in_air = self._foot_times(times, check)
         q_foot = SplineBasis(Ts, s.segments, foot_times).evaluate(nodes)[0]
         foot = forward_kinematics(robot, q_foot)[..., -1, :, :] @ robot.swing_foot_frame
         corners = np.einsum("nkab,cb->nkca", foot[..., :3, :3], robot.sole_corners()) + foot[..., None, :3, 3]
-        in_air = (foot_times > 0) & (foot_times < Ts)
         corners_air = corners[in_air]
         # the two double-support configurations, once: swing-foot tip frames at landing (q_T) and at
         # take-off (q0), and q0's link frames for eq 28
@@ -230,66 +273,66 @@ class HalfStepProblem:
         integral = np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(times)[:, None], axis=0)
         cost = integral / np.maximum(d, s.min_step_length)
 
-        c = {}
+        lay = self._layout(N, check, len(foot_times), int(np.count_nonzero(in_air)))
+        values = lay.empty(K)  # the flat constraint vector, written group by group
         tmax, vmax = robot.torque_limits, robot.velocity_limits
         # joint positions and rates: at their closed-form extrema on each cubic piece, so the bounds hold at
         # every instant (the dense re-check samples them on its grid instead, independently)
         if check:
-            kin_times = times
-            q_k, qd_k, _ = SplineBasis(Ts, s.segments, kin_times).evaluate(nodes)
+            q_k, qd_k = q, qd
         else:
             q_k, qd_k = extreme_values(Ts, s.segments, nodes)
-            kin_times = None
-        c["torque"] = np.concatenate([(tmax - tau) / tmax, (tmax + tau) / tmax], axis=-1)
-        c["joint_velocity"] = np.concatenate([(vmax - qd_k) / vmax, (vmax + qd_k) / vmax], axis=-1)
+        # (samples, K, bound, joint) -> (K, samples, bound, joint)
+        lay.put(values, "torque", np.moveaxis(np.stack([(tmax - tau) / tmax, (tmax + tau) / tmax], axis=-2), 0, 1))
+        lay.put(values, "joint_velocity", np.moveaxis(np.stack([(vmax - qd_k) / vmax, (vmax + qd_k) / vmax], axis=-2),
+                                                      0, 1))
         span = robot.upper_limits - robot.lower_limits
-        c["joint_limits"] = np.concatenate([(q_k - robot.lower_limits) / span, (robot.upper_limits - q_k) / span],
-                                           axis=-1)
-        for name in ("torque", "joint_velocity", "joint_limits"):
-            c[name] = np.moveaxis(c[name], 0, 1).reshape(K, -1)
-        self.kinematic_times = kin_times
+        lay.put(values, "joint_limits", np.moveaxis(np.stack([(q_k - robot.lower_limits) / span,
+                                                               (robot.upper_limits - q_k) / span], axis=-2), 0, 1))
         # eq 28 at q0 (and so at q_Ts by symmetry): both legs
         f0 = frames_0
         reach = s.leg_extension * self.leg_reach
         dist = np.stack([np.linalg.norm(f0[:, h, :3, 3] - f0[:, a, :3, 3], axis=-1)
                          for h, a in zip(self.hip_links, self.ankle_links)], axis=-1)
-        c["hip_foot_distance"] = (reach - dist) / self.leg_reach
+        lay.put(values, "hip_foot_distance", (reach - dist) / self.leg_reach)
         L = robot.foot_length
         if not robot.planar:
-            c["lateral_foot_clearance"] = np.moveaxis((-self.a - corners[..., 1]) / L, 0, 1).reshape(K, -1)
+            lay.put(values, "lateral_foot_clearance", np.moveaxis((-self.a - corners[..., 1]) / L, 0, 1))
         # clearance envelope h_c (4 s (1 - s))^2, s = t / Ts: zero at lift-off and landing, h_c at mid-swing
         # (the dense check asks for half of it, so that the foot never dips between grid samples)
         u = foot_times[in_air] / Ts
         envelope = s.swing_clearance * L * (4 * u * (1 - u)) ** 2 * (0.5 if check else 1.0)
-        c["swing_foot_height"] = np.moveaxis((corners_air[..., 0] - envelope[:, None, None]) / L, 0, 1).reshape(K, -1)
-        self.foot_times = foot_times[in_air]
-        c["landing"] = -corner_speed[..., 0] / (self.leg_reach / s.step_duration)
+        lay.put(values, "swing_foot_height",
+                np.moveaxis((corners_air[..., 0] - envelope[:, None, None]) / L, 0, 1))
+        lay.put(values, "landing", -corner_speed[..., 0] / (self.leg_reach / s.step_duration))
         F = wrench[..., :3]
         M = wrench[..., 3:]
         mg = self.mg
         tangential2 = F[..., 2] ** 2 + (0.0 if robot.planar else F[..., 1] ** 2)
-        c["friction"] = ((self.mu * F[..., 0]) ** 2 - tangential2).T / mg ** 2
-        c["unilateral"] = F[..., 0].T / mg
+        lay.put(values, "friction", ((self.mu * F[..., 0]) ** 2 - tangential2).T / mg ** 2)
+        lay.put(values, "unilateral", F[..., 0].T / mg)
         W = robot.foot_width
-        # y_zmp Fx = -Mz, z_zmp Fx = My (eqs 11-12): the CoP bounds multiplied by Fx > 0
+        # y_zmp Fx = -Mz, z_zmp Fx = My (eqs 11-12): the CoP bounds multiplied by Fx > 0 (heel, toe, outer,
+        # inner edge)
         cop = [L * F[..., 0] + M[..., 1], -M[..., 1]]
         if not robot.planar:
             cop += [W / 2 * F[..., 0] + M[..., 2], W / 2 * F[..., 0] - M[..., 2]]
-        c["cop"] = np.moveaxis(np.stack(cop, axis=-1), 0, 1).reshape(K, -1) / (mg * L)
+        lay.put(values, "cop", np.moveaxis(np.stack(cop, axis=-1), 0, 1) / (mg * L))
         Ix = imp.impulse[:, 0]
         I_t2 = imp.impulse[:, 2] ** 2 + (0.0 if robot.planar else imp.impulse[:, 1] ** 2)
         momentum = robot.total_mass * max(self.leg_reach / s.step_duration, 1e-9)
-        c["impact_friction"] = (((self.mu * Ix) ** 2 - I_t2) / momentum ** 2)[:, None]
-        c["impact_unilateral"] = (Ix / momentum)[:, None]
-        c["takeoff"] = imp.rear_sole_vertical_velocity / (self.leg_reach / s.step_duration)
+        lay.put(values, "impact_friction", ((self.mu * Ix) ** 2 - I_t2) / momentum ** 2)
+        lay.put(values, "impact_unilateral", Ix / momentum)
+        lay.put(values, "takeoff", imp.rear_sole_vertical_velocity / (self.leg_reach / s.step_duration))
         # the IK residual, in units of a millimetre per 0.24 m of leg: smooth enough for the solver to
         # steer back from an unreachable target, strict enough for the dense check (1e-6 -> ~1e-9 m)
-        c["double_support_closure"] = ((1e-10 - closure) / (1e-3 * self.leg_reach / 0.24))[:, None]
-        c["step_length"] = ((d - s.min_step_length) / L)[:, None]
+        lay.put(values, "double_support_closure", (1e-10 - closure) / (1e-3 * self.leg_reach / 0.24))
+        lay.put(values, "step_length", (d - s.min_step_length) / L)
         if s.speed is not None:
-            c["speed"] = ((d / s.step_duration - s.speed) / max(s.speed, 1e-3))[:, None]
-        return Evaluation(cost=cost, constraints=c, q0=q0, qd0=qd0, q_T=q_T, qd_T=qd_T, step_length=d, times=times,
-                          q=q, qd=qd, qdd=qdd, tau=tau, wrench=wrench, impact=imp, closure_residual=closure)
+            lay.put(values, "speed", (d / s.step_duration - s.speed) / max(s.speed, 1e-3))
+        return Evaluation(cost=cost, layout=lay, values=values, constraints=lay.split(values), q0=q0, qd0=qd0,
+                          q_T=q_T, qd_T=qd_T, step_length=d, times=times, q=q, qd=qd, qdd=qdd, tau=tau, wrench=wrench,
+                          impact=imp, closure_residual=closure, foot_times=foot_times, air_times=foot_times[in_air])
 
     # ------------------------------------------------------------------ initial guess
     def initial_configuration_guess(self):

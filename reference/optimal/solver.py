@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import Bounds, minimize
 
-from .problem import CONSTRAINT_DOCS, HalfStepProblem
+from .problem import HalfStepProblem
 
 
 @dataclass(frozen=True)
@@ -45,19 +45,16 @@ NO_MARGIN = ("double_support_closure", "step_length", "speed", "swing_foot_heigh
 DYNAMIC = ("torque", "cop", "friction", "unilateral")
 
 
-def _flatten(constraints, names):
-    return np.concatenate([constraints[k] for k in names], axis=1)
-
-
 def describe_violations(problem: HalfStepProblem, ev, tolerance: float):
     """(name, worst normalised value, readable detail) for every violated constraint group of a 1-row
-    evaluation."""
+    evaluation, the worst value located by the evaluation's constraint layout."""
     robot = problem.robot
     out = []
     t = ev.times
-    for name, g in ev.constraints.items():
-        g = g[0]
-        if name == "speed":
+    for group in ev.layout:
+        name = group.name
+        g = ev.constraints[name][0]
+        if group.equality:
             bad = np.abs(g).max() > tolerance
             worst = float(np.abs(g).max())
         else:
@@ -65,29 +62,25 @@ def describe_violations(problem: HalfStepProblem, ev, tolerance: float):
             worst = float(g.min())
         if not bad:
             continue
-        i = int(np.argmin(g)) if name != "speed" else 0
+        i = int(np.argmin(g)) if not group.equality else 0
+        at = group.locate(i)
         detail = ""
-        n = robot.n_joints
         if name in ("torque", "joint_velocity", "joint_limits"):
-            tk = t if name == "torque" or problem.kinematic_times is None else problem.kinematic_times
-            k, rest = divmod(i, 2 * n)
-            j = rest % n
-            upper = rest < n
+            k, j = at.get("time"), at["joint"]
+            bound_side = group.axis("bound").labels[at["bound"]]
+            when = f"at t = {t[k]:.4g} s" if k is not None else "at an extremum"
             if name == "torque":
                 value, bound = ev.tau[k, 0, j], robot.torque_limits[j]
-                detail = f"Gamma[{robot.joint_names[j]}] = {value:.4g} N m, bound +-{bound:.4g} N m at t = {tk[k]:.4g} s"
+                detail = f"Gamma[{robot.joint_names[j]}] = {value:.4g} N m, bound +-{bound:.4g} N m {when}"
             elif name == "joint_velocity":
                 bound = robot.velocity_limits[j]
-                when = f"at t = {tk[k]:.4g} s" if problem.kinematic_times is not None else "at an extremum"
                 detail = f"qd[{robot.joint_names[j]}] beyond +-{bound:.4g} rad/s by {-g[i] * bound:.3g} rad/s {when}"
             else:
-                bound = robot.lower_limits[j] if upper else robot.upper_limits[j]
+                bound = robot.lower_limits[j] if bound_side == "lower" else robot.upper_limits[j]
                 span = robot.upper_limits[j] - robot.lower_limits[j]
-                when = f"at t = {tk[k]:.4g} s" if problem.kinematic_times is not None else "at an extremum"
                 detail = f"q[{robot.joint_names[j]}] beyond its limit {bound:.4g} rad by {-g[i] * span:.3g} rad {when}"
         elif name in ("cop", "friction", "unilateral"):
-            per = {"cop": 2 if robot.planar else 4, "friction": 1, "unilateral": 1}[name]
-            k = i // per
+            k = at["time"]
             F, M = ev.wrench[k, 0, :3], ev.wrench[k, 0, 3:]
             if name == "cop":
                 if F[0] > 0 and robot.planar:
@@ -113,16 +106,15 @@ def describe_violations(problem: HalfStepProblem, ev, tolerance: float):
             I = ev.impact.impulse[0, :3]
             detail = f"impulse (Ix, Iy, Iz) = ({I[0]:.4g}, {I[1]:.4g}, {I[2]:.4g}) N s, mu = {problem.mu}"
         elif name == "swing_foot_height":
-            k, corner = divmod(i, 4)
-            ft = problem.foot_times[k]
-            detail = f"swing-sole corner {corner} at {g[i] * robot.foot_length:.3g} m height at t = {ft:.4g} s"
+            ft = ev.air_times[at["air_time"]]
+            detail = f"swing-sole corner {at['corner']} at {g[i] * robot.foot_length:.3g} m height at t = {ft:.4g} s"
         elif name == "landing":
             detail = f"a swing-sole corner moves up at {-g[i] * problem.leg_reach / problem.settings.step_duration:.3g} m/s at Ts-"
         elif name == "takeoff":
             detail = f"rear-sole corner vertical velocities {np.round(ev.impact.rear_sole_vertical_velocity[0], 4)} m/s"
         elif name == "double_support_closure":
             detail = f"IK residual {ev.closure_residual[0]:.3g}"
-        out.append((name, worst, detail or CONSTRAINT_DOCS.get(name, "")))
+        out.append((name, worst, detail or group.doc))
     return out
 
 
@@ -152,21 +144,22 @@ def solve(problem: HalfStepProblem, P0, settings: SolverSettings = SolverSetting
     scale = problem.scales()
     lower, upper = problem.bounds()
     x0 = np.clip(np.asarray(P0, dtype=float), lower, upper) / scale
-    names_ineq = None
     cache = {}
     counter = {"evaluations": 0, "iteration": iteration_offset}
     t_start = time.perf_counter()
     ev0 = problem.evaluate(P0)
     cost_scale = float(max(ev0.cost[0], 1e-9))
-    names_ineq = [k for k in ev0.constraints if k != "speed"]
-    has_speed = "speed" in ev0.constraints
+    layout = ev0.layout  # the same for every evaluation on the optimisation grid
+    ineq, eq = layout.inequality, layout.equality
+    has_speed = layout.equality_size > 0
     margins_by_group = dict(margins_by_group or {})
+
     def margin_of(k):
         if k in NO_MARGIN:
             return 0.0
         return margins_by_group.get(k, settings.dynamic_margin if k in DYNAMIC else settings.margin)
 
-    margins = np.concatenate([np.full(ev0.constraints[k].shape[1], margin_of(k)) for k in names_ineq])
+    margins = layout.inequality_margins(margin_of)
 
     def values(x):
         key = x.tobytes()
@@ -174,8 +167,8 @@ def solve(problem: HalfStepProblem, P0, settings: SolverSettings = SolverSetting
             ev = problem.evaluate(x * scale)
             counter["evaluations"] += 1
             cache.clear()
-            cache[key] = {"f": ev.cost[0] / cost_scale, "g": _flatten(ev.constraints, names_ineq)[0] - margins,
-                          "h": ev.constraints["speed"][0] if has_speed else None, "ev": ev}
+            cache[key] = {"f": ev.cost[0] / cost_scale, "g": ev.values[0, ineq] - margins,
+                          "h": ev.values[0, eq] if has_speed else None, "ev": ev}
         return cache[key]
 
     jac_cache = {}
@@ -189,13 +182,12 @@ def solve(problem: HalfStepProblem, P0, settings: SolverSettings = SolverSetting
             counter["evaluations"] += X.shape[0]
             n = len(x)
             f = ev.cost / cost_scale
-            g = _flatten(ev.constraints, names_ineq)
+            g, e = ev.values[:, ineq], ev.values[:, eq]
             jac_cache.clear()
             jac_cache[key] = {
                 "f": (f[1:n + 1] - f[n + 1:]) / (2 * h),
                 "g": ((g[1:n + 1] - g[n + 1:]) / (2 * h)).T,
-                "h": ((ev.constraints["speed"][1:n + 1] - ev.constraints["speed"][n + 1:]) / (2 * h)).T
-                if has_speed else None,
+                "h": ((e[1:n + 1] - e[n + 1:]) / (2 * h)).T if has_speed else None,
             }
         return jac_cache[key]
 
@@ -222,15 +214,11 @@ def solve(problem: HalfStepProblem, P0, settings: SolverSettings = SolverSetting
     P = result.x * scale
     multipliers = None
     lam = getattr(result, "multipliers", None)
-    if lam is not None and len(lam) == len(margins) + (1 if has_speed else 0):
-        lam = np.asarray(lam)[1:] if has_speed else np.asarray(lam)  # SLSQP lists equalities first
-        multipliers, start = {}, 0
-        for k in names_ineq:
-            m = ev0.constraints[k].shape[1]
-            multipliers[k] = float(np.max(lam[start:start + m]))
-            start += m
-        if has_speed:
-            multipliers["speed"] = float(abs(np.asarray(result.multipliers)[0]))
+    if lam is not None and len(lam) == layout.size:
+        lam = np.asarray(lam)
+        lam_eq, lam_ineq = lam[:layout.equality_size], lam[layout.equality_size:]  # SLSQP lists equalities first
+        multipliers = {k: float(np.max(v)) for k, v in layout.split(lam_ineq, "inequality").items()}
+        multipliers.update({k: float(np.max(np.abs(v))) for k, v in layout.split(lam_eq, "equality").items()})
     report = SolveReport(success=bool(result.success), status=int(result.status), message=str(result.message),
                          iterations=int(result.nit), evaluations=counter["evaluations"],
                          seconds=time.perf_counter() - t_start, cost=float(values(result.x)["f"] * cost_scale),
