@@ -8,7 +8,8 @@ for the left-stance half steps the stance-convention values are mapped through E
 ``q_physical = E q_stance`` — the same E maps torques and velocities.
 
 Times are seconds from the start of the cycle (t = 0: the right foot has just landed); every method is
-vectorised over ``t`` and periodic. World frame: z up, x forward (the walking direction, i.e. the
+vectorised over ``t`` and periodic. Within half step k (:meth:`ReferenceGait.split`), ``t_step`` is the
+time since the start of that half step [s], in [0, half_period). (``tau`` names torques only.) World frame: z up, x forward (the walking direction, i.e. the
 direction of the stride), y left; the first right footprint's toe at the origin.
 """
 from __future__ import annotations
@@ -66,42 +67,50 @@ class ReferenceGait(ABC):
 
     # ----------------------------------------------------------------- the planner's half step
     @abstractmethod
-    def half_step(self, tau):
-        """q, qd, qdd (..., n) in the stance convention at times tau (...) in [0, half_period)."""
+    def half_step(self, t_step):
+        """q [rad], qd [rad/s], qdd [rad/s^2] (..., n) in the stance convention at t_step (...) [s], the
+        time since the start of the half step, in [0, half_period)."""
 
-    def half_step_dynamics(self, tau):
-        """Planned torques (..., n) and ground wrench (..., 6 or 3) in the stance convention.
+    def half_step_dynamics(self, t_step):
+        """Planned torques (..., n) [N m] and ground wrench (..., 6 or 3) [N, N m] in the stance convention
+        at half-step times t_step (...) [s].
 
         By default the Newton-Euler inverse dynamics (Tlalolini section 2.3) of the half step's joint
         motion with the stance foot flat on the ground — exact for single support; a planner with a
         finite double support, where the feet share the load, overrides it.
         """
-        q, qd, qdd = self.half_step(tau)
+        q, qd, qdd = self.half_step(t_step)
         n = self.robot.n_joints
         torques, wrench = inverse_dynamics(self.robot, q.reshape(-1, n), qd.reshape(-1, n), qdd.reshape(-1, n))
-        shape = np.shape(tau)
+        shape = np.shape(t_step)
         return torques.reshape(shape + (n,)), wrench.reshape(shape + wrench.shape[-1:])
 
-    def rear_foot_share(self, tau) -> np.ndarray:
+    def rear_foot_share(self, t_step) -> np.ndarray:
         """Share in [0, 1] of the planned total ground force carried by the rear (swing-convention) foot
-        at half-step times tau: 0 outside a finite double support."""
-        return np.zeros(np.shape(tau))
+        at half-step times t_step [s]: 0 outside a finite double support."""
+        return np.zeros(np.shape(t_step))
 
     # ----------------------------------------------------------------- sampling
-    def _split(self, t):
+    def split(self, t):
+        """(k, t_step) for cycle times t [s]: the half step k (int64, t.shape; even k: right stance) and
+        t_step [s], the time since the start of half step k, in [0, half_period)."""
         t = check_array(t, "t")
         k = np.floor(t / self.half_period)
-        tau = t - k * self.half_period
-        # rounding can put tau at (or a hair below) half_period: that instant belongs to the next half
+        t_step = t - k * self.half_period
+        # rounding can put t_step at (or a hair below) half_period: that instant belongs to the next half
         # step — times within 1 ns of a switch are the switch (t0 + i dt rarely lands on it exactly)
-        wrap = tau >= self.half_period - 1e-9
+        wrap = t_step >= self.half_period - 1e-9
         k = np.where(wrap, k + 1, k)
-        tau = np.where(wrap, 0.0, tau)
-        return k.astype(np.int64), tau
+        t_step = np.where(wrap, 0.0, t_step)
+        return k.astype(np.int64), t_step
+
+    def _split(self, t):
+        """Transition alias of :meth:`split`, until biped_envs calls it (issue 13)."""
+        return self.split(t)
 
     def stance_leg(self, t) -> np.ndarray:
         """RIGHT (0) or LEFT (1) for each time."""
-        k, _ = self._split(t)
+        k, _ = self.split(t)
         return (k % 2).astype(np.int64)
 
     def phase(self, t) -> np.ndarray:
@@ -111,30 +120,37 @@ class ReferenceGait(ABC):
 
     def in_double_support(self, t) -> np.ndarray:
         """True during the (finite) double-support phase at the start of each half step."""
-        _, tau = self._split(t)
-        return tau < self.double_support_duration
+        _, t_step = self.split(t)
+        return t_step < self.double_support_duration
+
+    def to_physical(self, leg, *arrays):
+        """Stance-convention joint arrays (..., n) (q, rates, accelerations, torques) in the physical joint
+        order, for the stance ``leg`` (...) of each row (RIGHT, LEFT, e.g. ``k % 2`` of :meth:`split`):
+        unchanged in right stance, E a in left stance (Tlalolini eq 23). Returns a tuple, one per array."""
+        E = np.asarray(self.robot.leg_exchange)
+        left = (np.asarray(leg) == LEFT)[..., None]
+        return tuple(np.where(left, a @ E.T, a) for a in arrays)
 
     def _to_physical(self, leg, *arrays):
-        E = np.asarray(self.robot.leg_exchange)
-        left = (leg == LEFT)[..., None]
-        return tuple(np.where(left, a @ E.T, a) for a in arrays)
+        """Transition alias of :meth:`to_physical`, until biped_envs calls it (issue 13)."""
+        return self.to_physical(leg, *arrays)
 
     def sample(self, t):
         """q [rad], qd [rad/s], qdd [rad/s^2] at times t, shape t.shape + (n,), physical joint order."""
-        k, tau = self._split(t)
-        q, qd, qdd = self.half_step(tau)
-        return self._to_physical(k % 2, q, qd, qdd)
+        k, t_step = self.split(t)
+        q, qd, qdd = self.half_step(t_step)
+        return self.to_physical(k % 2, q, qd, qdd)
 
     def torques(self, t):
         """Planned joint torques [N m], t.shape + (n,), physical joint order."""
-        k, tau = self._split(t)
-        return self._to_physical(k % 2, self.half_step_dynamics(tau)[0])[0]
+        k, t_step = self.split(t)
+        return self.to_physical(k % 2, self.half_step_dynamics(t_step)[0])[0]
 
     def ground_wrench(self, t):
         """Planned ground wrench on the stance foot (..., 6), at its toe, in its stance-convention frame
         (x up, y outward, z forward)."""
-        _, tau = self._split(t)
-        return self.half_step_dynamics(tau)[1]
+        _, t_step = self.split(t)
+        return self.half_step_dynamics(t_step)[1]
 
     def zmp_in_sole(self, t):
         """Planned CoP (..., 3) = (0, y, z) in the stance foot's frame (y outward, z forward); NaN where the
@@ -192,7 +208,7 @@ class ReferenceGait(ABC):
         """World pose (..., 4, 4) of the URDF root link (the right foot) when the stance foot stays flat
         on its footprint — the pose to place the simulated robot at time t. ``q``: the gait's
         configurations at t (``sample(t)[0]``) when the caller has them already."""
-        k, _ = self._split(t)
+        k, _ = self.split(t)
         q = self.sample(t)[0] if q is None else np.asarray(q, dtype=float)
         W, A, G = self._footprint_transforms()
         flat_k, flat_q = np.ravel(k), q.reshape(-1, self.robot.n_joints)

@@ -49,28 +49,28 @@ class LateralSway:
     def w(self) -> float:
         return math.sqrt(self.g / self.H)
 
-    def sample(self, tau):
-        """y, y', y'' [m, m/s, m/s^2] from the stance ankle towards the other foot at half-step times tau."""
-        tau = np.asarray(tau, dtype=float)
+    def sample(self, t_step):
+        """y, y', y'' [m, m/s, m/s^2] from the stance ankle towards the other foot at half-step times t_step."""
+        t_step = np.asarray(t_step, dtype=float)
         w, Ts, Td = self.w, self.Ts, self.Td
         c, s = math.cosh(w * Ts / 2), math.sinh(w * Ts / 2)
         wd = w * math.sqrt(self.u)
         d = self.W / 2 - self.Y * c
         v0 = self.Y * w * s
-        t = np.clip(tau, 0.0, Td)
+        t = np.clip(t_step, 0.0, Td)
         yd = self.W / 2 + d * np.cos(wd * t) - v0 / wd * np.sin(wd * t)
         vd = -d * wd * np.sin(wd * t) - v0 * np.cos(wd * t)
         ad = -wd ** 2 * (yd - self.W / 2)
-        ts = np.clip(tau - Td, 0.0, Ts) - Ts / 2
+        ts = np.clip(t_step - Td, 0.0, Ts) - Ts / 2
         ys = self.Y * np.cosh(w * ts)
         vs = self.Y * w * np.sinh(w * ts)
         as_ = w ** 2 * ys
-        dsp = tau < Td
+        dsp = t_step < Td
         return np.where(dsp, yd, ys), np.where(dsp, vd, vs), np.where(dsp, ad, as_)
 
-    def zmp(self, tau):
+    def zmp(self, t_step):
         """The pendulum ZMP y - (H / g) y'' [m] (eq 1-2 sideways)."""
-        y, _, a = self.sample(tau)
+        y, _, a = self.sample(t_step)
         return y - self.H / self.g * a
 
 

@@ -32,20 +32,20 @@ def _shade(ax, Td):
 
 def _leg_figure(gait, out: Path, stance: bool) -> Path:
     plt = pyplot()
-    tau = np.linspace(0.0, gait.half_period, 600)
-    q, qd, _ = gait.half_step(tau)
+    t_step = np.linspace(0.0, gait.half_period, 600)
+    q, qd, _ = gait.half_step(t_step)
     words = ("ankle", "knee") if stance else ("hip", "knee")
     fig, ax = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
     for word in words:
         j = pitch_joint(gait.robot, word, stance)
-        ax[0].plot(tau, q[:, j], label=gait.robot.joint_names[j])
-        ax[1].plot(tau, qd[:, j], label=gait.robot.joint_names[j])
+        ax[0].plot(t_step, q[:, j], label=gait.robot.joint_names[j])
+        ax[1].plot(t_step, qd[:, j], label=gait.robot.joint_names[j])
     for a in ax:
         _shade(a, gait.double_support_duration)
     role = ("leg in contact with the floor (figs 13-15)" if stance
             else "leg rising from backward to forward (figs 16-18)")
     ax[0].set(ylabel="position [rad]", title=f"{gait.robot.name}, {role}; shaded: double support")
-    ax[1].set(ylabel="velocity [rad/s]", xlabel="half-step time tau [s]")
+    ax[1].set(ylabel="velocity [rad/s]", xlabel="half-step time t_step [s]")
     ax[0].legend()
     return save_figure(fig, out / ("cubic_stance_leg.png" if stance else "cubic_swing_leg.png"))
 
@@ -72,17 +72,17 @@ def _cycle_figure(gait, out: Path) -> Path:
 
 def _trajectory_figure(gait, out: Path) -> Path:
     plt = pyplot()
-    tau = np.linspace(0.0, gait.half_period, 600)
-    tg = gait.targets(tau)
+    t_step = np.linspace(0.0, gait.half_period, 600)
+    tg = gait.targets(t_step)
     fig, ax = plt.subplots(2, 2, figsize=(10, 6))
-    ax[0, 0].plot(tau, tg.hip[0, :, 0], label="hip x")
-    ax[0, 0].plot(tau, tg.ankle[0, :, 0], label="swing ankle x")
+    ax[0, 0].plot(t_step, tg.hip[0, :, 0], label="hip x")
+    ax[0, 0].plot(t_step, tg.ankle[0, :, 0], label="swing ankle x")
     ax[0, 0].set(ylabel="x [m] (stance ground frame)")
-    ax[1, 0].plot(tau, tg.hip[1, :, 0], label="hip x'")
-    ax[1, 0].plot(tau, tg.ankle[1, :, 0], label="swing ankle x'")
-    ax[1, 0].plot(tau, tg.hip[1, :, 2], label="hip z'")
-    ax[1, 0].set(ylabel="velocity [m/s]", xlabel="tau [s]")
-    ax[0, 1].plot(tau, tg.hip[0, :, 2], label="hip z")
+    ax[1, 0].plot(t_step, tg.hip[1, :, 0], label="hip x'")
+    ax[1, 0].plot(t_step, tg.ankle[1, :, 0], label="swing ankle x'")
+    ax[1, 0].plot(t_step, tg.hip[1, :, 2], label="hip z'")
+    ax[1, 0].set(ylabel="velocity [m/s]", xlabel="t_step [s]")
+    ax[0, 1].plot(t_step, tg.hip[0, :, 2], label="hip z")
     ax[0, 1].set(ylabel="hip z [m]")
     ax[1, 1].plot(tg.hip[0, :, 0], tg.hip[0, :, 2] - tg.hip[0, :, 2].mean() + 0.5 * gait.settings.z_fm,
                   label="hip path (z shifted)")
@@ -100,23 +100,23 @@ def _zmp_figure(gait, out: Path) -> Path:
     plt = pyplot()
     robot = gait.robot
     x_a, x_b = support_interval(robot)
-    tau = np.linspace(0.0, gait.half_period, 400, endpoint=False)
-    zmp = zmp_in_ground(gait, tau)
+    t_step = np.linspace(0.0, gait.half_period, 400, endpoint=False)
+    zmp = zmp_in_ground(gait, t_step)
     fig, ax = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     for a in ax:
         _shade(a, gait.double_support_duration)
-    ax[0].plot(tau, zmp[:, 0], label="multibody ZMP x (eq 8)")
+    ax[0].plot(t_step, zmp[:, 0], label="multibody ZMP x (eq 8)")
     Td, S = gait.double_support_duration, gait.step_length
     ax[0].fill_between([Td, gait.half_period], -x_a, x_b, color="g", alpha=0.15, label="(-x_a, x_b), eq 11")
     ax[0].fill_between([0, Td], -S - x_a, x_b, color="b", alpha=0.08, label="both feet")
     ax[0].set(ylabel="x_ZMP [m] from the stance ankle", title=f"{robot.name}: ZMP criterion")
     ax[0].legend(fontsize=8)
-    ss = tau >= Td
-    torque, ta, tb = ankle_torque_series(gait, tau[ss])
-    ax[1].plot(tau[ss], np.abs(torque), label="|planned stance-ankle torque|")
-    ax[1].plot(tau[ss], ta, "--", label="tau_xa (heel, eq 13 with eq 12's sign)")
-    ax[1].plot(tau[ss], tb, ":", label="tau_xb (eq 14)")
-    ax[1].set(ylabel="[N m]", xlabel="tau [s]")
+    ss = t_step >= Td
+    torque, ta, tb = ankle_torque_series(gait, t_step[ss])
+    ax[1].plot(t_step[ss], np.abs(torque), label="|planned stance-ankle torque|")
+    ax[1].plot(t_step[ss], ta, "--", label="tau_xa (heel, eq 13 with eq 12's sign)")
+    ax[1].plot(t_step[ss], tb, ":", label="tau_xb (eq 14)")
+    ax[1].set(ylabel="[N m]", xlabel="t_step [s]")
     ax[1].legend(fontsize=8)
     return save_figure(fig, out / "cubic_zmp.png")
 

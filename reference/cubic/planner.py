@@ -7,9 +7,9 @@ flat at x = -S) and ends with the single support (T_s: the rear foot swings from
 step is the double support of Cuevas' step k followed by the single support of his step k+1, both with
 the same stance foot:
 
-* double support, 0 <= tau < T_d: Cuevas' time s = tau + T_s of step k, whose single support stood on
+* double support, 0 <= t_step < T_d: Cuevas' time s = t_step + T_s of step k, whose single support stood on
   the foot that is now the rear one, S behind: x_G = x_h(s) - S;
-* single support, T_d <= tau <= T_d + T_s: s = tau - T_d of step k + 1, in its own stance frame.
+* single support, T_d <= t_step <= T_d + T_s: s = t_step - T_d of step k + 1, in its own stance frame.
 
 In the stance ground frame G (origin: the stance ankle's ground projection, x forward, y left, z up):
 
@@ -285,28 +285,28 @@ class CubicGait(TaskSpaceGait):
                                       [("inverse_kinematics", float("nan"), 0.0, str(exc))]) from exc
 
     # ------------------------------------------------------------------ task space
-    def step_time(self, tau):
+    def step_time(self, t_step):
         """Cuevas' step time s [s] and the frame shift [m] (-S in the double support, whose step stood on
-        the rear foot; 0 in the single support) at half-step times tau."""
-        tau = np.asarray(tau, dtype=float)
+        the rear foot; 0 in the single support) at half-step times t_step."""
+        t_step = np.asarray(t_step, dtype=float)
         Ts, Td = self.settings.single_support, self.settings.double_support
-        ds = tau < Td
-        return np.where(ds, tau + Ts, tau - Td), np.where(ds, -self.settings.step_length, 0.0)
+        ds = t_step < Td
+        return np.where(ds, t_step + Ts, t_step - Td), np.where(ds, -self.settings.step_length, 0.0)
 
-    def targets(self, tau) -> Targets:
-        tau = np.asarray(tau, dtype=float)
-        s, shift = self.step_time(tau)
-        hip = np.zeros((3,) + tau.shape + (3,))
+    def targets(self, t_step) -> Targets:
+        t_step = np.asarray(t_step, dtype=float)
+        s, shift = self.step_time(t_step)
+        hip = np.zeros((3,) + t_step.shape + (3,))
         for k in range(3):
             hip[k, ..., 0] = self.hip_x(s, k)
             hip[k, ..., 2] = self.hip_z(s, k)
         hip[0, ..., 0] += shift
         if self.sway is not None:
-            y = self.sway.sample(tau)
+            y = self.sway.sample(t_step)
             for k in range(3):
                 hip[k, ..., 1] = y[k]
-        ankle = flat_foot_swing(self, tau, self.foot_x, self.foot_z)
-        return Targets(hip, ankle, np.zeros((3,) + tau.shape))
+        ankle = flat_foot_swing(self, t_step, self.foot_x, self.foot_z)
+        return Targets(hip, ankle, np.zeros((3,) + t_step.shape))
 
 
 def plan(robot, **settings) -> CubicGait:

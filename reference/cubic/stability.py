@@ -40,11 +40,11 @@ def support_interval(robot) -> tuple:
     return float(origin[2] - z.min()), float(z.max() - origin[2])
 
 
-def zmp_in_ground(gait, tau) -> np.ndarray:
-    """Multibody ZMP (eqs 8-9) of the planned joint motion at half-step times tau, in the stance ground
+def zmp_in_ground(gait, t_step) -> np.ndarray:
+    """Multibody ZMP (eqs 8-9) of the planned joint motion at half-step times t_step, in the stance ground
     frame G: (..., 2) = (forward x, lateral y, left positive) [m] from the stance ankle
     (:meth:`reference.task_space.TaskSpaceGait.total_zmp`)."""
-    return gait.total_zmp(np.asarray(tau, dtype=float))
+    return gait.total_zmp(np.asarray(t_step, dtype=float))
 
 
 @dataclass(frozen=True)
@@ -131,20 +131,20 @@ class AnkleTorqueCheck:
     """(min, max) over the single support of tau_xa and of tau_xb: ((a_min, a_max), (b_min, b_max))."""
 
 
-def ankle_torque_series(gait: CubicGait, tau):
+def ankle_torque_series(gait: CubicGait, t_step):
     """The planned stance-ankle pitch torque and the pendulum bounds (tau_xa, tau_xb) [N m] at single-
-    support times tau: theta and L of the pendulum from the stance ankle to the planned hip centre, m the
+    support times t_step: theta and L of the pendulum from the stance ankle to the planned hip centre, m the
     robot's total mass. The toe's bound is eq 14; the heel lies at x = -x_a in eq 12's convention (theta
     > 0: hip ahead), so its bound is -eq 12 at -x_a without the centripetal term, m g x_a cos^2 / (1 +
     x_a sin / L): the printed eq 13 has the toe's sign on its sin term (6 % looser at theta = 0.1, L =
     0.17 m)."""
     robot = gait.robot
     x_a, x_b = support_interval(robot)
-    hip = gait.targets(tau).hip[0]
+    hip = gait.targets(t_step).hip[0]
     dx, dz = hip[:, 0], hip[:, 2] - leg_geometry(robot).ankle_height
     L = np.hypot(dx, dz)
     theta = np.arctan2(dx, dz)
-    torque = gait.half_step_dynamics(tau)[0][:, pitch_joint(robot, "ankle")]
+    torque = gait.half_step_dynamics(t_step)[0][:, pitch_joint(robot, "ankle")]
     tb = np.array([float(ankle_torque_bounds(th, robot.total_mass, float(length), x_a, x_b)[1])
                    for th, length in zip(theta, L)])
     ta = -ankle_torque_eq_12(theta, 0.0, robot.total_mass, L, -x_a)
@@ -154,9 +154,9 @@ def ankle_torque_series(gait: CubicGait, tau):
 def ankle_torque_check(gait: CubicGait, samples: int = 201) -> AnkleTorqueCheck:
     """Planned stance-ankle pitch torque against the bounds of :func:`ankle_torque_series` over the
     single support, the bound of the side where the multibody ZMP lies."""
-    tau = np.linspace(gait.double_support_duration, gait.half_period, samples)
-    torque, ta, tb = ankle_torque_series(gait, tau)
-    zmp = zmp_in_ground(gait, tau)[:, 0]
+    t_step = np.linspace(gait.double_support_duration, gait.half_period, samples)
+    torque, ta, tb = ankle_torque_series(gait, t_step)
+    zmp = zmp_in_ground(gait, t_step)[:, 0]
     bound = np.where(zmp >= 0.0, tb, ta)
     ratio = np.abs(torque) / bound
     i = int(np.argmax(np.abs(torque)))

@@ -168,10 +168,10 @@ class CogTrajectory:
         t = check_array(t, "t")
         T = self.step_duration
         k = np.floor(t / T)
-        tau = t - k * T
-        in_ssp = tau < self.Ts
-        cs = self.ssp(np.minimum(tau, self.Ts))
-        cd = self.dsp(np.clip(tau - self.Ts, 0.0, self.Td))
+        t_step = t - k * T
+        in_ssp = t_step < self.Ts
+        cs = self.ssp(np.minimum(t_step, self.Ts))
+        cd = self.dsp(np.clip(t_step - self.Ts, 0.0, self.Td))
         base = k * self.S
         x = np.where(in_ssp, base + cs[0], base + self.S / 2.0 + cd[0])
         v = np.where(in_ssp, cs[1], cd[1])

@@ -35,12 +35,12 @@ from ..validation import resolve_robot
 class ZmpCheck:
     """The multibody ZMP of a gait's half step against its support polygon (eq 1-46).
 
-    Attributes: tau (K,) [s]; zmp (K, 2) = (x, y) on the ground of the stance footprint's frame G (x
+    Attributes: t_step (K,) [s]; zmp (K, 2) = (x, y) on the ground of the stance footprint's frame G (x
     forward, y left, origin under the flat stance ankle) [m]; margin (K,) signed distance to the
     polygon's edge [m], positive inside (planar robot: along x only); double_support (K,) bool.
     """
 
-    tau: np.ndarray
+    t_step: np.ndarray
     zmp: np.ndarray
     margin: np.ndarray
     double_support: np.ndarray
@@ -56,7 +56,7 @@ class ZmpCheck:
 
     @property
     def worst_time(self) -> float:
-        return float(self.tau[int(np.argmin(self.margin))])
+        return float(self.t_step[int(np.argmin(self.margin))])
 
 
 def zmp_check(gait, count: int = 400) -> ZmpCheck:
@@ -66,9 +66,9 @@ def zmp_check(gait, count: int = 400) -> ZmpCheck:
     stance sole in single support; in double support with the rear sole, or the heel and toe edges
     of the turning feet (patterns 2, 3)."""
     robot = gait.robot
-    tau = np.linspace(0.0, gait.half_period, count, endpoint=False)
-    zmp = gait.total_zmp(tau)
-    contacts = gait.contact_points(tau)
+    t_step = np.linspace(0.0, gait.half_period, count, endpoint=False)
+    zmp = gait.total_zmp(t_step)
+    contacts = gait.contact_points(t_step)
     margin = np.empty(count)
     for i, pts in enumerate(contacts):
         if robot.planar:
@@ -76,7 +76,7 @@ def zmp_check(gait, count: int = 400) -> ZmpCheck:
         else:
             hull = pts[ConvexHull(pts).vertices]  # counter-clockwise
             margin[i] = float(signed_distance_to_polygon(zmp[i], hull))
-    return ZmpCheck(tau, zmp, margin, tau < gait.double_support_duration)
+    return ZmpCheck(t_step, zmp, margin, t_step < gait.double_support_duration)
 
 
 @dataclass
@@ -134,7 +134,7 @@ def compensate(robot="planar7", H: float = 0.88, double_support: float = 0.125, 
             extra = "" if not limits else "; beyond the " + ", ".join(f"{v[0]} ({v[3]}: {v[1]:.4g} against {v[2]:.4g})"
                                                                        for v in limits)
             print(f"compensation {it:2d}: H = {H:.3f} m, rho = {rho:.4f}, T_d = {double_support:.3f} s, "
-                  f"T_s = {single_support:.3f} s: worst ZMP margin {1e3 * check.worst:+.1f} mm at tau = "
+                  f"T_s = {single_support:.3f} s: worst ZMP margin {1e3 * check.worst:+.1f} mm at t_step = "
                   f"{check.worst_time:.3f} s{extra} -> {then}", flush=True)
         if outcome == "inside":
             final = plan(robot, H=H, double_support=double_support, single_support=single_support,

@@ -84,11 +84,11 @@ def _zmp_cog_world(gait, t):
     from ..kinematics import center_of_mass
     from ..task_space.frames import task_frames
 
-    k, tau = gait._split(t)
-    zmp_G = gait.total_zmp(tau)[:, 0]
+    k, t_step = gait.split(t)
+    zmp_G = gait.total_zmp(t_step)[:, 0]
     origin = np.r_[task_frames(gait.robot).G_origin_in_R0, 1.0]
     base = np.array([(gait.footprint(int(kk)) @ origin)[0] for kk in k])
-    contacts = gait.contact_points(tau)
+    contacts = gait.contact_points(t_step)
     lo = base + np.array([c[:, 0].min() for c in contacts])
     hi = base + np.array([c[:, 0].max() for c in contacts])
     q = gait.sample(t)[0]

@@ -170,24 +170,24 @@ class LipmGait(TaskSpaceGait):
                                           (0, Tm, 0, s.clearance), (1, Ts, 0, 0.0)])
         return x, z
 
-    def targets(self, tau) -> Targets:
-        tau = np.asarray(tau, dtype=float)
+    def targets(self, t_step) -> Targets:
+        t_step = np.asarray(t_step, dtype=float)
         cog, Td, S = self.cog, self.cog.Td, self.cog.S
-        x, v, a = cog.sample(tau - Td + cog.step_duration)
-        hip = np.zeros((3,) + tau.shape + (3,))
+        x, v, a = cog.sample(t_step - Td + cog.step_duration)
+        hip = np.zeros((3,) + t_step.shape + (3,))
         hip[0, ..., 0], hip[1, ..., 0], hip[2, ..., 0] = x - S, v, a
         hip[0, ..., 2] = self.settings.H
         if self.sway is not None:
-            y = self.sway.sample(tau)
+            y = self.sway.sample(t_step)
             for i in range(3):
                 hip[i, ..., 1] = y[i]
         if self.settings.pattern != 1:
-            return self._turning_feet_targets(tau, hip)
+            return self._turning_feet_targets(t_step, hip)
         fx, fz = self._swing
-        ankle = flat_foot_swing(self, tau, fx, fz)
-        return Targets(hip, ankle, np.zeros((3,) + tau.shape))
+        ankle = flat_foot_swing(self, t_step, fx, fz)
+        return Targets(hip, ankle, np.zeros((3,) + t_step.shape))
 
-    def _turning_feet_targets(self, tau, hip):
+    def _turning_feet_targets(self, t_step, hip):
         """Patterns 2, 3: the foot of cases 3, 4 (:func:`.foot.foot_trajectory`, one foot's cycle
         [t1, t5]) for both feet: the swing (rear) foot runs [t1, t4] of its cycle in this half step, the
         stance (front) foot [t4, t5], about its heel, then rests flat; in pattern 3 the rear foot waits
@@ -208,7 +208,7 @@ class LipmGait(TaskSpaceGait):
 
         geo = leg_geometry(self.robot)
         ha = geo.ankle_height
-        sw, q7 = sample(tau - lag)
+        sw, q7 = sample(t_step - lag)
         u = np.stack([np.cos(q7[0]), np.sin(q7[0])], axis=-1)  # toe -> heel
         n = np.stack([np.sin(q7[0]), -np.cos(q7[0])], axis=-1)  # the sole's upward normal
         # the ankle joint ha above the sole line: + ha n(q7), n' = u q7'
@@ -217,7 +217,7 @@ class LipmGait(TaskSpaceGait):
         ankle[..., 0], ankle[..., 2] = sw[..., 0], sw[..., 1]
         ankle[0, ..., 1] = geo.width
         swing_pitch = np.stack([np.pi - q7[0], -q7[1], -q7[2]])
-        _, q7s = sample(tau + t4)  # the stance foot, [t4, t5] of its cycle, then flat
+        _, q7s = sample(t_step + t4)  # the stance foot, [t4, t5] of its cycle, then flat
         stance_pitch = np.stack([np.pi - q7s[0], -q7s[1], -q7s[2]])
         return Targets(hip, ankle, swing_pitch, stance_pitch, -geo.heel_to_ankle)
 

@@ -75,26 +75,26 @@ class OptimalGait(ReferenceGait):
             self._h = h
         return self._coef, self._h
 
-    def half_step(self, tau):
-        tau = np.asarray(tau, dtype=float)
+    def half_step(self, t_step):
+        t_step = np.asarray(t_step, dtype=float)
         coef, h = self._coefficients()
         m = coef.shape[0]
-        flat = np.clip(tau.reshape(-1), 0.0, self.settings.step_duration)
+        flat = np.clip(t_step.reshape(-1), 0.0, self.settings.step_duration)
         k = np.minimum((flat / h).astype(int), m - 1)
         u = (flat / h - k)[:, None]
         c0, c1, c2, c3 = (coef[k, i] for i in range(4))
         q = c0 + u * (c1 + u * (c2 + u * c3))
         qd = (c1 + u * (2 * c2 + 3 * u * c3)) / h
         qdd = (2 * c2 + 6 * u * c3) / h ** 2
-        shape = tau.shape + (self.robot.n_joints,)
+        shape = t_step.shape + (self.robot.n_joints,)
         return q.reshape(shape), qd.reshape(shape), qdd.reshape(shape)
 
-    def half_step_dynamics(self, tau):
-        q, qd, qdd = self.half_step(tau)
+    def half_step_dynamics(self, t_step):
+        q, qd, qdd = self.half_step(t_step)
         n = self.robot.n_joints
-        tau_j, wrench = _inverse_dynamics_flat(self.robot, q.reshape(-1, n), qd.reshape(-1, n), qdd.reshape(-1, n))
-        shape = np.shape(tau)
-        return tau_j.reshape(shape + (n,)), wrench.reshape(shape + (6,))
+        tau, wrench = _inverse_dynamics_flat(self.robot, q.reshape(-1, n), qd.reshape(-1, n), qdd.reshape(-1, n))
+        shape = np.shape(t_step)
+        return tau.reshape(shape + (n,)), wrench.reshape(shape + (6,))
 
     def end_configuration(self):
         return self.q_end.copy()

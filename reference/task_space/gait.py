@@ -59,7 +59,7 @@ class TaskSpaceGait(ReferenceGait):
     """The planner's settings dataclass (its fields are saved with the gait)."""
     file_version: int = 1
 
-    def targets(self, tau) -> Targets:  # pragma: no cover - abstract
+    def targets(self, t_step) -> Targets:  # pragma: no cover - abstract
         raise NotImplementedError
 
     @property
@@ -77,16 +77,16 @@ class TaskSpaceGait(ReferenceGait):
     def _check_reach(self, parameters: str, count: int = 201):
         """InfeasibleGaitError when a knee would have to be straight (eq 1-45: cos Omega > -1), naming the
         leg, the instant and the planner ``parameters`` (text) that ask for it."""
-        tau = np.linspace(0.0, self.half_period, count)
-        cos = knee_cosine(self.robot, self.targets(tau))
+        t_step = np.linspace(0.0, self.half_period, count)
+        cos = knee_cosine(self.robot, self.targets(t_step))
         i, leg = np.unravel_index(np.argmin(cos), cos.shape)
         worst = float(cos[i, leg])
         if worst <= -1.0 + 1e-4:
             which = ("stance", "swing")[leg]
             raise InfeasibleGaitError(
-                f"the legs cannot reach: the {which} knee is straight (singular) at tau = {tau[i]:.3f} s with "
+                f"the legs cannot reach: the {which} knee is straight (singular) at t_step = {t_step[i]:.3f} s with "
                 f"{parameters} (eq 1-45 needs cos Omega > -1; it is {worst:.4f})",
-                [("knee_singularity", worst, -1.0, f"{which} leg at tau = {tau[i]:.3f} s")])
+                [("knee_singularity", worst, -1.0, f"{which} leg at t_step = {t_step[i]:.3f} s")])
 
     # ------------------------------------------------------------------ persistence
     def save(self, path) -> None:
@@ -153,8 +153,8 @@ class TaskSpaceGait(ReferenceGait):
         E = np.asarray(robot.leg_exchange, dtype=float)
         q, qd, _ = self._table
         violations = []
-        tau_check = np.linspace(0.0, self.half_period, 241)
-        torques = self.half_step_dynamics(tau_check)[0]
+        t_check = np.linspace(0.0, self.half_period, 241)
+        torques = self.half_step_dynamics(t_check)[0]
         names = robot.joint_names
         for label, values, low, high in (
                 ("joint_limit", q, robot.lower_limits, robot.upper_limits),
@@ -169,37 +169,37 @@ class TaskSpaceGait(ReferenceGait):
                     break
         return violations
 
-    def half_step(self, tau):
-        tau = check_array(tau, "tau")
-        return quintic_hermite(np.clip(tau, 0.0, self.half_period), self._knots, *self._table)
+    def half_step(self, t_step):
+        t_step = check_array(t_step, "t_step")
+        return quintic_hermite(np.clip(t_step, 0.0, self.half_period), self._knots, *self._table)
 
     def end_configuration(self):
         return self._table[0][-1].copy()
 
-    def rear_foot_share(self, tau) -> np.ndarray:
-        return self._dynamics(tau)[2]
+    def rear_foot_share(self, t_step) -> np.ndarray:
+        return self._dynamics(t_step)[2]
 
-    def rear_foot_reaction(self, tau):
+    def rear_foot_reaction(self, t_step):
         """The planned ground force on the rear foot (..., 3) [N] and its point of application (..., 3)
         [m], both in the stance frame R0 (zero outside the double support)."""
-        return self._dynamics(tau)[3:]
+        return self._dynamics(t_step)[3:]
 
-    def half_step_dynamics(self, tau):
-        return self._dynamics(tau)[:2]
+    def half_step_dynamics(self, t_step):
+        return self._dynamics(t_step)[:2]
 
     # ------------------------------------------------------------------ the turning stance foot
-    def stance_pitch(self, tau) -> np.ndarray:
+    def stance_pitch(self, t_step) -> np.ndarray:
         """(3, ...) stance-foot pitch about its heel, rate, acceleration [rad, rad/s, rad/s^2] (0: flat)."""
         if not self._stance_turns:
-            return np.zeros((3,) + np.shape(tau))
-        t = self.targets(np.atleast_1d(np.asarray(tau, dtype=float)).ravel())
-        return t.stance_pitch.reshape((3,) + np.shape(tau))
+            return np.zeros((3,) + np.shape(t_step))
+        t = self.targets(np.atleast_1d(np.asarray(t_step, dtype=float)).ravel())
+        return t.stance_pitch.reshape((3,) + np.shape(t_step))
 
-    def _stance_frame(self, tau):
+    def _stance_frame(self, t_step):
         """Pose (K, 4, 4) of R0 in the ground frame G of the flat footprint, and the base motion (K, 6),
-        (K, 6) of R0 [v; w], [a; wd] in R0 axes, for flattened tau."""
+        (K, 6) of R0 [v; w], [a; wd] in R0 axes, for flattened t_step."""
         geo = task_frames(self.robot)
-        th, thd, thdd = self.stance_pitch(np.ravel(tau))
+        th, thd, thdd = self.stance_pitch(np.ravel(t_step))
         K = th.shape[0]
         o = np.array([self._stance_pivot, 0.0, 0.0])
         R = np.zeros((K, 3, 3))
@@ -226,45 +226,45 @@ class TaskSpaceGait(ReferenceGait):
         acceleration = np.concatenate([to_R0(aG) - gravity, to_R0(wdG)], axis=1)  # gravity folded in (eq 2)
         return T, velocity, acceleration
 
-    def _dynamics(self, tau):
-        tau = check_array(tau, "tau")
+    def _dynamics(self, t_step):
+        t_step = check_array(t_step, "t_step")
         n, robot = self.robot.n_joints, self.robot
-        q, qd, qdd = (a.reshape(-1, n) for a in self.half_step(tau))
-        T, velocity, acceleration = self._stance_frame(tau)
+        q, qd, qdd = (a.reshape(-1, n) for a in self.half_step(t_step))
+        T, velocity, acceleration = self._stance_frame(t_step)
         motion = link_motion(robot, q, qd, qdd, velocity, acceleration, gravity=False)
         force, moment = link_wrenches(robot, motion)
         total_tau, wrench = backward_pass(robot, motion, force, moment)
         Td = self.double_support_duration
-        flat = np.ravel(tau)
+        flat = np.ravel(t_step)
         share = np.zeros(flat.shape)
         f_rear, point = np.zeros((flat.size, 3)), np.zeros((flat.size, 3))
         if Td > 0.0 and np.any(flat < Td):
             ramp = np.where(flat < Td, np.clip(1.0 - flat / Td, 0.0, 1.0), 0.0)  # the rear foot's, Remark 1-10
             force, moment, share, f_rear, point = share_with_rear_foot(robot, motion, wrench, ramp, force, moment, T)
             total_tau, wrench = backward_pass(robot, motion, force, moment)
-        shape = np.shape(tau)  # the full 6-D wrench, also for a planar robot (as the optimal gait's)
+        shape = np.shape(t_step)  # the full 6-D wrench, also for a planar robot (as the optimal gait's)
         return (total_tau.reshape(shape + (n,)), wrench.reshape(shape + wrench.shape[-1:]), share.reshape(shape),
                 f_rear.reshape(shape + (3,)), point.reshape(shape + (3,)))
 
-    def total_zmp(self, tau) -> np.ndarray:
+    def total_zmp(self, t_step) -> np.ndarray:
         """The multibody ZMP (..., 2) = (x, y) on the ground of G [m]: where the total ground reaction the
         planned motion needs (both feet together) has no horizontal moment (Cuevas eqs 8-9)."""
-        tau = check_array(tau, "tau")
+        t_step = check_array(t_step, "t_step")
         n = self.robot.n_joints
-        q, qd, qdd = (a.reshape(-1, n) for a in self.half_step(tau))
-        T, velocity, acceleration = self._stance_frame(tau)
+        q, qd, qdd = (a.reshape(-1, n) for a in self.half_step(t_step))
+        T, velocity, acceleration = self._stance_frame(t_step)
         _, wrench = _inverse_dynamics_flat(self.robot, q, qd, qdd, velocity, acceleration, gravity=False)
         p = zmp_on_ground(T, wrench)
-        return p.reshape(np.shape(tau) + (2,))
+        return p.reshape(np.shape(t_step) + (2,))
 
-    def contact_points(self, tau):
+    def contact_points(self, t_step):
         """Sole corners on the ground (|height| <= 1 um) at each half-step time: a list of (m, 2) arrays of
         (x, y) in G — the support polygon's vertices (eq 1-46)."""
-        tau = check_array(tau, "tau")
+        t_step = check_array(t_step, "t_step")
         robot = self.robot
         corners = np.c_[np.asarray(robot.sole_corners(), dtype=float), np.ones(4)]
-        q, _, _ = self.half_step(np.ravel(tau))
-        T, _, _ = self._stance_frame(tau)
+        q, _, _ = self.half_step(np.ravel(t_step))
+        T, _, _ = self._stance_frame(t_step)
         tips = forward_kinematics(robot, q)[:, -1] @ robot.swing_foot_frame
         out = []
         for Tk, tip in zip(T, tips):
@@ -290,8 +290,8 @@ class TaskSpaceGait(ReferenceGait):
         """As :meth:`ReferenceGait.root_pose`, with the stance foot turned about its heel on its footprint
         while it rotates flat (cases 3, 4)."""
         base = super().root_pose(t, q)
-        k, tau = self._split(t)
-        th = self.stance_pitch(np.ravel(tau))[0]
+        k, t_step = self.split(t)
+        th = self.stance_pitch(np.ravel(t_step))[0]
         if not np.any(th):
             return base
         flat_k, flat_base = np.ravel(k), base.reshape(-1, 4, 4)

@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 
 
-def quintic_hermite(tau, knots, Q, QD, QDD):
+def quintic_hermite(t, knots, Q, QD, QDD):
     """C2 quintic Hermite interpolation of (q, qd, qdd) tabulated at uniform ``knots`` [s]: q [rad],
-    qd [rad/s], qdd [rad/s^2] (each tau.shape + (n,)) at times ``tau`` [s], from the tables Q, QD, QDD
+    qd [rad/s], qdd [rad/s^2] (each t.shape + (n,)) at times ``t`` [s], from the tables Q, QD, QDD
     (len(knots), n). Each piece matches value, rate and acceleration at both of its knots."""
     h = knots[1] - knots[0]
-    flat = np.ravel(tau)
+    flat = np.ravel(t)
     i = np.clip(((flat - knots[0]) / h).astype(np.int64), 0, len(knots) - 2)
     s = ((flat - knots[i]) / h)[:, None]
     p0, v0, a0 = Q[i], QD[i] * h, QDD[i] * h * h
@@ -23,5 +23,5 @@ def quintic_hermite(tau, knots, Q, QD, QDD):
     q = c0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))))
     qd = (c1 + s * (2 * c2 + s * (3 * c3 + s * (4 * c4 + s * 5 * c5)))) / h
     qdd = (2 * c2 + s * (6 * c3 + s * (12 * c4 + s * 20 * c5))) / (h * h)
-    shape = np.shape(tau) + (Q.shape[1],)
+    shape = np.shape(t) + (Q.shape[1],)
     return q.reshape(shape), qd.reshape(shape), qdd.reshape(shape)

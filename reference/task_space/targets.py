@@ -106,16 +106,16 @@ def desired_poses(robot, targets: Targets):
                 torso_w=torso_w, tip_w=np.stack([w, wd]))
 
 
-def flat_foot_swing(gait, tau, x, z) -> np.ndarray:
+def flat_foot_swing(gait, t_step, x, z) -> np.ndarray:
     """Swing-ankle targets (3, ..., 3) of a flat-foot walk: on its footprint (-S, W, ankle height) in the
     double support, then (x(t, k), W, ankle height + z(t, k)) over the single support, t from its start;
     x, z callables giving the k-th derivative."""
-    tau = np.asarray(tau, dtype=float)
+    t_step = np.asarray(t_step, dtype=float)
     geo = leg_geometry(gait.robot)
     Td, Ts, S = gait.double_support_duration, gait.single_support_duration, gait.step_length
-    ankle = np.zeros((3,) + tau.shape + (3,))
-    swing = tau >= Td
-    t = np.clip(tau - Td, 0.0, Ts)
+    ankle = np.zeros((3,) + t_step.shape + (3,))
+    swing = t_step >= Td
+    t = np.clip(t_step - Td, 0.0, Ts)
     for k in range(3):
         ankle[k, ..., 0] = np.where(swing, x(t, k), -S if k == 0 else 0.0)
         ankle[k, ..., 2] = np.where(swing, z(t, k), 0.0)

@@ -209,11 +209,11 @@ def _in_ground(robot, p, point=True):
 
 def test_joint_motion_reproduces_the_targets_by_forward_kinematics(dany):
     robot = dany.robot
-    tau = dany._knots[::37]
-    q, qd, _ = dany.half_step(tau)
+    t_step = dany._knots[::37]
+    q, qd, _ = dany.half_step(t_step)
     F = forward_kinematics(robot, q)
     centre, _ = hip_centre_pose(robot, F)
-    want = dany.targets(tau)
+    want = dany.targets(t_step)
     assert np.abs(_in_ground(robot, centre) - want.hip[0]).max() <= 1e-9
     assert np.abs(_in_ground(robot, F[:, -1, :3, 3]) - want.ankle[0]).max() <= 1e-9
     # the swing ankle's velocity at landing from the joint rates (kinematics differenced along qd): zero
@@ -262,14 +262,14 @@ def test_an_unreachable_step_is_infeasible():
 
 # ---------------------------------------------------------------------------- ZMP, eqs 8-14
 def test_multibody_zmp_agrees_with_the_wrench_zmp_in_single_support(dany):
-    tau = np.linspace(dany.double_support_duration + 0.01, dany.half_period - 0.01, 15)
-    mine = zmp_in_ground(dany, tau)
-    wrench = dany.zmp_in_sole(tau)  # (0, y outward, z forward) in R0, from the planned ground wrench
+    t_step = np.linspace(dany.double_support_duration + 0.01, dany.half_period - 0.01, 15)
+    mine = zmp_in_ground(dany, t_step)
+    wrench = dany.zmp_in_sole(t_step)  # (0, y outward, z forward) in R0, from the planned ground wrench
     o = forward_kinematics(dany.robot, np.zeros(dany.robot.n_joints))[1, :3, 3]
     assert np.allclose(mine[:, 0], wrench[:, 2] - o[2], atol=1e-9)
     assert np.allclose(mine[:, 1], -(wrench[:, 1] - o[1]), atol=1e-9)
-    tau = np.linspace(0.0, dany.half_period, 13)
-    assert np.allclose(zmp_in_ground(dany, tau), dany.total_zmp(tau), atol=1e-9)  # both feet together
+    t_step = np.linspace(0.0, dany.half_period, 13)
+    assert np.allclose(zmp_in_ground(dany, t_step), dany.total_zmp(t_step), atol=1e-9)  # both feet together
 
 
 def test_zmp_criterion_passes_the_default_and_fails_a_hurried_walk(dany):

@@ -108,9 +108,9 @@ def test_pattern_3_keeps_the_zmp_inside_at_the_start_of_double_support_where_pat
     two = zmp_check(plan("planar7", H=s.H, step_length=s.step_length, single_support=s.single_support,
                          double_support=s.double_support, pattern=2, check_limits=False))
     three = compensated.check
-    start = two.tau < 0.25 * s.double_support
+    start = two.t_step < 0.25 * s.double_support
     assert two.margin[start].min() < -0.05
-    assert three.margin[three.tau < 0.25 * s.double_support].min() > 0.0
+    assert three.margin[three.t_step < 0.25 * s.double_support].min() > 0.0
 
 
 def test_compensation_says_when_it_cannot_converge():

@@ -26,11 +26,11 @@ def _in_G(robot, points_R0):
 
 def test_inverse_kinematics_puts_hip_and_swing_ankle_on_their_targets(gait):
     robot = gait.robot
-    tau = np.linspace(0.0, gait.half_period, 157)
-    q, _, _ = gait.half_step(tau)
+    t_step = np.linspace(0.0, gait.half_period, 157)
+    q, _, _ = gait.half_step(t_step)
     frames = forward_kinematics(robot, q)
     centre, R_torso = hip_centre_pose(robot, frames)
-    targets = gait.targets(tau)
+    targets = gait.targets(t_step)
     hip_err = np.abs(_in_G(robot, centre) - targets.hip[0])
     ankle_err = np.abs(_in_G(robot, frames[:, -1, :3, 3]) - targets.ankle[0])
     if robot.planar:  # the planar robot's lateral positions are fixed by its build
@@ -45,15 +45,15 @@ def test_inverse_kinematics_puts_hip_and_swing_ankle_on_their_targets(gait):
 
 
 def test_joint_rates_and_accelerations_are_the_derivatives_of_the_positions(gait):
-    tau = np.linspace(0.013, gait.half_period - 0.013, 61)
+    t_step = np.linspace(0.013, gait.half_period - 0.013, 61)
     h = 1e-5
-    q_p, qd_p, _ = gait.half_step(tau + h)
-    q_m, qd_m, _ = gait.half_step(tau - h)
-    _, qd, qdd = gait.half_step(tau)
+    q_p, qd_p, _ = gait.half_step(t_step + h)
+    q_m, qd_m, _ = gait.half_step(t_step - h)
+    _, qd, qdd = gait.half_step(t_step)
     scale = max(np.abs(qd).max(), 1.0)
     assert np.abs((q_p - q_m) / (2 * h) - qd).max() < 1e-6 * scale
     assert np.abs((qd_p - qd_m) / (2 * h) - qdd).max() < 1e-4 * max(np.abs(qdd).max(), 1.0)
-    # the knots themselves: rates from J^-1 xd, not from the interpolant (compare with IK at tau +- h)
+    # the knots themselves: rates from J^-1 xd, not from the interpolant (compare with IK at t_step +- h)
     knots = gait._knots[[5, 100, 300]]
     qk = gait._table[0][[5, 100, 300]]
     from reference.task_space import solve_inverse_kinematics
@@ -71,19 +71,37 @@ def test_the_gait_is_cyclic_and_c2_across_the_leg_exchange(gait):
     assert np.abs(qddT - E @ qdd0).max() < 1e-6 * max(np.abs(qdd0).max(), 1.0)
 
 
+def test_split_counts_half_steps_and_to_physical_exchanges_the_legs(gait):
+    """split: t = k T + t_step with 0 <= t_step < T, a time within 1 ns below a switch belonging to the next
+    half step; to_physical: E on the odd (left-stance) half steps only; the transition aliases agree."""
+    T, E = gait.half_period, np.asarray(gait.robot.leg_exchange)
+    t = np.array([0.0, 0.3 * T, T - 1e-10, T, 2.5 * T, 7 * T - 2e-10, -0.25 * T])
+    k, t_step = gait.split(t)
+    assert k.tolist() == [0, 0, 1, 1, 2, 7, -1] and k.dtype == np.int64
+    assert np.all((t_step >= 0.0) & (t_step < T))
+    assert np.allclose(k * T + t_step, t, rtol=0.0, atol=1e-9)
+    q = gait.half_step(t_step)[0]
+    (physical,) = gait.to_physical(k % 2, q)
+    assert np.array_equal(physical[k % 2 == 0], q[k % 2 == 0])
+    assert np.array_equal(physical[k % 2 == 1], q[k % 2 == 1] @ E.T)
+    assert np.array_equal(gait.sample(t)[0], physical)
+    assert all(np.array_equal(a, b) for a, b in zip(gait._split(t), (k, t_step)))
+    assert np.array_equal(gait._to_physical(k % 2, q)[0], physical)
+
+
 def test_double_support_split_sums_to_the_total_and_matches_the_jacobian(gait):
     """Torques with the rear foot's planned reaction f_r at p_r equal the single-contact torques minus
     J_r^T [f_r; (p_r - tip) x f_r] (the swing foot's Jacobian, reference.dynamics.floating): the split is
     a consistent two-contact solution. The shares follow the linear ramp of Remark 1-10 where the
     CoPs allow and move between 1 and 0 across the double support."""
     robot = gait.robot
-    tau = np.linspace(0.0, gait.double_support_duration, 40, endpoint=False)
-    q, qd, qdd = gait.half_step(tau)
+    t_step = np.linspace(0.0, gait.double_support_duration, 40, endpoint=False)
+    q, qd, qdd = gait.half_step(t_step)
     from reference.dynamics import inverse_dynamics
 
     tau_single, wrench_single = inverse_dynamics(robot, q, qd, qdd)
-    torques, wrench = gait.half_step_dynamics(tau)
-    f_rear, point = gait.rear_foot_reaction(tau)
+    torques, wrench = gait.half_step_dynamics(t_step)
+    f_rear, point = gait.rear_foot_reaction(t_step)
     J = swing_foot_jacobian(robot, q, frame="sole")[:, :, 6:]  # (K, 6, n): [v_tip; w] by qd
     tip = (forward_kinematics(robot, q)[:, -1] @ robot.swing_foot_frame)[:, :3, 3]
     w_tip = np.concatenate([f_rear, np.cross(point - tip, f_rear)], axis=1)
@@ -93,7 +111,7 @@ def test_double_support_split_sums_to_the_total_and_matches_the_jacobian(gait):
     total = wrench_single if wrench_single.shape[-1] == 6 else None
     if total is not None:
         assert np.abs(wrench[:, :3] + f_rear - total[:, :3]).max() < 1e-9 * np.abs(total[:, 0]).max()
-    share = gait.rear_foot_share(tau)
+    share = gait.rear_foot_share(t_step)
     assert share[0] == pytest.approx(1.0, abs=1e-9) and share[-1] < 0.2
     assert np.all(np.diff(share) <= 1e-12)
     # the rear force is that share of the total, on the ground (x0 = 0 for flat feet)
@@ -215,19 +233,19 @@ def test_double_support_cops_stay_on_their_contacts_where_the_zmp_allows(kwargs)
     from reference.lipm.compensation import zmp_check
 
     gait = plan("planar7", H=0.84, single_support=0.8, double_support=0.2, check_limits=False, **kwargs)
-    tau = np.linspace(0.0, gait.double_support_duration, 60, endpoint=False)
+    t_step = np.linspace(0.0, gait.double_support_duration, 60, endpoint=False)
     check = zmp_check(gait, count=4000)
-    T, _, _ = gait._stance_frame(tau)
-    wrench = gait.ground_wrench(tau)
-    f_rear, p_rear = gait.rear_foot_reaction(tau)
+    T, _, _ = gait._stance_frame(t_step)
+    wrench = gait.ground_wrench(t_step)
+    f_rear, p_rear = gait.rear_foot_reaction(t_step)
     from reference.task_space.load_split import zmp_on_ground
     stance_cop = zmp_on_ground(T, wrench)
     rear_cop = np.einsum("kab,kb->ka", T[:, :3, :3], p_rear) + T[:, :3, 3]
-    contacts = gait.contact_points(tau)
-    margin = np.interp(tau, check.tau, check.margin)
-    share = gait.rear_foot_share(tau)
+    contacts = gait.contact_points(t_step)
+    margin = np.interp(t_step, check.t_step, check.margin)
+    share = gait.rear_foot_share(t_step)
     checked = 0
-    for i in range(len(tau)):
+    for i in range(len(t_step)):
         if margin[i] < 0.01:  # the ZMP (nearly) outside the polygon: nothing to ask of the split
             continue
         stance_pts, rear_pts = _split_contacts(gait, T[i], contacts[i])
