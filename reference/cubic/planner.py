@@ -50,6 +50,7 @@ import numpy as np
 
 from ..errors import InfeasibleGaitError
 from ..kinematics import KinematicsError, crouch
+from ..lipm.cog import cog_trajectory, rho_for_double_support
 from ..sway import lateral_sway
 from ..task_space import Targets, TaskSpaceGait, flat_foot_swing, leg_geometry
 from ..validation import resolve_robot
@@ -129,8 +130,6 @@ def _defaults(H, S, Ts, Td, x_e, v_e, v_z, clearance):
 def _lipm_defaults(H, S, Ts, Td, v_z, clearance):
     """:func:`_defaults` with x_e, v_e from the LIPM planner's CoG for the same H, S, T_s, T_d (method 2,
     rho from eq 1-16): the half travel S_s and the end speed of its single support."""
-    from ..lipm.cog import cog_trajectory, rho_for_double_support
-
     cog = cog_trajectory(H, S, rho_for_double_support(H, Ts, Td), Ts, 2)
     return _defaults(H=H, S=S, Ts=Ts, Td=Td, x_e=cog.Ss, v_e=float(cog.ssp(Ts)[1]), v_z=v_z, clearance=clearance)
 

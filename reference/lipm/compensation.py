@@ -29,6 +29,7 @@ from scipy.spatial import ConvexHull
 from ..dynamics.contact import signed_distance_to_polygon
 from ..errors import InfeasibleGaitError
 from ..validation import resolve_robot
+from .planner import plan
 
 
 @dataclass(frozen=True)
@@ -100,8 +101,6 @@ def compensate(robot="planar7", H: float = 0.88, double_support: float = 0.125, 
     Raises:
         InfeasibleGaitError: no compensated set within ``max_iter`` iterations (the last violation named).
     """
-    from .planner import plan
-
     robot = resolve_robot(robot)
     if not (isinstance(max_iter, int) and max_iter >= 1):
         raise ValueError(f"max_iter must be a positive integer, got {max_iter!r}")

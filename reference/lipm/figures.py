@@ -20,9 +20,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..kinematics import center_of_mass
 from ..plotting import pyplot, save_figure, stick_diagram
+from ..task_space.frames import task_frames
 from .cog import cog_trajectory, rho_for_double_support
+from .compensation import compensate
 from .foot import swing_ankle_case_1, swing_ankle_case_2
+from .planner import plan
 
 H, S, TS, TD = 0.88, 0.5, 0.5, 0.125
 
@@ -62,8 +66,6 @@ limits in some cases, which the figures do not need)."""
 
 
 def figure_sticks(out: Path) -> list:
-    from .planner import plan
-
     cases = [("fig_1_8_stick_case_1.png", dict(pattern=1, foot_case=1), "case 1 (flat, no impact)"),
              ("fig_1_9_stick_case_2.png", dict(pattern=1, foot_case=2), "case 2 (flat, landing impact)")]
     for angle in (12, 30):
@@ -81,9 +83,6 @@ def figure_sticks(out: Path) -> list:
 
 def _zmp_cog_world(gait, t):
     """World x [m] of the multibody ZMP, the CoM and the support polygon's ends at times t."""
-    from ..kinematics import center_of_mass
-    from ..task_space.frames import task_frames
-
     k, t_step = gait.split(t)
     zmp_G = gait.total_zmp(t_step)[:, 0]
     origin = np.r_[task_frames(gait.robot).G_origin_in_R0, 1.0]
@@ -99,9 +98,6 @@ def _zmp_cog_world(gait, t):
 
 def figure_compensation(out: Path) -> list:
     plt = pyplot()
-    from .compensation import compensate
-    from .planner import plan
-
     result = compensate("planar7", H=0.88, double_support=0.125, single_support=0.5, step_length=0.5,
                         pattern=3, verbose=False)
     first = next(row for row in result.history if row[1] is not None)

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InfeasibleGaitError
+from . import optimize_gait
 from .solver import SolverSettings
 
 
@@ -37,8 +38,6 @@ def _binding(report, top=4):
 
 
 def _solve(robot_name, step_duration, speed, initial, solver):
-    from . import optimize_gait
-
     try:
         gait = optimize_gait(robot_name, step_duration, speed=float(speed), initial=initial, solver=solver,
                              restarts=2)

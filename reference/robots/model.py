@@ -25,6 +25,7 @@ import numpy as np
 
 from ..spatial import (box_inertia, cylinder_inertia, homogeneous, inverse_transform, kk_transform,
                        rot_x, rot_y)
+from .urdf import robot_to_urdf
 
 GRAVITY = 9.81
 """Gravitational acceleration [m/s^2] used by every robot."""
@@ -237,8 +238,6 @@ class Robot:
     def urdf(self, planar_rig: bool = False) -> str:
         """The URDF XML text generated from this description (the file PyBullet loads); ``planar_rig``
         adds the sagittal-plane rig of :func:`reference.robots.urdf.robot_to_urdf`."""
-        from .urdf import robot_to_urdf
-
         return robot_to_urdf(self, planar_rig)
 
     def forward_kinematics(self, q):
