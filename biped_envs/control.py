@@ -31,12 +31,8 @@ from .gait_tables import gait_table
 
 
 def stance_ankle_joints(robot) -> tuple:
-    """The ankle joints (indices) of the right and of the left leg: the joints between each foot and its
-    knee, from the chain's structure (joint 1.. up from the right foot, the mirror down to the left)."""
-    knees = [i for i, name in enumerate(robot.joint_names) if "knee" in name]
-    if len(knees) != 2:
-        raise ValueError(f"robot {robot.name} must have two knee joints, has {len(knees)}")
-    return tuple(range(knees[0])), tuple(range(knees[1] + 1, robot.n_joints))
+    """The ankle joints (indices) of the right and of the left leg (their roles in the description)."""
+    return robot.ankle_joints(0), robot.ankle_joints(1)
 
 
 class GainSchedule:
@@ -96,7 +92,7 @@ class GainSchedule:
 
     def rows(self, times) -> np.ndarray:
         """Row of the table in force at each reference time [s]: the latest row of the same half step."""
-        k, t_step = self.gait._split(times)
+        k, t_step = self.gait.split(times)
         count = self.rows_per_half_step
         row = np.minimum((t_step / self.gait.half_period * count).astype(np.int64), count - 1)
         return np.where(k % 2 == 1, count + row, row)

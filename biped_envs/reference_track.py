@@ -55,12 +55,12 @@ class ReferenceTrack:
     def torques(self, times) -> np.ndarray:
         """Planned torques (k, n) [N m] at times (k,), physical joint order, from the half-step table."""
         gait = self.gait
-        k, t_step = gait._split(times)
+        k, t_step = gait.split(times)
         x = t_step / gait.half_period * (len(self._grid) - 1)
         i = np.minimum(x.astype(np.int64), len(self._grid) - 2)
         a = (x - i)[:, None]
         stance = (1.0 - a) * self._torque_table[i] + a * self._torque_table[i + 1]
-        return gait._to_physical(k % 2, stance)[0]
+        return gait.to_physical(k % 2, stance)[0]
 
     def extra(self, name: str, tick: int, count: int = 1):
         """The extra quantity ``name`` at ticks tick .. tick + count - 1."""

@@ -62,7 +62,7 @@ class ResetSampler:
         # turning about its heel turns the root), within the half step of t0: backwards when t0 + eps
         # would be in the next one
         eps = 1e-6
-        k = gait._split(np.array([t0, t0 + eps]))[0]
+        k = gait.split(np.array([t0, t0 + eps]))[0]
         if k[1] != k[0]:
             eps = -eps
         poses = gait.root_pose(np.array([t0, t0 + eps]), np.stack([q, q + eps * qd]))
@@ -75,7 +75,7 @@ class ResetSampler:
         none."""
         noise, robot = self.config.noise_scale, self.robot
         leg = int(self.gait.stance_leg(np.array(t0)))
-        _, t_step = self.gait._split(np.array([t0]))
+        _, t_step = self.gait.split(np.array([t0]))
         # at the very start of a half step (and in a finite double support) the swing sole is on the
         # ground by construction: no draw is rejected there
         swing_on_ground = bool(t_step[0] < 1e-9 or self.gait.in_double_support(np.array([t0]))[0])

@@ -104,10 +104,6 @@ class ReferenceGait(ABC):
         t_step = np.where(wrap, 0.0, t_step)
         return k.astype(np.int64), t_step
 
-    def _split(self, t):
-        """Transition alias of :meth:`split`, until biped_envs calls it (issue 13)."""
-        return self.split(t)
-
     def stance_leg(self, t) -> np.ndarray:
         """RIGHT (0) or LEFT (1) for each time."""
         k, _ = self.split(t)
@@ -130,10 +126,6 @@ class ReferenceGait(ABC):
         E = np.asarray(self.robot.leg_exchange)
         left = (np.asarray(leg) == LEFT)[..., None]
         return tuple(np.where(left, a @ E.T, a) for a in arrays)
-
-    def _to_physical(self, leg, *arrays):
-        """Transition alias of :meth:`to_physical`, until biped_envs calls it (issue 13)."""
-        return self.to_physical(leg, *arrays)
 
     def sample(self, t):
         """q [rad], qd [rad/s], qdd [rad/s^2] at times t, shape t.shape + (n,), physical joint order."""

@@ -173,11 +173,9 @@ def crouch(robot, knee: float, legs: str = "both") -> np.ndarray:
     robot = resolve_robot(robot)
     n, half = robot.n_joints, robot.n_joints // 2
     stance = np.zeros(n)
-    for i, name in enumerate(robot.joint_names[:half]):
-        if "knee" in name:
-            stance[i] = -knee  # stance-chain flexion is negative
-        elif name.endswith("ankle_pitch") or name == "r_ankle" or name.endswith("hip_pitch") or name == "r_hip":
-            stance[i] = knee / 2
+    stance[robot.joint_index("knee")] = -knee  # stance-chain flexion is negative
+    stance[robot.joint_index("ankle_pitch")] = knee / 2
+    stance[robot.joint_index("hip_pitch")] = knee / 2
     swing = np.zeros(n)
     swing[half:] = (np.asarray(robot.leg_exchange) @ stance)[half:]
     if legs not in ("both", "stance", "swing"):

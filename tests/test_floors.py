@@ -66,12 +66,6 @@ TaskSpaceGait); 6 the planners; 7 figures, command lines, sweeps and the package
 module or a package (then all of it, unless a longer entry names a part); ``reference`` itself names
 only ``reference/__init__.py``."""
 
-TRANSITION_IMPORTS = {
-    ("reference.robots.model", "Robot.forward_kinematics", "reference.kinematics", ("forward_kinematics",)):
-        "an alias kept until biped_envs calls reference.kinematics.forward_kinematics (issue 13)",
-}
-"""Upward imports allowed for a transition, with why: (importer, the function that imports, imported module,
-names imported). Each must still exist: remove it with the code it allows."""
 
 
 def module_files(root: Path, package: str = "reference") -> dict:
@@ -218,15 +212,8 @@ def test_every_reference_module_has_a_layer():
 
 
 def _reference_graph() -> dict:
-    """The import graph of reference without the transition imports."""
-    return import_graph(allowed=set(TRANSITION_IMPORTS))
-
-
-def test_every_transition_import_still_exists():
-    modules = module_files(ROOT)
-    found = {(importer, scope, target, names) for importer in {a[0] for a in TRANSITION_IMPORTS}
-             for target, names, scope in import_statements(importer, modules[importer], modules)}
-    assert set(TRANSITION_IMPORTS) - found == set()
+    """The import graph of reference."""
+    return import_graph()
 
 
 def test_no_reference_module_imports_from_a_higher_layer():

@@ -19,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .planner import PAPER_TABLE, plan
 from ..plotting import pyplot, save_figure
 from ..task_space import pitch_joint
+from .planner import PAPER_TABLE, plan
 from .stability import ankle_torque_series, support_interval, zmp_in_ground
 from .trajectories import Piecewise, hip_forward, hip_height, swing_forward, swing_height
 
@@ -55,8 +55,10 @@ def _cycle_figure(gait, out: Path) -> Path:
     t = np.linspace(0.0, gait.period, 1200, endpoint=False)
     q, qd, _ = gait.sample(t)
     fig, ax = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
-    for j, name in enumerate(gait.robot.joint_names[: gait.robot.n_joints // 2]):
-        if "roll" in name or "yaw" in name:
+    robot = gait.robot
+    for j in robot.leg_joints(0):
+        name = robot.joint_names[j]
+        if robot.joints[j].role.endswith(("_roll", "_yaw")):
             continue
         ax[0].plot(t, q[:, j], label=name)
         ax[1].plot(t, qd[:, j], label=name)

@@ -54,8 +54,14 @@ from ..lipm.cog import cog_trajectory, rho_for_double_support
 from ..sway import lateral_sway
 from ..task_space import Targets, TaskSpaceGait, flat_foot_swing, leg_geometry
 from ..validation import resolve_robot
-from .trajectories import (hip_forward, smooth_via, step_hip_forward, step_hip_height, step_swing_forward,
-                           step_swing_height)
+from .trajectories import (
+    hip_forward,
+    smooth_via,
+    step_hip_forward,
+    step_hip_height,
+    step_swing_forward,
+    step_swing_height,
+)
 
 MIN_CLOSURE = 1e-3
 """The shortest time [s] left after T_p for the hip's quintic closure to the next step (one grid step)."""

@@ -18,8 +18,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..errors import InfeasibleGaitError
-from ..robots.model import GRAVITY
 from ..kinematics import forward_kinematics
+from ..robots.model import GRAVITY
 from ..task_space import leg_geometry, pitch_joint
 from ..validation import resolve_robot
 from .planner import CubicGait, CubicSettings, default_settings, scaled_in_time

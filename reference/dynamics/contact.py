@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..validation import check_array, resolve_robot
 from ..chain import chain_arrays
+from ..validation import check_array, resolve_robot
 from .newton_euler import _prepare, link_motion, link_wrenches
 
 

@@ -7,9 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..chain import chain_arrays
 from ..kinematics import forward_kinematics
 from ..validation import check_configuration, resolve_robot
-from ..chain import chain_arrays
 from .newton_euler import generalized_forces
 
 

@@ -21,9 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..validation import check_array, resolve_robot
 from ..chain import chain_arrays
-
+from ..validation import check_array, resolve_robot
 
 # Internally every vector is stored component-first and link-major, (3, N, B), and every rotation
 # (3, 3, N, B): each arithmetic step is one numpy operation on a contiguous (N, B) slab, and the sums

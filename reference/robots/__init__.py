@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-from .model import GRAVITY, Joint, Link, MassElement, Robot, Shape
+from .model import GRAVITY, JOINT_ROLES, LEFT_LEG, RIGHT_LEG, Joint, Link, MassElement, Robot, Shape
 
 ROBOT_NAMES = ("spejbl", "planar7", "dany_walker")
 """Names accepted by :func:`get_robot`."""
@@ -35,4 +35,4 @@ def _build(name: str) -> Robot:
     return build()
 
 
-__all__ = ["GRAVITY", "Joint", "Link", "MassElement", "Robot", "Shape", "ROBOT_NAMES", "get_robot"]
+__all__ = ["GRAVITY", "JOINT_ROLES", "LEFT_LEG", "RIGHT_LEG", "Joint", "Link", "MassElement", "Robot", "Shape", "ROBOT_NAMES", "get_robot"]

@@ -66,14 +66,15 @@ def build(p: DanyWalkerParameters | None = None):
     d1, d3, d4, w = p.ankle_height, p.shin_length, p.thigh_length, p.hip_spacing
     h = np.pi / 2
 
-    def j(name, alpha, d, th, r, rng=(0.0, 0.0)):
-        return Joint(name, alpha, d, th, r, rng[0], rng[1], p.velocity_limit, p.torque_limit)
+    def j(name, alpha, d, th, r, rng=(0.0, 0.0), role=""):
+        # the right leg's joints carry their limits and their role; build_robot mirrors both
+        return Joint(name, alpha, d, th, r, rng[0], rng[1], p.velocity_limit, p.torque_limit, role=role)
 
-    joints = [j("r_ankle_roll", 0.0, d1, 0.0, r1, p.ankle_roll_range),
-              j("r_ankle_pitch", h, 0.0, 0.0, 0.0, p.ankle_pitch_range),
-              j("r_knee", 0.0, d3, 0.0, 0.0, p.knee_range),
-              j("r_hip_pitch", 0.0, d4, 0.0, 0.0, p.hip_pitch_range),
-              j("r_hip_roll", -h, 0.0, -h, 0.0, p.hip_roll_range),
+    joints = [j("r_ankle_roll", 0.0, d1, 0.0, r1, p.ankle_roll_range, "ankle_roll"),
+              j("r_ankle_pitch", h, 0.0, 0.0, 0.0, p.ankle_pitch_range, "ankle_pitch"),
+              j("r_knee", 0.0, d3, 0.0, 0.0, p.knee_range, "knee"),
+              j("r_hip_pitch", 0.0, d4, 0.0, 0.0, p.hip_pitch_range, "hip_pitch"),
+              j("r_hip_roll", -h, 0.0, -h, 0.0, p.hip_roll_range, "hip_roll"),
               j("l_hip_roll", 0.0, w, -h, 0.0),
               j("l_hip_pitch", -h, 0.0, 0.0, 0.0),
               j("l_knee", 0.0, d4, 0.0, 0.0),

@@ -23,12 +23,17 @@ from typing import Any
 
 import numpy as np
 
-from ..spatial import (box_inertia, cylinder_inertia, homogeneous, inverse_transform, kk_transform,
-                       rot_x, rot_y)
+from ..spatial import box_inertia, cylinder_inertia, homogeneous, inverse_transform, kk_transform, rot_x, rot_y
 from .urdf import robot_to_urdf
 
 GRAVITY = 9.81
 """Gravitational acceleration [m/s^2] used by every robot."""
+
+JOINT_ROLES = ("ankle_roll", "ankle_pitch", "knee", "hip_pitch", "hip_roll", "hip_yaw")
+"""What a joint does in its leg. Pitch joints turn about the lateral axis (a planar robot has only
+those); the planners and the envs find joints by role, never by name."""
+REQUIRED_ROLES = ("ankle_pitch", "knee", "hip_pitch")
+RIGHT_LEG, LEFT_LEG = 0, 1
 
 
 def _frozen(a) -> np.ndarray:
@@ -65,6 +70,9 @@ class Joint:
     """Tree parameter: rotation about z_{j-1} before alpha [rad] (0 in Table 1)."""
     b: float = 0.0
     """Tree parameter: distance along z_{j-1} before alpha [m] (0 in Table 1)."""
+    role: str = ""
+    """One of :data:`JOINT_ROLES`; authored for the right leg, mirrored onto the left by
+    :func:`build_robot`."""
 
     def transform(self, q):
         """T_{j-1, j}(q), shape q.shape + (4, 4)."""
@@ -230,6 +238,31 @@ class Robot:
         L, W = self.foot_length, self.foot_width
         return _frozen([[0.0, W / 2, 0.0], [0.0, W / 2, -L], [0.0, -W / 2, -L], [0.0, -W / 2, 0.0]])
 
+    # ----------------------------------------------------------------- legs
+    def leg_joints(self, leg: int) -> tuple:
+        """Indices of the joints of the right (0) or left (1) leg, in chain order: the right leg's run up
+        from the stance foot (ankle first), the left leg's down to the swing foot (hip first)."""
+        half = self.n_joints // 2
+        if leg not in (RIGHT_LEG, LEFT_LEG):
+            raise ValueError(f"leg must be {RIGHT_LEG} (right) or {LEFT_LEG} (left), got {leg!r}")
+        return tuple(range(half)) if leg == RIGHT_LEG else tuple(range(half, self.n_joints))
+
+    def joint_index(self, role: str, leg: int = RIGHT_LEG) -> int:
+        """Index of the joint of ``role`` (:data:`JOINT_ROLES`) in ``leg``; ValueError if it has none."""
+        for i in self.leg_joints(leg):
+            if self.joints[i].role == role:
+                return i
+        raise ValueError(f"robot {self.name} has no {role!r} joint in its {('right', 'left')[leg]} leg "
+                         f"(its roles: {[self.joints[i].role for i in self.leg_joints(leg)]})")
+
+    def has_role(self, role: str) -> bool:
+        return any(j.role == role for j in self.joints)
+
+    def ankle_joints(self, leg: int) -> tuple:
+        """The ankle joints (roll and pitch, as the robot has them) of ``leg``: the joints between the foot
+        and the knee."""
+        return tuple(i for i in self.leg_joints(leg) if self.joints[i].role.startswith("ankle_"))
+
     def mirror_link(self, j: int) -> int:
         """The link that is link j's mirror image (link 0 <-> link n)."""
         return self.n_links - 1 - j
@@ -239,15 +272,6 @@ class Robot:
         """The URDF XML text generated from this description (the file PyBullet loads); ``planar_rig``
         adds the sagittal-plane rig of :func:`reference.robots.urdf.robot_to_urdf`."""
         return robot_to_urdf(self, planar_rig)
-
-    def forward_kinematics(self, q):
-        """Transition alias of ``reference.kinematics.forward_kinematics(robot, q)`` (link frames in R0,
-        (..., n+1, 4, 4)), kept only until biped_envs calls that function itself (issue 13). New code
-        must not use it: the data layer calls no algorithm."""
-        # the one upward import of the layers, allowed by name in tests/test_floors.py until then
-        from ..kinematics import forward_kinematics
-
-        return forward_kinematics(self, q)
 
     def zero_configuration(self) -> np.ndarray:
         return np.zeros(self.n_joints)
@@ -328,8 +352,15 @@ def build_robot(*, name, source, parameters, joints_right, exchange_signs, link_
         k, s, src = n - 1 - i, signs[i], joints_right[i]
         lo, hi = (float(v) + 0.0 for v in sorted((s * src.lower, s * src.upper)))
         jk = joints[k]
+        if jk.role not in ("", src.role):
+            raise ValueError(f"joint {jk.name} has role {jk.role!r}, its mirror {src.name} {src.role!r}")
         joints[k] = Joint(jk.name, jk.alpha, jk.d, jk.theta_offset, jk.r, lo, hi, src.velocity,
-                          src.effort, jk.gamma, jk.b)
+                          src.effort, jk.gamma, jk.b, src.role)
+    roles = [j.role for j in joints[:n // 2]]
+    if any(r not in JOINT_ROLES for r in roles) or len(set(roles)) != len(roles) \
+            or any(r not in roles for r in REQUIRED_ROLES):
+        raise ValueError(f"the right leg's joint roles must be distinct entries of {JOINT_ROLES} including "
+                         f"{REQUIRED_ROLES}, got {roles}")
 
     frames0 = chain_transforms_zero(joints)  # T_{0, j}(0), j = 0..n
     T_end = frames0[-1] @ swing_foot_frame

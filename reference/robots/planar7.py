@@ -82,14 +82,14 @@ def build(p: Planar7Parameters | None = None):
     Q, ha, l7a, w = p.segment_length, p.ankle_height, p.toe_to_ankle, p.leg_spacing
     h = np.pi / 2
 
-    def j(name, alpha, d, th, r, rng, effort, b=0.0):
-        return Joint(name, alpha, d, th, r, rng[0], rng[1], p.velocity_limit, effort, 0.0, b)
+    def j(name, alpha, d, th, r, rng, effort, b=0.0, role=""):
+        return Joint(name, alpha, d, th, r, rng[0], rng[1], p.velocity_limit, effort, 0.0, b, role)
 
     joints = [
         # Joint 1 uses the Khalil–Kleinfinger tree parameter b to reach the ankle from the toe.
-        j("r_ankle", h, ha, 0.0, 0.0, p.ankle_range, p.ankle_torque, b=-l7a),
-        j("r_knee", 0.0, Q, 0.0, 0.0, p.knee_range, p.knee_torque),
-        j("r_hip", 0.0, Q, 0.0, 0.0, p.hip_range, p.hip_torque),
+        j("r_ankle", h, ha, 0.0, 0.0, p.ankle_range, p.ankle_torque, b=-l7a, role="ankle_pitch"),
+        j("r_knee", 0.0, Q, 0.0, 0.0, p.knee_range, p.knee_torque, role="knee"),
+        j("r_hip", 0.0, Q, 0.0, 0.0, p.hip_range, p.hip_torque, role="hip_pitch"),
         j("l_hip", 0.0, 0.0, np.pi, w, (0, 0), p.hip_torque),
         j("l_knee", 0.0, Q, 0.0, 0.0, (0, 0), p.knee_torque),
         j("l_ankle", 0.0, Q, 0.0, 0.0, (0, 0), p.ankle_torque),

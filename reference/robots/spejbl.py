@@ -85,23 +85,24 @@ def build(p: SpejblParameters | None = None):
     r1, d1, d3, d4, r4, d7 = -p.toe_to_ankle, p.ankle_height, p.shin_length, p.thigh_length, p.knee_offset, p.hip_spacing
     h = HALF_PI
 
-    def lim(rng, name):
-        return dict(lower=rng[0], upper=rng[1], velocity=p.velocity_limit, effort=p.torque_limit)
+    def lim(rng, role):
+        return dict(lower=rng[0], upper=rng[1], velocity=p.velocity_limit, effort=p.torque_limit, role=role)
 
-    # Table 1: (alpha, d, theta offset, r) of joints 1..12, then R13 from link 12.
-    right = [("r_ankle_roll", 0.0, d1, 0.0, r1, p.ankle_roll_range),
-             ("r_ankle_pitch", h, 0.0, 0.0, 0.0, p.ankle_pitch_range),
-             ("r_knee", 0.0, d3, 0.0, 0.0, p.knee_range),
-             ("r_hip_pitch", 0.0, d4, 0.0, r4, p.hip_pitch_range),
-             ("r_hip_roll", -h, 0.0, -h, 0.0, p.hip_roll_range),
-             ("r_hip_yaw", -h, 0.0, 0.0, 0.0, p.hip_yaw_range)]
+    # Table 1: (alpha, d, theta offset, r) of joints 1..12, then R13 from link 12; the right leg's
+    # joints with their range and role (the left leg's are mirrored by build_robot)
+    right = [("r_ankle_roll", 0.0, d1, 0.0, r1, p.ankle_roll_range, "ankle_roll"),
+             ("r_ankle_pitch", h, 0.0, 0.0, 0.0, p.ankle_pitch_range, "ankle_pitch"),
+             ("r_knee", 0.0, d3, 0.0, 0.0, p.knee_range, "knee"),
+             ("r_hip_pitch", 0.0, d4, 0.0, r4, p.hip_pitch_range, "hip_pitch"),
+             ("r_hip_roll", -h, 0.0, -h, 0.0, p.hip_roll_range, "hip_roll"),
+             ("r_hip_yaw", -h, 0.0, 0.0, 0.0, p.hip_yaw_range, "hip_yaw")]
     left = [("l_hip_yaw", 0.0, d7, 0.0, 0.0),
             ("l_hip_roll", h, 0.0, -h, 0.0),
             ("l_hip_pitch", -h, 0.0, 0.0, 0.0),
             ("l_knee", 0.0, d4, 0.0, r4),       # d10 = d4, r10 = r4
             ("l_ankle_pitch", 0.0, d3, 0.0, 0.0),  # d11 = d3
             ("l_ankle_roll", h, 0.0, 0.0, 0.0)]
-    joints = [Joint(n, a, d, th, r, **lim(rng, n)) for n, a, d, th, r, rng in right]
+    joints = [Joint(n, a, d, th, r, **lim(rng, role)) for n, a, d, th, r, rng, role in right]
     # Left limits are filled in by build_robot from the right ones through E.
     joints += [Joint(n, a, d, th, r, 0.0, 0.0, p.velocity_limit, p.torque_limit) for n, a, d, th, r in left]
     # R13 from link 12: r13 = -r1, d13 = d1 (Table 1).

@@ -40,12 +40,11 @@ class TaskFrames:
 
 def pitch_joint(robot, word: str, stance: bool = True) -> int:
     """Index of the stance (right, in the stance convention) or swing leg's ``word`` ("hip", "knee",
-    "ankle") pitch joint — the one about the lateral axis, not a roll or yaw joint."""
-    side = "r_" if stance else "l_"
-    for i, name in enumerate(robot.joint_names):
-        if name.startswith(side) and word in name and "roll" not in name and "yaw" not in name:
-            return i
-    raise ValueError(f"robot {robot.name} has no {side}{word} pitch joint")
+    "ankle") pitch joint — the one about the lateral axis, not a roll or yaw joint (by its role in the
+    robot description)."""
+    if word not in ("hip", "knee", "ankle"):
+        raise ValueError(f"word must be 'hip', 'knee' or 'ankle', got {word!r}")
+    return robot.joint_index("knee" if word == "knee" else f"{word}_pitch", 0 if stance else 1)
 
 
 @lru_cache(maxsize=None)

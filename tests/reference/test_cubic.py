@@ -2,22 +2,39 @@
 printed misprints failing them), the paper's table as read, the gait's continuity over the walk, the
 inverse kinematics against forward kinematics, the ZMP of eqs 8-11 against the wrench ZMP, eqs 12-14,
 the period search, argument errors, persistence and the figures."""
-from dataclasses import asdict
-
-from dataclasses import replace
+from dataclasses import asdict, replace
 
 import numpy as np
 import pytest
 
-from reference.cubic import (DEFAULTS, PAPER_TABLE, CubicGait, Piecewise, ankle_torque_bounds, ankle_torque_check,
-                             ankle_torque_eq_12, default_settings, hermite_quintic, hip_forward, hip_height, leg_length,
-                             paper_settings, period_search, plan, scaled_in_time, support_interval, swing_forward,
-                             swing_height, zmp_criterion, zmp_in_ground)
+from reference.cubic import (
+    DEFAULTS,
+    PAPER_TABLE,
+    CubicGait,
+    Piecewise,
+    ankle_torque_bounds,
+    ankle_torque_check,
+    ankle_torque_eq_12,
+    default_settings,
+    hermite_quintic,
+    hip_forward,
+    hip_height,
+    leg_length,
+    paper_settings,
+    period_search,
+    plan,
+    scaled_in_time,
+    support_interval,
+    swing_forward,
+    swing_height,
+    zmp_criterion,
+    zmp_in_ground,
+)
 from reference.cubic.trajectories import smooth_via, step_hip_forward, step_hip_height
-from reference.task_space import leg_geometry
 from reference.errors import InfeasibleGaitError
 from reference.kinematics import forward_kinematics
 from reference.pose_tasks import hip_centre_pose
+from reference.task_space import leg_geometry
 
 TOL = 1e-9
 P = {k: v for k, (v, _) in PAPER_TABLE.items()}  # the table as printed: cm, s

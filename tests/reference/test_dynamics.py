@@ -3,8 +3,17 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from reference.dynamics import (friction_ratio, impact, inverse_dynamics, link_motion, mass_matrix,
-                                multibody_zmp, support_margin, swing_foot_jacobian, zmp)
+from reference.dynamics import (
+    friction_ratio,
+    impact,
+    inverse_dynamics,
+    link_motion,
+    mass_matrix,
+    multibody_zmp,
+    support_margin,
+    swing_foot_jacobian,
+    zmp,
+)
 from reference.dynamics.newton_euler import PLANAR_WRENCH, _inverse_dynamics_flat
 from reference.kinematics import center_of_mass, forward_kinematics, swing_foot_pose
 from reference.robots import get_robot
@@ -187,8 +196,8 @@ def test_swing_foot_jacobian_matches_finite_differences(robot, frame):
 
 # ---------------------------------------------------------------- impact
 def _double_support(robot, seed):
-    from tests.reference.test_robots import crouched
     from reference.kinematics import flat_foot_pose, solve_swing_leg
+    from tests.reference.test_robots import crouched
 
     rng = np.random.default_rng(seed)
     q = crouched(robot)

@@ -4,8 +4,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from reference.lipm import (cog_trajectory, double_support_duration, eq_1_16, friction_satisfied,
-                            rho_for_double_support)
+from reference.lipm import cog_trajectory, double_support_duration, eq_1_16, friction_satisfied, rho_for_double_support
 
 H, S, TS, TD = 0.88, 0.5, 0.5, 0.125
 

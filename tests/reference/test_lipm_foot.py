@@ -4,8 +4,18 @@ the turning feet (toe, heel fixed), the arcs meeting the swing splines, finite d
 import numpy as np
 import pytest
 
-from reference.lipm.foot import (FRONT, REAR, SWING, fit_piecewise, foot_angle_case_3, foot_angle_case_4,
-                                 foot_trajectory, phase_times, swing_ankle_case_1, swing_ankle_case_2)
+from reference.lipm.foot import (
+    FRONT,
+    REAR,
+    SWING,
+    fit_piecewise,
+    foot_angle_case_3,
+    foot_angle_case_4,
+    foot_trajectory,
+    phase_times,
+    swing_ankle_case_1,
+    swing_ankle_case_2,
+)
 
 S, X_OBS, Y_OBS, TD, TM, TS = 0.25, 0.02, 0.06, 0.125, 0.22, 0.5
 T1, T2, T3 = 0.0, TD + TM, TD + TS

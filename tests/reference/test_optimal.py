@@ -9,9 +9,9 @@ from reference.gait import LEFT, RIGHT
 from reference.kinematics import forward_kinematics, swing_foot_pose
 from reference.optimal import OptimalGait, SolverSettings, optimize_gait
 from reference.optimal.geometry import double_support_configuration, targets
-from reference.pose_tasks import hip_centre_pose, layout
 from reference.optimal.problem import HalfStepProblem, ProblemSettings
 from reference.optimal.spline import SplineBasis, extreme_values
+from reference.pose_tasks import hip_centre_pose, layout
 from reference.robots import get_robot
 
 

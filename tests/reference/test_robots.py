@@ -3,8 +3,17 @@ import dataclasses
 import numpy as np
 import pytest
 
-from reference.kinematics import (KinematicsError, center_of_mass, crouch, flat_foot_pose, forward_kinematics,
-                                  link_com_positions, mirror_points, solve_swing_leg, swing_foot_pose)
+from reference.kinematics import (
+    KinematicsError,
+    center_of_mass,
+    crouch,
+    flat_foot_pose,
+    forward_kinematics,
+    link_com_positions,
+    mirror_points,
+    solve_swing_leg,
+    swing_foot_pose,
+)
 from reference.robots import ROBOT_NAMES, get_robot
 from reference.robots.parameters import parameter_table
 from tests.conftest import random_configurations
@@ -218,3 +227,43 @@ def test_crouch_is_mirror_symmetric_and_keeps_the_torso_upright(robot):
     assert abs(F[0, 3]) < 1e-12  # both feet still flat on the ground
     with pytest.raises(ValueError, match="legs"):
         crouch(robot, 0.6, legs="arms")
+
+
+@pytest.mark.parametrize("name", ROBOT_NAMES)
+def test_joint_roles_are_mirrored_and_name_the_legs_structure(name):
+    """Every joint has a role; the left leg's are the right leg's in mirror order (joint i and n-1-i);
+    the pitch joints turn about the lateral axis (z_j parallel to y0 in the standing pose) and the
+    ankle joints sit between the foot and the knee."""
+    from reference.robots import JOINT_ROLES
+
+    robot = get_robot(name)
+    n = robot.n_joints
+    roles = [j.role for j in robot.joints]
+    assert all(r in JOINT_ROLES for r in roles) and roles == roles[::-1]
+    frames = forward_kinematics(robot, np.zeros(n))
+    for leg in (0, 1):
+        knee = robot.joint_index("knee", leg)
+        ankles = robot.ankle_joints(leg)
+        assert ankles and all((i < knee) if leg == 0 else (i > knee) for i in ankles)
+        for role in ("ankle_pitch", "knee", "hip_pitch"):
+            axis = frames[robot.joint_index(role, leg) + 1, :3, 2]  # joint j turns about z of frame j + 1
+            assert abs(abs(axis[1]) - 1.0) < 1e-12, (role, leg, axis)
+    assert robot.has_role("hip_yaw") == (name == "spejbl")
+
+
+def test_a_description_without_a_knee_role_is_refused():
+    from reference.robots import spejbl
+
+    real = spejbl.Joint
+
+    def no_knee(*args, **kwargs):
+        if kwargs.get("role") == "knee":
+            kwargs["role"] = "hip_roll"  # a duplicate, and no knee left
+        return real(*args, **kwargs)
+
+    spejbl.Joint = no_knee
+    try:
+        with pytest.raises(ValueError, match="roles"):
+            spejbl.build()
+    finally:
+        spejbl.Joint = real

@@ -1,9 +1,18 @@
 import numpy as np
 import pytest
 
-from reference.spatial import (box_inertia, inverse_transform, kk_transform, matrix_from_quaternion_xyzw,
-                               matrix_from_rpy, quaternion_xyzw_from_matrix, rot_x, rot_z, rotation_angle,
-                               rpy_from_matrix)
+from reference.spatial import (
+    box_inertia,
+    inverse_transform,
+    kk_transform,
+    matrix_from_quaternion_xyzw,
+    matrix_from_rpy,
+    quaternion_xyzw_from_matrix,
+    rot_x,
+    rot_z,
+    rotation_angle,
+    rpy_from_matrix,
+)
 
 
 def _random_rotation(rng):

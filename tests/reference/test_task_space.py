@@ -4,12 +4,12 @@ Jacobian, and a turning stance foot's dynamics against momentum rates differenti
 import numpy as np
 import pytest
 
+from reference.chain import chain_arrays
 from reference.dynamics.floating import swing_foot_jacobian
 from reference.kinematics import forward_kinematics
 from reference.lipm import plan
 from reference.pose_tasks import hip_centre_pose
 from reference.task_space.frames import R0_FROM_G, task_frames
-from reference.chain import chain_arrays
 
 ROBOTS = ("planar7", "spejbl", "dany_walker")
 
@@ -73,7 +73,7 @@ def test_the_gait_is_cyclic_and_c2_across_the_leg_exchange(gait):
 
 def test_split_counts_half_steps_and_to_physical_exchanges_the_legs(gait):
     """split: t = k T + t_step with 0 <= t_step < T, a time within 1 ns below a switch belonging to the next
-    half step; to_physical: E on the odd (left-stance) half steps only; the transition aliases agree."""
+    half step; to_physical: E on the odd (left-stance) half steps only."""
     T, E = gait.half_period, np.asarray(gait.robot.leg_exchange)
     t = np.array([0.0, 0.3 * T, T - 1e-10, T, 2.5 * T, 7 * T - 2e-10, -0.25 * T])
     k, t_step = gait.split(t)
@@ -85,8 +85,6 @@ def test_split_counts_half_steps_and_to_physical_exchanges_the_legs(gait):
     assert np.array_equal(physical[k % 2 == 0], q[k % 2 == 0])
     assert np.array_equal(physical[k % 2 == 1], q[k % 2 == 1] @ E.T)
     assert np.array_equal(gait.sample(t)[0], physical)
-    assert all(np.array_equal(a, b) for a, b in zip(gait._split(t), (k, t_step)))
-    assert np.array_equal(gait._to_physical(k % 2, q)[0], physical)
 
 
 def test_double_support_split_sums_to_the_total_and_matches_the_jacobian(gait):
