@@ -9,8 +9,9 @@ for the left-stance half steps the stance-convention values are mapped through E
 
 Times are seconds from the start of the cycle (t = 0: the right foot has just landed); every method is
 vectorised over ``t`` and periodic. Within half step k (:meth:`ReferenceGait.split`), ``t_step`` is the
-time since the start of that half step [s], in [0, half_period). (``tau`` names torques only.) World frame: z up, x forward (the walking direction, i.e. the
-direction of the stride), y left; the first right footprint's toe at the origin.
+time since the start of that half step [s], in [0, half_period). (``tau`` names torques only.) World
+frame: z up, x forward (the walking direction, i.e. the direction of the stride), y left; the first
+right footprint's toe at the origin.
 """
 from __future__ import annotations
 

@@ -184,7 +184,8 @@ class PeriodCandidate:
         if self.check is None:
             return f"T = {self.half_period:.3f} s: not plannable ({self.error})"
         c = self.check
-        return (f"T = {self.half_period:.3f} s: worst: {c.phase} ZMP {c.worst:+.4f} m; single-support x_ZMP in [{c.single_support[0]:+.4f}, "
+        return (f"T = {self.half_period:.3f} s: worst: {c.phase} ZMP {c.worst:+.4f} m; "
+                f"single-support x_ZMP in [{c.single_support[0]:+.4f}, "
                 f"{c.single_support[1]:+.4f}] m, (-x_a, x_b) = ({-c.x_a:+.4f}, "
                 f"{c.x_b:+.4f}) m; double support [{c.double_support[0]:+.4f}, {c.double_support[1]:+.4f}] m; "
                 f"margin {c.margin * 1e3:+.1f} mm, inside: {'yes' if c.inside else 'no'}"
@@ -250,7 +251,8 @@ def period_search(robot, periods=None, choose: str = "first", verbose: bool = Tr
             if c.check is None:
                 return f"T = {c.half_period:.3f} s: not plannable ({c.error})"
             if c.check.inside:
-                return f"T = {c.half_period:.3f} s: ZMP inside (margin {c.check.margin * 1e3:+.1f} mm) but beyond {c.error}"
+                return (f"T = {c.half_period:.3f} s: ZMP inside (margin {c.check.margin * 1e3:+.1f} mm) "
+                        f"but beyond {c.error}")
             return (f"T = {c.half_period:.3f} s: {c.check.phase} ZMP {c.check.worst:+.4f} m, margin "
                     f"{c.check.margin * 1e3:+.1f} mm")
 

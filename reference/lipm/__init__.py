@@ -13,5 +13,5 @@ from .cog import (
 )
 from .planner import LipmGait, LipmSettings, default_settings, plan
 
-__all__ = ["LipmGait", "LipmSettings", "default_settings", "plan", "CogTrajectory", "cog_trajectory", "double_support_duration", "eq_1_16", "friction_satisfied",
-           "rho_for_double_support"]
+__all__ = ["LipmGait", "LipmSettings", "default_settings", "plan", "CogTrajectory", "cog_trajectory",
+           "double_support_duration", "eq_1_16", "friction_satisfied", "rho_for_double_support"]

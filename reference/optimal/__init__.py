@@ -15,8 +15,8 @@ from .gait import OptimalGait
 from .problem import HalfStepProblem, ProblemSettings
 from .solver import SolverSettings, check_dense, format_violations, solve
 
-__all__ = ["optimize_gait", "DEFAULT_STEP_DURATION", "OptimalGait", "ProblemSettings", "SolverSettings", "InfeasibleGaitError",
-           "CONSTRAINT_DOCS", "ConstraintLayout", "HalfStepProblem"]
+__all__ = ["optimize_gait", "DEFAULT_STEP_DURATION", "OptimalGait", "ProblemSettings", "SolverSettings",
+           "InfeasibleGaitError", "CONSTRAINT_DOCS", "ConstraintLayout", "HalfStepProblem"]
 
 
 def optimize_gait(robot, step_duration: float | None = None, speed: float | None = None, *, samples: int = 50,

@@ -48,7 +48,8 @@ def main(argv=None) -> None:
              f"| Ts [s] | {gait.settings.step_duration} | 0.58 |",
              f"| half-step length d [m] | {gait.step_length:.4f} | 0.18 |",
              f"| speed v = d / Ts [m/s] | {gait.speed:.4f} | 0.315 |",
-             f"| mean normal reaction [N] | {s['mean_normal_force_N']:.3f} (m g = {s['weight_N']:.3f}) | 20 (2.14 kg) |",
+             f"| mean normal reaction [N] | {s['mean_normal_force_N']:.3f} (m g = {s['weight_N']:.3f}) "
+             "| 20 (2.14 kg) |",
              f"| smallest CoP margin [m] | {s['min_cop_margin_m']:.4f} | 'large' |",
              f"| J_r [N^2 m s] | {gait.cost:.5g} | - |",
              f"| solve time [s] | {solve_seconds:.1f} | - |",

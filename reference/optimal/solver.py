@@ -109,7 +109,8 @@ def describe_violations(problem: HalfStepProblem, ev, tolerance: float):
             ft = ev.air_times[at["air_time"]]
             detail = f"swing-sole corner {at['corner']} at {g[i] * robot.foot_length:.3g} m height at t = {ft:.4g} s"
         elif name == "landing":
-            detail = f"a swing-sole corner moves up at {-g[i] * problem.leg_reach / problem.settings.step_duration:.3g} m/s at Ts-"
+            detail = (f"a swing-sole corner moves up at "
+                      f"{-g[i] * problem.leg_reach / problem.settings.step_duration:.3g} m/s at Ts-")
         elif name == "takeoff":
             detail = f"rear-sole corner vertical velocities {np.round(ev.impact.rear_sole_vertical_velocity[0], 4)} m/s"
         elif name == "double_support_closure":

@@ -35,4 +35,5 @@ def _build(name: str) -> Robot:
     return build()
 
 
-__all__ = ["GRAVITY", "JOINT_ROLES", "LEFT_LEG", "RIGHT_LEG", "Joint", "Link", "MassElement", "Robot", "Shape", "ROBOT_NAMES", "get_robot"]
+__all__ = ["GRAVITY", "JOINT_ROLES", "LEFT_LEG", "RIGHT_LEG", "Joint", "Link", "MassElement", "Robot", "Shape",
+           "ROBOT_NAMES", "get_robot"]

@@ -26,7 +26,8 @@ def describe(name: str) -> str:
                      f"{joint.effort:g} | {sign:+d} |")
     lines += ["", "| link | mass [kg] | CoM in link frame [m] |", "|---|---|---|"]
     for link in robot.links:
-        lines.append(f"| {link.name} | {link.mass:.4f} | {np.array2string(link.com, precision=4, suppress_small=True)} |")
+        lines.append(f"| {link.name} | {link.mass:.4f} | "
+                     f"{np.array2string(link.com, precision=4, suppress_small=True)} |")
     lines.append(f"\nsole: {robot.foot_length} m x {robot.foot_width} m")
     return "\n".join(lines)
 

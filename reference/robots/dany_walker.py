@@ -29,7 +29,8 @@ BOARD = (0.10, 0.50, 0.25, 1.0)
 class DanyWalkerParameters:
     """Every physical parameter of Dany Walker [SI units]."""
 
-    ankle_height: float = param(0.03, "m", "choice: sole to the (intersecting) ankle pitch and roll axes, one servo height")
+    ankle_height: float = param(0.03, "m", "choice: sole to the (intersecting) ankle pitch and roll axes, "
+                                "one servo height")
     shin_length: float = param(0.09, "m", "choice: ankle pitch to knee; with the thigh, a straight-leg hip height of "
                                "0.21 m, so the paper's z_h = 0.20 m (section 4) walks with slightly bent knees")
     thigh_length: float = param(0.09, "m", "choice: knee to hip pitch, equal to the shin")

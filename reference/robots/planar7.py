@@ -57,7 +57,8 @@ class Planar7Parameters:
     ankle_range: tuple = param((-0.8, 0.8), "rad", "choice: +-46 deg; positive tilts the shank forward")
     knee_range: tuple = param((-2.3, 0.0), "rad", "choice: flexion is negative on the stance chain, no hyperextension")
     hip_range: tuple = param((-0.6, 2.0), "rad", "choice: extension 34 deg, flexion 115 deg (stance chain)")
-    ankle_torque: float = param(150.0, "N m", "choice: human-size actuator, above the ~1.5 N m/kg peak ankle moment of gait")
+    ankle_torque: float = param(150.0, "N m", "choice: human-size actuator, above the ~1.5 N m/kg peak ankle "
+                                "moment of gait")
     knee_torque: float = param(150.0, "N m", "choice")
     hip_torque: float = param(200.0, "N m", "choice")
     velocity_limit: float = param(10.0, "rad/s", "choice: above human walking joint speeds (< 6 rad/s)")

@@ -82,7 +82,8 @@ LINK_NAMES = ("r_foot", "r_ankle", "r_shin", "r_thigh", "r_hip_pitch_roll", "r_h
 
 def build(p: SpejblParameters | None = None):
     p = p or SpejblParameters()
-    r1, d1, d3, d4, r4, d7 = -p.toe_to_ankle, p.ankle_height, p.shin_length, p.thigh_length, p.knee_offset, p.hip_spacing
+    r1, d1, d3, d4, r4, d7 = (-p.toe_to_ankle, p.ankle_height, p.shin_length, p.thigh_length, p.knee_offset,
+                              p.hip_spacing)
     h = HALF_PI
 
     def lim(rng, role):

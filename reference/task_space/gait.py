@@ -25,7 +25,8 @@ from .targets import Targets
 
 def robot_meta(robot) -> dict:
     """The robot's name and parameters, for a gait file (JSON-able)."""
-    params = json.loads(json.dumps(asdict(robot.parameters), default=lambda o: list(o) if isinstance(o, tuple) else str(o)))
+    params = json.loads(json.dumps(asdict(robot.parameters),
+                                   default=lambda o: list(o) if isinstance(o, tuple) else str(o)))
     return {"robot": robot.name, "robot_parameters": params}
 
 

@@ -59,8 +59,9 @@ def solve_inverse_kinematics(robot, targets: Targets, q_guess, tol: float = 1e-1
         i = int(np.argmax(err))
         cos_knee = knee_cosine(robot, targets)[i]
         raise KinematicsError(f"inverse kinematics: pose error {err[i]:.3g} > tol {tol:.3g} at sample {i} (hip "
-                              f"{targets.hip[0, i].round(4).tolist()} m, swing ankle {targets.ankle[0, i].round(4).tolist()} "
-                              f"m in the stance ground frame); knee cosines (eq 1-44) {cos_knee.round(4).tolist()}: the "
+                              f"{targets.hip[0, i].round(4).tolist()} m, swing ankle "
+                              f"{targets.ankle[0, i].round(4).tolist()} m in the stance ground frame); "
+                              f"knee cosines (eq 1-44) {cos_knee.round(4).tolist()}: the "
                               "legs cannot reach (eq 1-45 needs -1 < cos < 1)")
     if not rates:
         return q, None, None

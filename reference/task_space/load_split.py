@@ -50,8 +50,9 @@ def share_with_rear_foot(robot, motion, wrench, ramp, force, moment, T):
     r follows the linear ramp of Remark 1-10 where both CoPs stay on their contacts, the stance foot's a
     quarter of its contact's extent inside the edges (a stance foot whose planned CoP sits on its heel
     turns over at the slightest error: its ankle is the compliant one); elsewhere r moves to the nearest
-    share that allows it, or failing that the nearest that keeps both CoPs on their contacts at all. Where even that is impossible the ZMP is outside the support
-    polygon — the plan cannot be executed there, which :func:`reference.lipm.compensation.zmp_check`
+    share that allows it, or failing that the nearest that keeps both CoPs on their contacts at all.
+    Where even that is impossible the ZMP is outside the support polygon — the plan cannot be executed
+    there, which :func:`reference.lipm.compensation.zmp_check`
     reports — and the ramp is kept. p_r is the feasible point nearest p.
     """
     K = len(ramp)

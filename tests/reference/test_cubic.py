@@ -343,7 +343,8 @@ def test_period_search_takes_the_first_period_that_meets_eq_11(capsys):
 
 
 def test_period_search_says_when_no_period_works():
-    with pytest.raises(InfeasibleGaitError, match=r"no walking period in \[0.200, 0.250\] s.*double support ZMP") as info:
+    with pytest.raises(InfeasibleGaitError,
+                       match=r"no walking period in \[0.200, 0.250\] s.*double support ZMP") as info:
         period_search("dany_walker", periods=[0.2, 0.25], verbose=False)
     assert len(info.value.violations) == 2 and all(v[1] < 0 for v in info.value.violations)
     with pytest.raises(ValueError, match="choose"):

@@ -114,7 +114,8 @@ def test_static_torques_balance_gravity_by_virtual_work(robot):
     for i in range(robot.n_joints):
         dq = np.zeros(robot.n_joints)
         dq[i] = h
-        dV = robot.total_mass * g * (center_of_mass(robot, q + dq)[:, 0] - center_of_mass(robot, q - dq)[:, 0]) / (2 * h)
+        dV = (robot.total_mass * g * (center_of_mass(robot, q + dq)[:, 0] - center_of_mass(robot, q - dq)[:, 0])
+              / (2 * h))
         assert np.abs(tau[:, i] - dV).max() < 1e-7
 
 
@@ -261,7 +262,6 @@ def test_impact_stops_the_swing_foot_and_obeys_the_impulse_equations(robot):
 
 
 def test_impact_without_swing_foot_velocity_changes_nothing(robot):
-    n = robot.n_joints
     q = _double_support(robot, 3)
     J = swing_foot_jacobian(robot, q)[:, 6:]
     if robot.planar:

@@ -119,7 +119,8 @@ def _mirror_checks(robot, q):
     corners = robot.sole_corners()
     F_e = swing_foot_pose(robot, Eq)
     swing_corners_e = np.einsum("...ab,kb->...ka", F_e[..., :3, :3], corners) + F_e[..., None, :3, 3]
-    assert np.abs(swing_corners_e - mirror_points(robot, q, np.broadcast_to(corners, swing_corners_e.shape))).max() < 1e-12
+    assert np.abs(swing_corners_e
+                  - mirror_points(robot, q, np.broadcast_to(corners, swing_corners_e.shape))).max() < 1e-12
 
 
 def test_exchange_mirrors_any_configuration(robot):
@@ -222,7 +223,8 @@ def test_crouch_is_mirror_symmetric_and_keeps_the_torso_upright(robot):
     q = crouch(robot, 0.6)
     assert np.array_equal(robot.leg_exchange @ q, q)
     T = forward_kinematics(robot, q)
-    assert np.allclose(T[robot.torso_link, :3, :3], forward_kinematics(robot, np.zeros(robot.n_joints))[robot.torso_link, :3, :3])
+    assert np.allclose(T[robot.torso_link, :3, :3],
+                       forward_kinematics(robot, np.zeros(robot.n_joints))[robot.torso_link, :3, :3])
     F = swing_foot_pose(robot, q)
     assert abs(F[0, 3]) < 1e-12  # both feet still flat on the ground
     with pytest.raises(ValueError, match="legs"):

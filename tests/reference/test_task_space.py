@@ -221,7 +221,8 @@ def test_world_motion_is_continuous_across_half_steps_and_the_landing_heel_stays
     assert abs(heel[0, 2]) < 1e-9  # on the ground
 
 
-@pytest.mark.parametrize("kwargs", [dict(pattern=1), dict(pattern=2), dict(pattern=3), dict(pattern=2, step_length=0.2)],
+@pytest.mark.parametrize("kwargs",
+                         [dict(pattern=1), dict(pattern=2), dict(pattern=3), dict(pattern=2, step_length=0.2)],
                          ids=["pattern1", "pattern2", "pattern3", "pattern2-short-step"])
 def test_double_support_cops_stay_on_their_contacts_where_the_zmp_allows(kwargs):
     """Each foot's planned CoP (the rear's point, the stance foot's from its own wrench) lies on that
