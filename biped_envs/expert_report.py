@@ -21,6 +21,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from reference.plotting import save_figure
 from reference.spatial import inverse_transform
 
 from .registry import ROBOT_ENVS
@@ -172,10 +173,7 @@ def write_plots(r: Rollout, out: Path) -> list:
     ax[1].set(xlabel="t [s]", ylabel="CoP lateral [mm]")
     ax[0].legend()
     fig.suptitle(f"{r.robot} / {r.planner}: centre of pressure in the stance sole")
-    fig.tight_layout()
-    files.append(out / f"{name}_cop.png")
-    fig.savefig(files[-1], dpi=90)
-    plt.close(fig)
+    files.append(save_figure(fig, out / f"{name}_cop.png", 90))
 
     q, q_ref = np.array(r.q), np.array(r.q_ref)
     fig, ax = plt.subplots(figsize=(10, 3.5))
@@ -184,20 +182,14 @@ def write_plots(r: Rollout, out: Path) -> list:
         ax.plot(times, q_ref[:, j], "--", lw=1, color=line.get_color())
     ax.set(xlabel="t [s]", ylabel="q [rad] (solid: measured, dashed: reference)",
            title=f"{r.robot} / {r.planner}: joint tracking (right leg)")
-    fig.tight_layout()
-    files.append(out / f"{name}_tracking.png")
-    fig.savefig(files[-1], dpi=90)
-    plt.close(fig)
+    files.append(save_figure(fig, out / f"{name}_tracking.png", 90))
 
     fig, ax = plt.subplots(figsize=(10, 3.5))
     ax.plot(times, r.normal_force, lw=1, label="measured (sum over the feet)")
     ax.plot(times, r.normal_force_planned, lw=1, label="planned (stance foot)")
     ax.set(xlabel="t [s]", ylabel="normal ground reaction [N]", title=f"{r.robot} / {r.planner}")
     ax.legend()
-    fig.tight_layout()
-    files.append(out / f"{name}_reaction.png")
-    fig.savefig(files[-1], dpi=90)
-    plt.close(fig)
+    files.append(save_figure(fig, out / f"{name}_reaction.png", 90))
 
     if r.frames:
         from PIL import Image

@@ -19,12 +19,50 @@ def pyplot():
     return plt
 
 
-def save_figure(fig, path, dpi: int = 90) -> Path:
-    """Lay out, write and close ``fig``; returns ``path``."""
+def _captions(fig) -> list:
+    """The texts a figure is read by: its suptitle and free texts, each axes' title, axis labels and
+    legend (tick labels are laid out by tight_layout; matplotlib keeps undrawn ones off the axes)."""
+    texts = [getattr(fig, "_suptitle", None), *fig.texts]
+    for ax in fig.axes:
+        texts += [ax.title, ax.xaxis.label, ax.yaxis.label, *ax.texts]
+        legend = ax.get_legend()
+        if legend is not None:
+            texts += [*legend.get_texts(), legend.get_title()]
+    return [t for t in texts if t is not None and t.get_visible() and t.get_text().strip()]
+
+
+def clipped_texts(fig) -> list:
+    """The captions of ``fig`` (suptitle, titles, axis labels, legends, free texts) that reach beyond its
+    edges (by more than half a pixel)."""
+    renderer = fig.canvas.get_renderer()
+    box = fig.bbox
+    out = []
+    for t in _captions(fig):
+        e = t.get_window_extent(renderer)
+        if e.x0 < box.x0 - 0.5 or e.x1 > box.x1 + 0.5 or e.y0 < box.y0 - 0.5 or e.y1 > box.y1 + 0.5:
+            out.append(t)
+    return out
+
+
+def save_figure(fig, path, dpi: int = 90, shrink_steps: int = 8) -> Path:
+    """Lay out, write and close ``fig``; returns ``path``. A text that does not fit in the figure (a long
+    title) is set smaller, 10 % a step, up to ``shrink_steps`` times; ValueError naming the text if it
+    still does not fit (a figure is never written with a clipped text)."""
     import matplotlib.pyplot as plt
 
     path = Path(path)
-    fig.tight_layout()
+    fig.set_dpi(dpi)
+    for _ in range(shrink_steps + 1):
+        fig.tight_layout()
+        fig.canvas.draw()
+        clipped = clipped_texts(fig)
+        if not clipped:
+            break
+        for t in clipped:
+            t.set_fontsize(0.9 * t.get_fontsize())
+    else:
+        plt.close(fig)
+        raise ValueError(f"{path.name}: text(s) {[t.get_text() for t in clipped]} do not fit in the figure")
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path

@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from reference.plotting import save_figure
+
 
 def run(config, out: Path, log=print) -> dict:
     import torch
@@ -194,9 +196,7 @@ def write_report(out: Path, config, results: dict, curves: dict) -> None:
     ax.set(xlabel="environment steps", ylabel="mean episode return (training)",
            title=f"{config.robot}: learning curves")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "learning_curves.png", dpi=90)
-    plt.close(fig)
+    save_figure(fig, out / "learning_curves.png", 90)
 
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
     for name, r in results.items():
@@ -212,9 +212,7 @@ def write_report(out: Path, config, results: dict, curves: dict) -> None:
     ax[1].set(xlabel="t [s]", ylabel="CoP forward in the stance sole [mm] (toe 0)",
               title="CoP in the sole, single support (first 3 s)")
     ax[0].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "tracking_and_cop.png", dpi=90)
-    plt.close(fig)
+    save_figure(fig, out / "tracking_and_cop.png", 90)
 
     frames = results["BC+DAgger+PPO"]["trace"]["frames"]
     if frames:

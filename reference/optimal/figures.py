@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from ..plotting import pyplot as _plt
-from ..plotting import stick_diagram  # figs 3-4
+from ..plotting import save_figure, stick_diagram  # figs 3-4
 
 
 def normal_reaction(gait, path):
@@ -22,9 +22,7 @@ def normal_reaction(gait, path):
     ax.set_ylabel("[N]")
     ax.legend()
     ax.set_title(f"{gait.robot.name}: ground reaction in single support")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def cop_path(gait, path):
@@ -41,10 +39,8 @@ def cop_path(gait, path):
     ax.set_aspect("equal")
     ax.set_xlabel("y [m] (outward)")
     ax.set_ylabel("z [m] (forward, toe at 0)")
-    ax.set_title(f"CoP, min margin {gait.min_cop_margin * 1000:.1f} mm")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    ax.set_title(f"CoP (min margin\n{gait.min_cop_margin * 1000:.1f} mm)")
+    save_figure(fig, path, dpi=120)
 
 
 def joint_angles(gait, path):
@@ -69,9 +65,7 @@ def joint_angles(gait, path):
         ax.tick_params(labelsize=7)
     fig.supxlabel("t [s]")
     fig.supylabel("[rad]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def cost_against_speed(points, gait, path, v_max=None):
@@ -90,9 +84,7 @@ def cost_against_speed(points, gait, path, v_max=None):
     ax.set_ylabel("$J_r$ [N$^2$ m s]")
     ax.set_title(f"{gait.robot.name}: cost against speed (Ts = {gait.settings.step_duration} s)")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def write_all(gait, out: Path):

@@ -17,7 +17,8 @@ def test_figures_3_to_7_are_written(spejbl_gait, tmp_path):
     for p in paths:
         image = plt.imread(p)
         assert image.shape[0] > 200 and image[..., :3].std() > 0.05  # a picture, not a blank page
-    points = [SweepPoint(0.1, True, 20.0, 0.058), SweepPoint(0.2, True, 13.0, 0.116), SweepPoint(0.3, False, np.nan, np.nan)]
+    points = [SweepPoint(0.1, True, 20.0, 0.058), SweepPoint(0.2, True, 13.0, 0.116),
+              SweepPoint(0.3, False, np.nan, np.nan)]
     cost_against_speed(points, spejbl_gait, tmp_path / "fig8.png", v_max=0.25)
     assert plt.imread(tmp_path / "fig8.png").shape[0] > 200
 
