@@ -17,9 +17,8 @@ import gymnasium as gym
 import numpy as np
 
 import biped_envs
+from biped_envs.registry import ENV_IDS as IDS
 
-IDS = {"spejbl": "biped_envs/SpejblWalk-v1", "planar7": "biped_envs/Planar7Walk-v1",
-       "dany_walker": "biped_envs/DanyWalkerWalk-v1"}
 CONTROLS = ("torque", "pd", "residual")
 PLANNERS = ("optimal", "lipm", "cubic")
 STEPS = 40

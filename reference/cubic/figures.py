@@ -1,6 +1,6 @@
 """Figures of the cubic planner (Cuevas, Zaldívar & Rojas 2004), as PNG.
 
-    python -m reference.cubic.figures [--out docs/cubic] [--robot dany_walker]
+    python -m reference.cubic.figures [--out runs/cubic] [--robot dany_walker]   # README: --out docs/cubic
 
 * ``cubic_stance_leg.png`` — figs 13-15: the stance leg's ankle and knee pitch, position and velocity,
   over the half step (stance convention; the double support shaded);
@@ -152,7 +152,7 @@ def _paper_figure(out: Path) -> Path:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", default="docs/cubic")
+    parser.add_argument("--out", default="runs/cubic", help="output folder (the README's figures: docs/cubic)")
     parser.add_argument("--robot", default="dany_walker")
     args = parser.parse_args(argv)
     out = Path(args.out)

@@ -1,6 +1,6 @@
 """Figures of the linear-pendulum generators (Al-Shuka et al. 2019), as PNG.
 
-    python -m reference.lipm.figures [--out docs/lipm]
+    python -m reference.lipm.figures [--out runs/lipm]     # the README's figures: --out docs/lipm
 
 * fig 1-7: CoG position, velocity and acceleration of methods 2 and 3 over two steps (mu = 0.5, T_s =
   0.5 s, T_d from eq 1-16 for T_d = 0.125 s, H = 0.88 m, S = 0.5 m); the swing-ankle paths of cases 1, 2;
@@ -126,7 +126,7 @@ def figure_compensation(out: Path) -> list:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", default="docs/lipm")
+    parser.add_argument("--out", default="runs/lipm", help="output folder (the README's figures: docs/lipm)")
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
