@@ -303,18 +303,8 @@ class BulletSim(Simulation):
         """Everything a control step reads, in the PyBullet calls of :meth:`snapshot`: the hip centre's
         position and velocity and the torso's upright axis from the torso's centre-of-mass frame, the
         feet's contact forces and CoP — in plain float arithmetic (the env reads this every step)."""
-        c, body = self.client, self.body
-        states = pb.getJointStates(body, self.joints, physicsClientId=c)
-        q = np.array([s[0] for s in states])
-        qd = np.array([s[1] for s in states])
-        links = pb.getLinkStates(body, self._snapshot_links, computeLinkVelocity=1, computeForwardKinematics=1,
-                                 physicsClientId=c)
-        if self._root_id == -1:
-            root = pb.getBasePositionAndOrientation(body, physicsClientId=c)
-            base_velocity = pb.getBaseVelocity(body, physicsClientId=c)[0]
-        else:
-            root, base_velocity = (links[2][0], links[2][1]), links[2][6]
-        pts = pb.getContactPoints(bodyA=body, bodyB=self.plane, physicsClientId=c)
+        q, qd, links, root, root_velocity, pts = self._read_raw()
+        base_velocity = root_velocity[0]
         torso = links[0]
         x, y, z, w = quaternion = torso[1]
         # the torso's centre-of-mass rotation, as _rotation_fast
@@ -354,10 +344,10 @@ class BulletSim(Simulation):
         states = pb.getJointStates(self.body, self.joints, physicsClientId=self.client)
         return np.array([s[0] for s in states]), np.array([s[1] for s in states])
 
-    def snapshot(self) -> Snapshot:
-        """Read, in four PyBullet calls, everything an env step needs: joint state, torso pose and
-        velocity, both foot poses, the root's velocity and the ground contacts. Poses are in double
-        precision (built from the centre-of-mass frames, as :meth:`link_pose`)."""
+    def _read_raw(self):
+        """The four (five for a free base) PyBullet reads of a control step: q, qd (n,) arrays, the torso,
+        left-foot (and root) link states, the root's (position, quaternion) and (v, w) of its centre of
+        mass, the ground contact points."""
         c, body = self.client, self.body
         states = pb.getJointStates(body, self.joints, physicsClientId=c)
         q = np.array([s[0] for s in states])
@@ -371,6 +361,13 @@ class BulletSim(Simulation):
             root = (links[2][0], links[2][1])
             root_velocity = (links[2][6], links[2][7])
         pts = pb.getContactPoints(bodyA=body, bodyB=self.plane, physicsClientId=c)
+        return q, qd, links, root, root_velocity, pts
+
+    def snapshot(self) -> Snapshot:
+        """Read, in four PyBullet calls, everything an env step needs: joint state, torso pose and
+        velocity, both foot poses, the root's velocity and the ground contacts. Poses are in double
+        precision (built from the centre-of-mass frames, as :meth:`link_pose`)."""
+        q, qd, links, root, root_velocity, pts = self._read_raw()
         contacts = [(p[3], p[6], p[9]) for p in pts]
         return Snapshot(self, q, qd, links[0], (root, (links[1][0], links[1][1])), root_velocity, contacts)
 
