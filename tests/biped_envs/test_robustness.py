@@ -5,6 +5,7 @@ import copy
 import gc
 import os
 import pickle
+import re
 import socket
 import subprocess
 import sys
@@ -252,6 +253,29 @@ def test_plain_lists_and_integer_arrays_are_actions():
     b = env.step(np.zeros(12, dtype=np.int64))[0]
     assert np.array_equal(a, b)
     env.close()
+
+
+# ---------------------------------------------------------------- newcomer findings
+def test_making_and_stepping_an_env_prints_nothing():
+    """PyBullet's build banner (written by its C code at import) is silenced: a script that makes an env
+    and steps it prints only what it prints itself."""
+    code = ("import gymnasium as gym, biped_envs\n"
+            "env = gym.make('biped_envs/Planar7Walk-v1')\nenv.reset(seed=0)\nenv.step(env.action_space.sample())\n"
+            "env.close()\nprint('done')\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout == "done\n" and out.stderr == ""
+
+
+def test_observation_offsets_are_not_typed_by_hand():
+    """No module indexes an observation by position: entries are read through the layout."""
+    pattern = re.compile(r"\bobs(ervation)?\[")
+    assert pattern.search("q_ref = obs[2 * n + 15: 3 * n + 15]") and pattern.search("q = obs[:n]")
+    files = [p for folder in ("biped_envs", "train", "benchmarks", "tests") for p in (ROOT / folder).rglob("*.py")
+             if p.name not in ("observation.py", "test_robustness.py")]
+    hits = [f"{p.relative_to(ROOT)}:{i}" for p in files for i, line in enumerate(p.read_text().splitlines(), 1)
+            if pattern.search(line)]
+    assert hits == []
 
 
 # ---------------------------------------------------------------- no reading of the env's privates
