@@ -21,7 +21,7 @@ import numpy as np  # noqa: E402
 
 import biped_envs  # noqa: E402
 
-IDS = ("biped_envs/SpejblWalk-v1", "biped_envs/Planar7Walk-v1", "biped_envs/DanyWalkerWalk-v1")
+IDS = ("biped_envs/SpejblWalk-v2", "biped_envs/Planar7Walk-v2", "biped_envs/DanyWalkerWalk-v2")
 
 
 def measure(env_id, control, steps):

@@ -2,8 +2,8 @@
 Gymnasium environments in which they track the planners' reference gaits.
 
 ``import biped_envs`` registers one env id per robot of :data:`biped_envs.registry.ROBOT_ENVS`:
-``biped_envs/SpejblWalk-v1``, ``biped_envs/Planar7Walk-v1`` (kept in the sagittal plane by a rig of two
-prismatic joints and a pitch joint) and ``biped_envs/DanyWalkerWalk-v1``. The generated URDF files live
+``biped_envs/SpejblWalk-v2``, ``biped_envs/Planar7Walk-v2`` (kept in the sagittal plane by a rig of two
+prismatic joints and a pitch joint) and ``biped_envs/DanyWalkerWalk-v2``. The generated URDF files live
 in ``biped_envs/assets`` (regenerate with ``python -m biped_envs.assets --out biped_envs/assets``).
 """
 from .registry import ENV_IDS, ROBOT_ENVS, register_all

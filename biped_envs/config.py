@@ -109,6 +109,9 @@ class SimConfig(_Validated):
     """Physics step [s] (keyword ``sim_timestep``)."""
     frame_skip: int = field(default=10, metadata=_spec("int", 1, 1000))
     """Physics steps per action: the control step is ``frame_skip x sim_timestep``."""
+    friction_combination: str = field(default="exact", metadata=_spec("choice", choices=("exact", "product")))
+    """``exact``: the soles slide on the ground at the robot's friction coefficient mu; ``product``: at
+    mu^2, as the v1 envs did (PyBullet multiplies the two bodies' coefficients and v1 gave both mu)."""
 
 
 @dataclass(frozen=True)

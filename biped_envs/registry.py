@@ -3,7 +3,7 @@ command, the expert report, the training configs, the benchmarks and the tests.
 
 >>> from biped_envs.registry import ROBOT_ENVS
 >>> ROBOT_ENVS["spejbl"].env_id
-'biped_envs/SpejblWalk-v1'
+'biped_envs/SpejblWalk-v2'
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ class RobotEnv:
     robot: str
     """Name of the robot description (:func:`reference.robots.get_robot`)."""
     env_id: str
-    """The Gymnasium id registered for it."""
+    """The Gymnasium id registered for it (the current version)."""
     label: str
     """Name in tables and figure titles."""
     pd_frequency: float
@@ -35,19 +35,25 @@ class RobotEnv:
 
 
 ROBOT_ENVS = {row.robot: row for row in (
-    RobotEnv("spejbl", "biped_envs/SpejblWalk-v1", "SPEJBL", 40.0,
+    RobotEnv("spejbl", "biped_envs/SpejblWalk-v2", "SPEJBL", 40.0,
              why="the 3D robots need 40 rad/s to hold their yaw and roll (expert report, tests/biped_envs/"
                  "test_experts.py)"),
-    RobotEnv("planar7", "biped_envs/Planar7Walk-v1", "planar7", 20.0,
+    RobotEnv("planar7", "biped_envs/Planar7Walk-v2", "planar7", 20.0,
              why="torque limits of 150-200 N m for 70 kg saturate above about 25 rad/s (measured: expert "
                  "report)"),
-    RobotEnv("dany_walker", "biped_envs/DanyWalkerWalk-v1", "Dany Walker", 40.0,
+    RobotEnv("dany_walker", "biped_envs/DanyWalkerWalk-v2", "Dany Walker", 40.0,
              why="as SPEJBL: a 3D robot holding its yaw and roll"),
 )}
 """Every robot with an env, in :data:`reference.robots.ROBOT_NAMES` order."""
 
 ENV_IDS = {name: row.env_id for name, row in ROBOT_ENVS.items()}
 """robot name -> env id."""
+
+LEGACY_VERSIONS = {"v1": {"friction_combination": "product"}}
+"""Earlier env versions kept registered, with the keywords that reproduce their episodes bit for bit."""
+LEGACY_ENV_IDS = {version: {name: row.env_id.rsplit("-", 1)[0] + f"-{version}" for name, row in ROBOT_ENVS.items()}
+                  for version in LEGACY_VERSIONS}
+"""version -> {robot name -> env id}."""
 
 if tuple(ROBOT_ENVS) != ROBOT_NAMES:  # one row per robot description, in its order
     raise RuntimeError(f"ROBOT_ENVS {tuple(ROBOT_ENVS)} must list the robots {ROBOT_NAMES}")
@@ -65,7 +71,9 @@ def register_all() -> None:
     from gymnasium.envs.registration import register, registry
 
     for row in ROBOT_ENVS.values():
-        if row.env_id not in registry:
-            register(id=row.env_id, entry_point="biped_envs.walk_env:BipedWalkEnv",
-                     kwargs={"robot": row.robot},  # the PD bandwidth and the rest: EnvConfig's defaults
-                     max_episode_steps=row.max_episode_steps)
+        versions = [(row.env_id, {})] + [(LEGACY_ENV_IDS[v][row.robot], kw) for v, kw in LEGACY_VERSIONS.items()]
+        for env_id, kwargs in versions:
+            if env_id not in registry:
+                register(id=env_id, entry_point="biped_envs.walk_env:BipedWalkEnv",
+                         kwargs={"robot": row.robot, **kwargs},  # the PD bandwidth and the rest: EnvConfig's
+                         max_episode_steps=row.max_episode_steps)

@@ -54,6 +54,9 @@ def _rotation_fast(quaternion) -> np.ndarray:
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
+FRICTION_COMBINATIONS = ("exact", "product")
+"""How the ground's and the soles' friction coefficients make the one between them (see BulletSim)."""
+
 CONTACT_SINK = 1e-6
 """[m] the robot is placed this much below its planned pose at a reset, so that every sole resting on
 the ground is in contact from the first step."""
@@ -127,9 +130,17 @@ class BulletSim(Simulation):
         timestep: physics step [s].
         friction: Coulomb coefficient of the soles on the ground (the robot's, from its paper).
         gui: open PyBullet's GUI (needs a display).
+        friction_combination: ``"exact"``: the soles slide on the ground at ``friction`` (PyBullet
+            multiplies the two bodies' coefficients, so the ground's is 1 and the soles' ``friction``);
+            ``"product"``: both ``friction``, i.e. friction^2 between them (the v1 envs, kept to
+            reproduce their episodes).
     """
 
-    def __init__(self, robot: Robot, timestep: float = 0.002, friction: float | None = None, gui: bool = False):
+    def __init__(self, robot: Robot, timestep: float = 0.002, friction: float | None = None, gui: bool = False,
+                 friction_combination: str = "exact"):
+        if friction_combination not in FRICTION_COMBINATIONS:
+            raise ValueError(f"friction_combination must be one of {FRICTION_COMBINATIONS}, "
+                             f"got {friction_combination!r}")
         self.robot = robot
         self.timestep = float(timestep)
         self._closed = True
@@ -156,8 +167,9 @@ class BulletSim(Simulation):
                                    base_rotation=robot.world_from_base)
             self.rig_joints, self.offset = [], 0
         mu = robot.friction_coefficient if friction is None else float(friction)
-        self.friction = mu
-        pb.changeDynamics(self.plane, -1, lateralFriction=mu, physicsClientId=c)
+        self.friction, self.friction_combination = mu, friction_combination
+        self.ground_friction = 1.0 if friction_combination == "exact" else mu
+        pb.changeDynamics(self.plane, -1, lateralFriction=self.ground_friction, physicsClientId=c)
         # PyBullet damps every link's velocity by default (0.04): the planned robot has no such damping
         for link in range(-1, pb.getNumJoints(self.body, physicsClientId=c)):
             pb.changeDynamics(self.body, link, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,

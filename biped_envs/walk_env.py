@@ -108,6 +108,10 @@ class BipedWalkEnv(gym.Env):
     "human"), ``width``, ``height`` [pixels]. A bad value raises ValueError naming the keyword.
 
     ## Version history
+    * v2: the soles slide on the ground at the robot's friction coefficient mu (0.7 SPEJBL, 0.5
+      planar7, Dany Walker's): PyBullet multiplies the two bodies' coefficients, and v1 gave both mu, so
+      its robots walked on mu^2 (0.49, 0.25; measured: a box slips at F / m g = mu^2). v1 stays
+      registered (``friction_combination="product"``) and reproduces its episodes bit for bit.
     * v1: the planners "lipm" and "cubic" (finite double supports: the PD gains blended with those
       rooted at the rear foot, the feed-forward shared between the feet); the robot placed 1 um into
       the ground at a reset (``biped_envs.sim.CONTACT_SINK``); planar7's ``zmp_margin`` is the forward
@@ -151,7 +155,8 @@ class BipedWalkEnv(gym.Env):
         self.tick, self._needs_reset, self._nonfinite, self.frame = 0, True, False, None
         self._reference_now = self._reference_next = None
         # last: the one resource to release (every check above raised before it existed)
-        self.sim = BulletSim(robot, config.sim.timestep, gui=(self.render_mode == "human"))
+        self.sim = BulletSim(robot, config.sim.timestep, gui=(self.render_mode == "human"),
+                             friction_combination=config.sim.friction_combination)
 
     # the former names of the config's fields, read by scripts
     control = property(lambda self: self.config.control.mode)

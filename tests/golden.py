@@ -17,13 +17,20 @@ import gymnasium as gym
 import numpy as np
 
 import biped_envs
-from biped_envs.registry import ENV_IDS as IDS
+from biped_envs.registry import ENV_IDS, LEGACY_ENV_IDS
+
+VERSIONS = {"v1": LEGACY_ENV_IDS["v1"], "v2": ENV_IDS}
+"""The recorded sets: v1's before the env refactor of issue 13 (its ids kept registered to reproduce
+them), v2's (the soles' friction exact) before the randomisation, pushes and terrain of issue 14."""
+IDS = VERSIONS["v1"]
 
 CONTROLS = ("torque", "pd", "residual")
 PLANNERS = ("optimal", "lipm", "cubic")
 STEPS = 40
 NOISE = 0.05
-PATH = Path(__file__).resolve().parent / "data" / "golden_rollouts.json"
+DATA = Path(__file__).resolve().parent / "data"
+PATHS = {"v1": DATA / "golden_rollouts.json", "v2": DATA / "golden_rollouts_v2.json"}
+PATH = PATHS["v1"]
 
 
 def polygon_points(info) -> np.ndarray:
@@ -46,8 +53,8 @@ EXTRA = {
 """Non-default keywords, each a case of its own."""
 
 
-def rollout_hash(robot: str, control: str, planner: str, steps: int = STEPS, **kwargs) -> str:
-    env = gym.make(IDS[robot], control=control, planner=planner, **kwargs)
+def rollout_hash(robot: str, control: str, planner: str, steps: int = STEPS, version: str = "v1", **kwargs) -> str:
+    env = gym.make(VERSIONS[version][robot], control=control, planner=planner, **kwargs)
     expert = biped_envs.make_expert(env)
     digest = hashlib.sha256()
 
@@ -75,9 +82,9 @@ def rollout_hash(robot: str, control: str, planner: str, steps: int = STEPS, **k
     return digest.hexdigest()
 
 
-def all_hashes() -> dict:
-    hashes = {f"{r}/{c}/{p}": rollout_hash(r, c, p) for r in IDS for c in CONTROLS for p in PLANNERS}
-    hashes.update({key: rollout_hash(r, c, p, **kw) for key, (r, c, p, kw) in EXTRA.items()})
+def all_hashes(version: str = "v1") -> dict:
+    hashes = {f"{r}/{c}/{p}": rollout_hash(r, c, p, version=version) for r in IDS for c in CONTROLS for p in PLANNERS}
+    hashes.update({key: rollout_hash(r, c, p, version=version, **kw) for key, (r, c, p, kw) in EXTRA.items()})
     return hashes
 
 
@@ -85,8 +92,10 @@ if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--write", action="store_true", help="record the hashes (only before a refactor)")
     parser.add_argument("--check", action="store_true", help="compare with the recorded hashes")
+    parser.add_argument("--version", choices=sorted(VERSIONS), default="v1", help="which env version's set")
     args = parser.parse_args()
-    hashes = all_hashes()
+    hashes = all_hashes(args.version)
+    PATH = PATHS[args.version]
     recorded = json.loads(PATH.read_text(encoding="utf-8")) if args.check else {}
     for key, value in hashes.items():
         print(key, value, ("same" if recorded.get(key) == value else "DIFFERENT") if args.check else "")

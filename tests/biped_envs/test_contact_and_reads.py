@@ -47,7 +47,7 @@ def test_foot_contact_sums_forces_and_weights_the_cop():
     assert foot_contact([], (-1, 5)) == ([0.0, 0.0], None, False)
 
 
-@pytest.mark.parametrize("env_id", ["biped_envs/SpejblWalk-v1", "biped_envs/Planar7Walk-v1"])
+@pytest.mark.parametrize("env_id", ["biped_envs/SpejblWalk-v2", "biped_envs/Planar7Walk-v2"])
 def test_snapshot_matches_the_per_link_accessors(env_id):
     env = gym.make(env_id).unwrapped
     env.reset(seed=1)
@@ -74,7 +74,7 @@ def test_snapshot_matches_the_per_link_accessors(env_id):
     env.close()
 
 
-@pytest.mark.parametrize("env_id", ["biped_envs/SpejblWalk-v1", "biped_envs/Planar7Walk-v1"])
+@pytest.mark.parametrize("env_id", ["biped_envs/SpejblWalk-v2", "biped_envs/Planar7Walk-v2"])
 def test_hip_velocity_is_the_derivative_of_the_hip_position(env_id):
     """Over single physics steps, (hip(t + dt) - hip(t)) / dt equals the reported hip velocity at
     t + dt up to the step's own velocity change: Bullet integrates semi-implicitly, q(t + dt) = q(t) +
@@ -107,7 +107,7 @@ def test_hip_velocity_is_the_derivative_of_the_hip_position(env_id):
 
 def test_reference_track_serves_the_planner_values():
     """q, qd and the extras exactly; the torques from the half-step table."""
-    env = gym.make("biped_envs/SpejblWalk-v1").unwrapped
+    env = gym.make("biped_envs/SpejblWalk-v2").unwrapped
     gait, dt = env.gait, 0.001
     track = ReferenceTrack(gait, dt, chunk=50, torques=True, extras={"stance": gait.stance_leg})
     track.start(0.3217)

@@ -53,7 +53,7 @@ def test_measured_zmp_follows_the_dynamics_zmp_while_the_reference_is_replayed(e
 
 def test_expert_is_deterministic_and_sb3_like():
     def rollout():
-        env = gym.make("biped_envs/SpejblWalk-v1", control="pd")
+        env = gym.make("biped_envs/SpejblWalk-v2", control="pd")
         expert = biped_envs.make_expert(env)
         obs, _ = env.reset(seed=5)
         actions, observations = [], [obs]
@@ -80,7 +80,7 @@ def test_pd_expert_reproduces_the_feedforward_pd_law():
     """In pd control the expert's joint targets make the env's PD torque equal PD on the reference plus
     the planned torque (checked on the first substep, unclipped), up to the float32 action and the
     expert's feed-forward table (one sample per physics step): 0.2 % of the torque limit."""
-    env = gym.make("biped_envs/DanyWalkerWalk-v1", control="pd").unwrapped
+    env = gym.make("biped_envs/DanyWalkerWalk-v2", control="pd").unwrapped
     expert = biped_envs.make_expert(env)
     obs, _ = env.reset(seed=1)
     n = env.robot.n_joints
@@ -106,7 +106,7 @@ def test_expert_report_writes_its_table_and_pictures(tmp_path):
         assert (tmp_path / f"dany_walker_optimal{suffix}").stat().st_size > 1000
 
 
-@pytest.mark.parametrize("env_id", ["biped_envs/SpejblWalk-v1", "biped_envs/DanyWalkerWalk-v1"])
+@pytest.mark.parametrize("env_id", ["biped_envs/SpejblWalk-v2", "biped_envs/DanyWalkerWalk-v2"])
 def test_pd_expert_law_holds_on_every_substep_of_a_cycle_and_it_walks(env_id):
     """Over a full cycle from a random phase, on every substep the pd torque the expert's held targets
     produce equals the law PD-on-the-reference + feed-forward at the step's start under that substep's

@@ -1,21 +1,26 @@
 """Behaviour unchanged where nothing was wrong: seeded rollouts of every env id x control mode x planner
-(and a few non-default keyword sets) hash to the values recorded before the env refactor of issue 13
-(``tests/golden.py``; ``python -m tests.golden --check`` prints them all)."""
+(and a few non-default keyword sets) hash to the values recorded before a refactor: v1's before the
+env split of issue 13, v2's before the randomisation, pushes and terrain of issue 14 (all of them off)
+(``tests/golden.py``; ``python -m tests.golden --check [--version v2]`` prints them all)."""
 import json
 
 import pytest
 
-from tests.golden import CONTROLS, EXTRA, IDS, PATH, PLANNERS, rollout_hash
+from tests.golden import CONTROLS, EXTRA, IDS, PATHS, PLANNERS, rollout_hash
 
-RECORDED = json.loads(PATH.read_text(encoding="utf-8"))
+pytestmark = pytest.mark.filterwarnings("ignore:.*is out of date")  # v1 on purpose
+
+RECORDED = {v: json.loads(p.read_text(encoding="utf-8")) for v, p in PATHS.items()}
 CASES = {f"{r}/{c}/{p}": (r, c, p, {}) for r in IDS for c in CONTROLS for p in PLANNERS} | EXTRA
 
 
-def test_every_case_is_recorded():
-    assert set(CASES) == set(RECORDED)
+@pytest.mark.parametrize("version", sorted(PATHS))
+def test_every_case_is_recorded(version):
+    assert set(CASES) == set(RECORDED[version])
 
 
+@pytest.mark.parametrize("version", sorted(PATHS))
 @pytest.mark.parametrize("key", sorted(CASES))
-def test_seeded_rollout_is_bit_identical_to_the_recorded_one(key):
+def test_seeded_rollout_is_bit_identical_to_the_recorded_one(key, version):
     robot, control, planner, kwargs = CASES[key]
-    assert rollout_hash(robot, control, planner, **kwargs) == RECORDED[key]
+    assert rollout_hash(robot, control, planner, version=version, **kwargs) == RECORDED[version][key]

@@ -54,7 +54,7 @@ def test_make_vec_runs_a_thousand_random_steps_and_closes(env_id, mode):
 
 def _make_planar7():
 
-    return gym.make("biped_envs/Planar7Walk-v1")
+    return gym.make("biped_envs/Planar7Walk-v2")
 
 
 @pytest.mark.timeout(300)
@@ -130,7 +130,7 @@ def test_human_render_with_an_unreachable_display_raises_instead_of_exiting():
     probes the display first and raises DisplayError; the process lives on."""
     code = ("import gymnasium as gym, biped_envs\n"
             "from biped_envs.bullet import DisplayError\n"
-            "try:\n    gym.make('biped_envs/SpejblWalk-v1', render_mode='human')\n"
+            "try:\n    gym.make('biped_envs/SpejblWalk-v2', render_mode='human')\n"
             "except DisplayError as e:\n    print('DisplayError:', e)\n"
             "print('still alive')\n")
     env = dict(os.environ, DISPLAY=f":{_free_display_number()}")
@@ -260,7 +260,7 @@ def test_making_and_stepping_an_env_prints_nothing():
     """PyBullet's build banner (written by its C code at import) is silenced: a script that makes an env
     and steps it prints only what it prints itself."""
     code = ("import gymnasium as gym, biped_envs\n"
-            "env = gym.make('biped_envs/Planar7Walk-v1')\nenv.reset(seed=0)\nenv.step(env.action_space.sample())\n"
+            "env = gym.make('biped_envs/Planar7Walk-v2')\nenv.reset(seed=0)\nenv.step(env.action_space.sample())\n"
             "env.close()\nprint('done')\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert out.returncode == 0, out.stderr

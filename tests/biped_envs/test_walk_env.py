@@ -8,7 +8,7 @@ import pytest
 import biped_envs  # noqa: F401  (registers the ids)
 from biped_envs.gaits import reference_gait
 
-IDS = ["biped_envs/SpejblWalk-v1", "biped_envs/DanyWalkerWalk-v1", "biped_envs/Planar7Walk-v1"]
+IDS = ["biped_envs/SpejblWalk-v2", "biped_envs/DanyWalkerWalk-v2", "biped_envs/Planar7Walk-v2"]
 CONTROLS = ["torque", "pd", "residual"]
 
 
@@ -254,7 +254,7 @@ def test_planar_robot_stays_in_its_sagittal_plane():
     robot has not left the plane (no lateral motion, roll or yaw of any link)."""
     from reference.kinematics import forward_kinematics
 
-    env = gym.make("biped_envs/Planar7Walk-v1").unwrapped
+    env = gym.make("biped_envs/Planar7Walk-v2").unwrapped
     env.reset(seed=0)
     sim, robot = env.sim, env.robot
     q, _ = sim.joint_state()
@@ -324,10 +324,40 @@ def test_exploits_earn_less_than_replaying_the_reference(env_id):
 
 @pytest.mark.slow
 def test_planner_parameters_are_solved_at_construction():
-    env = gym.make("biped_envs/DanyWalkerWalk-v1", speed=0.12).unwrapped
+    env = gym.make("biped_envs/DanyWalkerWalk-v2", speed=0.12).unwrapped
     assert env.gait.speed == pytest.approx(0.12, rel=1e-6)
     env.reset(seed=0)
     env.step(np.zeros(10, dtype=np.float32))
     env.close()
     with pytest.raises(ValueError, match="planner parameters"):
-        gym.make("biped_envs/DanyWalkerWalk-v1", planner=env.gait, speed=0.1)
+        gym.make("biped_envs/DanyWalkerWalk-v2", planner=env.gait, speed=0.1)
+
+
+@pytest.mark.parametrize("combination, expected", [("exact", lambda mu: mu), ("product", lambda mu: mu ** 2)])
+def test_the_soles_slide_at_the_robots_friction_coefficient(combination, expected):
+    """PyBullet multiplies the two bodies' friction coefficients: a block with the soles' coefficient on
+    the env's ground starts sliding at F / (m g) = mu (v2, ``exact``) — v1's ``product`` gave mu^2."""
+    from biped_envs.bullet import pb
+
+    env = gym.make(IDS[0], friction_combination=combination).unwrapped
+    sim, mu = env.sim, env.robot.friction_coefficient
+    c = sim.client
+    foot = pb.getDynamicsInfo(sim.body, sim.foot_links[0], physicsClientId=c)[1]
+    assert foot == pytest.approx(mu)
+    shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[0.1, 0.1, 0.1], physicsClientId=c)
+    block = pb.createMultiBody(1.0, shape, basePosition=[5.0, 5.0, 0.1], physicsClientId=c)
+    pb.changeDynamics(block, -1, lateralFriction=foot, physicsClientId=c)
+
+    def slides(ratio):
+        pb.resetBasePositionAndOrientation(block, [5.0, 5.0, 0.1], [0, 0, 0, 1], physicsClientId=c)
+        pb.resetBaseVelocity(block, [0, 0, 0], [0, 0, 0], physicsClientId=c)
+        for _ in range(200):
+            pb.stepSimulation(physicsClientId=c)
+        for _ in range(300):
+            pb.applyExternalForce(block, -1, [ratio * 9.81, 0, 0], [5.0, 5.0, 0.1], pb.WORLD_FRAME, physicsClientId=c)
+            pb.stepSimulation(physicsClientId=c)
+        return pb.getBaseVelocity(block, physicsClientId=c)[0][0] > 0.05
+
+    target = expected(mu)
+    assert not slides(target - 0.05) and slides(target + 0.05)
+    env.close()

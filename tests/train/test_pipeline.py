@@ -29,7 +29,7 @@ def one_thread():
 
 def test_config_comes_from_the_robot_file_and_rejects_unknown_keys():
     config = load_config("spejbl")
-    assert config.control == "pd" and config.env_id == "biped_envs/SpejblWalk-v1"
+    assert config.control == "pd" and config.env_id == "biped_envs/SpejblWalk-v2"
     assert load_config("spejbl", quick=True).ppo_timesteps < config.ppo_timesteps
     with pytest.raises(ValueError, match="unknown override"):
         load_config("spejbl", learning_rate=1.0)
