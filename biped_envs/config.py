@@ -1,7 +1,8 @@
 """The environment's configuration: one tree of frozen dataclasses, validated in one place.
 
 Groups: :class:`SimConfig`, :class:`ControlConfig`, :class:`ResetConfig`, :class:`TerminationConfig`,
-:class:`RewardConfig` (weights and kernel scales) and :class:`RenderConfig`, under :class:`EnvConfig`.
+:class:`RewardConfig` (weights and kernel scales), :class:`RandomizationConfig`, :class:`PushConfig` and
+:class:`RenderConfig`, under :class:`EnvConfig`.
 Every field is also a flat ``gym.make`` keyword (its name, or the one in its metadata):
 
 >>> from biped_envs.config import EnvConfig
@@ -23,6 +24,7 @@ import numpy as np
 from reference.gait import ReferenceGait
 from reference.robots import ROBOT_NAMES
 
+from .observation import OBSERVATION_ENTRIES
 from .registry import ROBOT_ENVS
 
 PLANNER_NAMES = ("optimal", "lipm", "cubic")
@@ -40,21 +42,30 @@ def _spec(kind, low=None, high=None, *, keyword=None, low_open=False, high_open=
             "choices": choices, "optional": optional, "keyword": keyword}
 
 
+def _interval_text(spec) -> str:
+    lo, hi = spec["low"], spec["high"]
+    left = "(" if spec["low_open"] else "["
+    right = ")" if spec["high_open"] or hi is None else "]"
+    return f"{left}{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}{right}"
+
+
 def _describe(spec) -> str:
     kind = spec["kind"]
     if kind == "bool":
         text = "a bool (True or False)"
     elif kind == "choice":
         text = f"one of {spec['choices']}"
+    elif kind == "range":
+        text = f"a pair (low, high) of finite numbers in {_interval_text(spec)} with low <= high"
+    elif kind == "noise":
+        text = (f"a mapping of observation entries {spec['choices']} to standard deviations, finite numbers "
+                ">= 0 (in each entry's unit)")
     else:
         noun = "an integer" if kind == "int" else "a finite number"
-        lo, hi = spec["low"], spec["high"]
-        if lo is None and hi is None:
+        if spec["low"] is None and spec["high"] is None:
             text = noun
         else:
-            left = "(" if spec["low_open"] else "["
-            right = ")" if spec["high_open"] or hi is None else "]"
-            text = f"{noun} in {left}{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}{right}"
+            text = f"{noun} in {_interval_text(spec)}"
     return text + (" or None" if spec["optional"] else "")
 
 
@@ -72,6 +83,26 @@ def _check(keyword: str, value, spec):
         if not isinstance(value, str) or value not in spec["choices"]:
             raise bad
         return value
+    if kind == "range":
+        if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__len__") or len(value) != 2:
+            raise bad
+        number = dict(spec, kind="float", optional=False)
+        try:
+            low, high = (_check(keyword, v, number) for v in value)
+        except ValueError:
+            raise bad from None
+        if low > high:
+            raise bad
+        return (low, high)
+    if kind == "noise":
+        items = value.items() if isinstance(value, dict) else value
+        try:
+            pairs = [(name, _check(keyword, std, _spec("float", 0.0))) for name, std in items]
+        except (TypeError, ValueError):
+            raise bad from None
+        if any(name not in spec["choices"] for name, _ in pairs) or len({n for n, _ in pairs}) != len(pairs):
+            raise bad
+        return tuple(sorted(pairs))
     # numbers: a bool is not a number here, nor is a numeric string
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise bad
@@ -153,6 +184,50 @@ class TerminationConfig(_Validated):
 
 
 @dataclass(frozen=True)
+class RandomizationConfig(_Validated):
+    """The world drawn per episode from the env's seeded generator (:mod:`biped_envs.randomization`);
+    every entry off by default. The planner and the expert keep the nominal model."""
+
+    mass_scale: tuple | None = field(default=None, metadata=_spec("range", 0.0, low_open=True, optional=True))
+    """(low, high): each link's mass (and inertia, at its density) x a uniform draw."""
+    com_offset: float = field(default=0.0, metadata=_spec("float", 0.0, 0.1))
+    """[m] each link's centre of mass moved by a uniform draw in [-c, c] per axis of its frame."""
+    friction_scale: tuple | None = field(default=None, metadata=_spec("range", 0.0, low_open=True, optional=True))
+    """(low, high): the soles' friction coefficient with the ground x a uniform draw."""
+    motor_strength: tuple | None = field(default=None, metadata=_spec("range", 0.0, low_open=True, optional=True))
+    """(low, high): each joint's torque limit (where torques are clipped) x a uniform draw."""
+    pd_gain_scale: tuple | None = field(default=None, metadata=_spec("range", 0.0, low_open=True, optional=True))
+    """(low, high): each joint's row of the PD gains [Kp | Kd] x a uniform draw."""
+    action_latency: int = field(default=0, metadata=_spec("int", 0, 100))
+    """k: the action applied is the one given 0..k control steps before (uniform per episode; a FIFO
+    filled with zero actions at the reset)."""
+    observation_noise: tuple | None = field(default=None, metadata=_spec("noise", choices=OBSERVATION_ENTRIES,
+                                                                         optional=True))
+    """{entry: std} Gaussian noise added to the named observation entries (in their units), every step."""
+
+    @property
+    def enabled(self) -> bool:
+        return any(v not in (None, 0, 0.0) for v in (self.mass_scale, self.com_offset, self.friction_scale,
+                                                      self.motor_strength, self.pd_gain_scale,
+                                                      self.action_latency, self.observation_noise))
+
+
+@dataclass(frozen=True)
+class PushConfig(_Validated):
+    """Pushes on the torso (:mod:`biped_envs.pushes`); off unless ``push_interval`` is given."""
+
+    push_interval: tuple | None = field(default=None, metadata=_spec("range", 0.0, low_open=True, optional=True))
+    """(low, high) [s]: the time from an episode's start, or a push's end, to the next push."""
+    push_duration: float = field(default=0.1, metadata=_spec("float", 0.0, 1.0, low_open=True))
+    """[s] the force acts on every physics step of this duration."""
+    push_dv: tuple = field(default=(0.1, 0.3), metadata=_spec("range", 0.0, 10.0))
+    """(low, high) [m/s]: the velocity change F duration / m the push gives the whole robot."""
+    push_direction: str = field(default="any", metadata=_spec("choice",
+                                                              choices=("forward", "backward", "lateral", "any")))
+    """Horizontal direction: forward, backward, lateral (either side) or any."""
+
+
+@dataclass(frozen=True)
 class RewardWeights(_Validated):
     """Weights of the named reward terms (each a ``gym.make`` keyword of the same name), >= 0."""
 
@@ -211,7 +286,7 @@ class RenderConfig(_Validated):
 
 
 GROUPS = {"sim": SimConfig, "control": ControlConfig, "reset": ResetConfig, "termination": TerminationConfig,
-          "render": RenderConfig}
+          "randomization": RandomizationConfig, "push": PushConfig, "render": RenderConfig}
 """The flat groups of :class:`EnvConfig` (the reward's two are ``reward.weights``, ``reward.scales``)."""
 
 
@@ -232,6 +307,8 @@ class EnvConfig:
     reset: ResetConfig = field(default_factory=ResetConfig)
     termination: TerminationConfig = field(default_factory=TerminationConfig)
     reward: RewardConfig = field(default_factory=RewardConfig)
+    randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
+    push: PushConfig = field(default_factory=PushConfig)
     render: RenderConfig = field(default_factory=RenderConfig)
 
     def __post_init__(self):

@@ -120,20 +120,24 @@ class ControlLaw:
         """The law adds the planned torques (the reference track must serve them)."""
 
     # ------------------------------------------------------------------ forward: action -> torques
-    def run(self, sim, action, rows, q_refs, qd_refs, tau_refs) -> np.ndarray:
+    def run(self, sim, action, rows, q_refs, qd_refs, tau_refs, gain_scale=None, external=None) -> np.ndarray:
         """Run one action over the k physics substeps of a control step on ``sim``.
 
         ``q_refs``, ``qd_refs`` (k, n): the reference at each substep; ``rows``: the gain-schedule row of
-        each substep (None in torque mode); ``tau_refs`` (k, n) the planned torques (or None). Returns
-        the applied torques (k, n)."""
+        each substep (None in torque mode); ``tau_refs`` (k, n) the planned torques (or None);
+        ``gain_scale`` (n,): each joint's PD gains x this (randomised gains); ``external`` (k, 3): world
+        forces [N] on the torso at each substep (pushes). Returns the applied torques (k, n)."""
         if self.mode == "torque":
             taus = np.empty((len(q_refs), self.robot.n_joints))
+            command = action * self.torque_limits  # the robot's limits: motor strength clips, not scales
             for k in range(len(q_refs)):
-                taus[k] = sim.step(action * sim.torque_limits)
+                taus[k] = sim.step(command, None if external is None else external[k])
             return taus
         table = self.schedule.table
         # [Kp | Kd] of each substep (one matrix, unless the stance leg changes within this step)
         G = table[rows[0]] if rows[0] == rows[-1] else table[rows]
+        if gain_scale is not None:
+            G = G * (gain_scale[:, None] if G.ndim == 2 else gain_scale[None, :, None])
         # tau = Kp (q_target - q) + Kd (qd_target - qd) = bias_k - G_k [q; qd], bias_k per substep
         if self.mode == "pd":
             targets = np.concatenate([self.pd_target(action), np.zeros(self.robot.n_joints)])
@@ -143,7 +147,7 @@ class ControlLaw:
             bias = targets @ G.T if G.ndim == 2 else np.einsum("kij,kj->ki", G, targets)
             if self.uses_feedforward:
                 bias = bias + tau_refs
-        return sim.step_pd(bias, G)
+        return sim.step_pd(bias, G, external)
 
     def pd_target(self, action) -> np.ndarray:
         """``pd`` mode: the joint target [rad] of an action, mid-range + a * half-range."""

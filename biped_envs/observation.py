@@ -69,6 +69,11 @@ class ObservationLayout:
         return "\n".join(rows)
 
 
+OBSERVATION_ENTRIES = ("joint_position", "joint_velocity", "torso_quaternion", "torso_angular_velocity", "hip_height",
+                       "hip_velocity", "foot_forces", "phase", "reference_joint_position", "reference_joint_velocity")
+"""The walking envs' observation entries, in order (:func:`walking_layout`)."""
+
+
 def walking_layout(robot) -> ObservationLayout:
     """The walking envs' observation for ``robot`` (n joints: 4 n + 15 entries). Every bound is finite;
     joint speeds are bounded at 10x their limits (the divergence threshold)."""
@@ -82,7 +87,7 @@ def walking_layout(robot) -> ObservationLayout:
     def entry(name, size, unit, doc, bounds):
         return Entry(name, size, unit, doc, *bounds)
 
-    return ObservationLayout([
+    layout = ObservationLayout([
         entry("joint_position", n, "rad", "joint positions q", box(n, 2 * np.pi)),
         entry("joint_velocity", n, "rad/s", "joint velocities qd", box(n, vmax)),
         entry("torso_quaternion", 4, "1", "torso orientation, quaternion (x, y, z, w), w >= 0", box(4, 1.0)),
@@ -94,3 +99,6 @@ def walking_layout(robot) -> ObservationLayout:
         entry("reference_joint_position", n, "rad", "reference q at the next control step", box(n, 2 * np.pi)),
         entry("reference_joint_velocity", n, "rad/s", "reference qd at the next control step", box(n, vmax)),
     ])
+    if tuple(layout.slices) != OBSERVATION_ENTRIES:
+        raise RuntimeError(f"walking_layout's entries {tuple(layout.slices)} differ from OBSERVATION_ENTRIES")
+    return layout

@@ -195,6 +195,12 @@ class BulletSim(Simulation):
         self._snapshot_links = [self._torso_id, self._left_foot_id] + ([] if self._root_id == -1 else [self._root_id])
         self.torque_limits = np.asarray(robot.torque_limits, dtype=float)
         self._negative_torque_limits = -self.torque_limits
+        # the links' nominal dynamics, which randomisation scales (a restored state keeps the last ones)
+        self._robot_links = [self.link_id(j) for j in range(robot.n_links)]
+        self._nominal_dynamics = {link: pb.getDynamicsInfo(self.body, link, physicsClientId=c)[:3:2]
+                                  for link in self._robot_links}
+        self._offset_links = []  # (link, centre-of-mass offset in its CoM frame (3,), weight m g (3,) [N])
+        self.gravity = np.array([0.0, 0.0, -9.81])
         self._disable_motors()
         self._baseline = pb.saveState(physicsClientId=c)
         # the points the task reads, in PyBullet's centre-of-mass frames of their links (which it reports)
@@ -266,23 +272,27 @@ class BulletSim(Simulation):
                                     targetVelocities=[[float(v)] for v in qd], physicsClientId=self.client)
         self._disable_motors()
 
-    def step(self, torques) -> np.ndarray:
+    def step(self, torques, external=None) -> np.ndarray:
         """One physics step with joint torques [N m], clipped to the robot's limits (URDF effort limits
         are not enforced in torque mode); returns the clipped torques applied. Torque control lasts one
-        step: send it every step."""
+        step: send it every step. ``external``: a world force [N] (3,) on the torso's centre of mass
+        during the step."""
         limit = self.torque_limits
         tau = np.minimum(np.maximum(torques, -limit), limit)
         pb.setJointMotorControlArray(self.body, self.joints, pb.TORQUE_CONTROL, forces=tau.tolist(),
                                      physicsClientId=self.client)
+        if external is not None or self._offset_links:
+            self.apply_loads(external)
         pb.stepSimulation(physicsClientId=self.client)
         self.last_torques = tau
         return tau
 
-    def step_pd(self, bias, gains) -> np.ndarray:
+    def step_pd(self, bias, gains, external=None) -> np.ndarray:
         """len(bias) physics steps under a joint PD law evaluated every step,
         tau_k = clip(bias_k - Kp q - Kd qd), with bias_k = Kp q_target,k + Kd qd_target,k (+ feed-forward)
         [N m] (k, n) and the gain matrices ``gains`` = [Kp | Kd] (n, 2n) [N m/rad | N m s/rad], one for
-        all steps or one per step (k, n, 2n) (diagonal blocks for independent joints). Returns the
+        all steps or one per step (k, n, 2n) (diagonal blocks for independent joints). ``external``: the
+        world force [N] (k, 3) on the torso's centre of mass at each step (a push), or None. Returns the
         applied torques (k, n).
 
         The loop the envs' PD control modes run, kept tight: one state read and one torque write per step.
@@ -291,15 +301,70 @@ class BulletSim(Simulation):
         low, high = self._negative_torque_limits, self.torque_limits
         taus = np.empty(np.shape(bias))
         single = np.ndim(gains) == 2
+        loads = external is not None or bool(self._offset_links)
         for k, b in enumerate(bias):
             states = pb.getJointStates(body, joints, physicsClientId=c)
             x = np.array([s[0] for s in states] + [s[1] for s in states])
             tau = np.minimum(np.maximum(b - (gains if single else gains[k]) @ x, low), high)
             pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c)
+            if loads:
+                self.apply_loads(None if external is None else external[k])
             pb.stepSimulation(physicsClientId=c)
             taus[k] = tau
         self.last_torques = tau
         return taus
+
+    def apply_loads(self, force=None) -> None:
+        """The loads of the coming physics step (PyBullet clears them after it): the moments of the
+        centre-of-mass offsets' weights, and ``force`` [N] (3,) on the torso's centre of mass."""
+        c, body = self.client, self.body
+        if self._offset_links:
+            links = [link for link, _, _ in self._offset_links]
+            frames = [pb.getBasePositionAndOrientation(body, physicsClientId=c) if link == -1 else
+                      pb.getLinkState(body, link, physicsClientId=c)[:2] for link in links]
+            for (link, delta, weight), (_, quaternion) in zip(self._offset_links, frames):
+                torque = np.cross(_rotation_fast(quaternion) @ delta, weight)
+                pb.applyExternalTorque(body, link, torque.tolist(), pb.WORLD_FRAME, physicsClientId=c)
+        if force is not None and (force[0] or force[1] or force[2]):
+            centre = pb.getLinkState(body, self._torso_id, physicsClientId=c)[0]
+            pb.applyExternalForce(body, self._torso_id, list(map(float, force)), centre, pb.WORLD_FRAME,
+                                  physicsClientId=c)
+
+    # ------------------------------------------------------------------ randomised dynamics
+    def set_mass_scales(self, scales) -> None:
+        """Each link's mass and inertia (same density) = nominal x ``scales`` (n_links,), the description's
+        link order."""
+        for link, scale in zip(self._robot_links, np.asarray(scales, dtype=float)):
+            mass, inertia = self._nominal_dynamics[link]
+            pb.changeDynamics(self.body, link, mass=mass * scale, localInertiaDiagonal=[v * scale for v in inertia],
+                              physicsClientId=self.client)
+
+    def set_com_offsets(self, offsets) -> None:
+        """Move each link's centre of mass by ``offsets`` (n_links, 3) [m] in its frame: its weight's
+        moment (R delta) x m g acts on it at every physics step (PyBullet cannot move an inertial frame
+        once loaded; see :mod:`biped_envs.randomization`). Call after :meth:`set_mass_scales`."""
+        self._offset_links = []
+        for j, delta in enumerate(np.asarray(offsets, dtype=float)):
+            if np.any(delta):
+                link = self._robot_links[j]
+                mass = pb.getDynamicsInfo(self.body, link, physicsClientId=self.client)[0]
+                self._offset_links.append((link, self._frame_in_com[link][:3, :3] @ delta, mass * self.gravity))
+
+    def set_friction_scale(self, scale: float) -> None:
+        """The soles' friction coefficient = nominal x ``scale``."""
+        for link in self.foot_links:
+            pb.changeDynamics(self.body, link, lateralFriction=self.friction * float(scale),
+                              physicsClientId=self.client)
+
+    def set_torque_limit_scales(self, scales) -> None:
+        """The torque limits the joints are clipped to = the robot's x ``scales`` (n,)."""
+        self.torque_limits = np.asarray(self.robot.torque_limits, dtype=float) * np.asarray(scales, dtype=float)
+        self._negative_torque_limits = -self.torque_limits
+
+    def total_mass(self) -> float:
+        """The simulated robot's mass [kg] (the rig of a planar robot excluded)."""
+        return float(sum(pb.getDynamicsInfo(self.body, link, physicsClientId=self.client)[0]
+                         for link in self._robot_links))
 
     def close(self) -> None:
         if not self._closed:

@@ -99,13 +99,35 @@ class Simulation(ABC):
         w [rad/s])."""
 
     @abstractmethod
-    def step(self, torques) -> np.ndarray:
-        """One physics step with joint torques [N m] clipped to the limits; returns those applied."""
+    def step(self, torques, external=None) -> np.ndarray:
+        """One physics step with joint torques [N m] clipped to the limits (and a world force [N] (3,) on
+        the torso's centre of mass, if ``external``); returns the torques applied."""
 
     @abstractmethod
-    def step_pd(self, bias, gains) -> np.ndarray:
+    def step_pd(self, bias, gains, external=None) -> np.ndarray:
         """len(bias) physics steps of tau_k = clip(bias_k - [Kp | Kd] [q; qd]) evaluated at every step
-        (``gains`` (n, 2n) or one per step (k, n, 2n)); returns the applied torques (k, n)."""
+        (``gains`` (n, 2n) or one per step (k, n, 2n)), with ``external`` (k, 3) world forces [N] on the
+        torso's centre of mass (or None); returns the applied torques (k, n)."""
+
+    @abstractmethod
+    def set_mass_scales(self, scales) -> None:
+        """Each link's mass and inertia = nominal x ``scales`` (n_links,) (until changed again)."""
+
+    @abstractmethod
+    def set_com_offsets(self, offsets) -> None:
+        """Each link's centre of mass moved by ``offsets`` (n_links, 3) [m] in its frame."""
+
+    @abstractmethod
+    def set_friction_scale(self, scale: float) -> None:
+        """The soles' friction coefficient with the ground = nominal x ``scale``."""
+
+    @abstractmethod
+    def set_torque_limit_scales(self, scales) -> None:
+        """The joints' torque limits (clipping) = nominal x ``scales`` (n,)."""
+
+    @abstractmethod
+    def total_mass(self) -> float:
+        """The simulated robot's mass [kg]."""
 
     @abstractmethod
     def read(self) -> SimFrame:

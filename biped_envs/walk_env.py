@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from collections import deque
 
 import gymnasium as gym
 import numpy as np
@@ -16,6 +17,8 @@ from .contact import support_polygon_points, zmp_margin
 from .control import ControlLaw
 from .gaits import reference_gait, solved_gait
 from .observation import walking_layout
+from .pushes import Push, PushSchedule
+from .randomization import Randomizer
 from .reference_torso import ReferenceTorso
 from .reference_track import ReferenceTrack
 from .reset import ResetSampler
@@ -143,7 +146,12 @@ class BipedWalkEnv(gym.Env):
         self.track = ReferenceTrack(self.gait, config.sim.timestep, torques=self.controller.uses_feedforward,
                                     extras={"torso": self.torso_reference.at,
                                             "gain_row": self.controller.schedule.rows})
+        self.randomizer = Randomizer(robot, config.randomization)
+        self.world = self.randomizer.nominal()
+        self.pushes = PushSchedule(config.push, config.sim.timestep)
         self.observation_layout = walking_layout(robot)
+        self._noise_std = self.randomizer.noise_std(self.observation_layout)
+        self._latency = None
         self.observation_structure = self.observation_layout.structure
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
         self.observation_space = spaces.Box(self.observation_layout.low, self.observation_layout.high,
@@ -178,21 +186,37 @@ class BipedWalkEnv(gym.Env):
         q_ref, qd_ref, _ = self.gait.sample(np.array([t0, self.track.time(self.frame_skip)]))
         start = self.reset_sampler.state(self.np_random, t0, q_ref[0], qd_ref[0])
         self.sim.reset(start.q, start.qd, start.root_pose, start.root_twist)
+        # the episode's world (drawn only for the randomisations that are on), then its pushes
+        if self.randomizer.enabled:
+            self.world = self.randomizer.draw(self.np_random)
+            self.randomizer.apply(self.sim, self.world)
+        self._latency = deque([np.zeros(self.action_space.shape)] * self.world.action_latency) \
+            if self.world.action_latency else None
+        single = None if not options or "push" not in options else Push.from_options(options["push"])
+        if self.pushes.random or single is not None:
+            self.pushes.reset(self.np_random, self.sim.total_mass(), single)
+        elif self.pushes.active:
+            self.pushes.reset(self.np_random, 0.0)  # the last episode's single push is over
         self._reference_now, self._reference_next = (q_ref[0], qd_ref[0]), (q_ref[1], qd_ref[1])
         obs = self._observation()
         self._x_prev, self._needs_reset = self.frame.hip[0], False
-        return obs, {"time": self.t}
+        return obs, {"time": self.t, "randomization": self.world.as_info()}
 
     def step(self, action):
         if self._needs_reset:
             raise ResetNeeded("call reset() before step() (a new, copied or unpickled env starts unreset)")
         action = check_action(action, self.action_space.shape)
+        if self._latency is not None:  # the action given d control steps ago acts now
+            self._latency.append(action)
+            action = self._latency.popleft()
         fs = self.frame_skip
         # the reference at every substep, at the end of the step and one control step later
         q_refs, qd_refs, tau_refs = self.track.window(self.tick, 2 * fs + 1)
         rows = None if self.controller.mode == "torque" else self.track.extra("gain_row", self.tick, fs)
+        forces = self.pushes.forces(self.tick, fs) if self.pushes.active else None
+        gain_scale = self.world.pd_gain_scale if self.config.randomization.pd_gain_scale else None
         taus = self.controller.run(self.sim, action, rows, q_refs[:fs], qd_refs[:fs],
-                                   None if tau_refs is None else tau_refs[:fs])
+                                   None if tau_refs is None else tau_refs[:fs], gain_scale, forces)
         flat = taus.ravel()
         self.tick += fs
         self._reference_now, self._reference_next = (q_refs[fs], qd_refs[fs]), (q_refs[2 * fs], qd_refs[2 * fs])
@@ -203,6 +227,7 @@ class BipedWalkEnv(gym.Env):
         info.update(reward_terms=terms, time=self.t, torques=taus[-1].copy(),
                     torque_square_integral=float(flat @ flat) * self.sim.timestep)
         info["zmp_margin"] = math.nan if info["zmp_margin"] is None else info["zmp_margin"]
+        info["push"] = self.pushes.info(forces)
         if self.render_mode == "human":
             self.render()
         return obs, reward, terminated, False, info
@@ -238,9 +263,13 @@ class BipedWalkEnv(gym.Env):
         obs = np.concatenate([f.q, f.qd, middle, q_ref, qd_ref]).astype(np.float32)
         # a non-finite or out-of-bounds value means the simulation diverged: the episode ends (see
         # _status) and the observation is brought back inside its space (NaN fails both comparisons)
-        self._nonfinite = not bool(((obs >= self.observation_space.low) & (obs <= self.observation_space.high)).all())
+        low, high = self.observation_space.low, self.observation_space.high
+        self._nonfinite = not bool(((obs >= low) & (obs <= high)).all())
         if self._nonfinite:
-            obs = np.clip(np.nan_to_num(obs, nan=0.0), self.observation_space.low, self.observation_space.high)
+            obs = np.clip(np.nan_to_num(obs, nan=0.0), low, high)
+        if self._noise_std is not None:  # the sensors' noise, on the true state's observation
+            obs = np.clip(obs + (self.np_random.standard_normal(obs.shape) * self._noise_std).astype(np.float32),
+                          low, high)
         return obs
 
     def _status(self) -> dict:

@@ -120,9 +120,9 @@ def test_pd_expert_law_holds_on_every_substep_of_a_cycle_and_it_walks(env_id):
     captured = []
     step_pd = env.sim.step_pd
 
-    def spy(bias, gains):
+    def spy(bias, gains, external=None):
         captured.append((np.array(bias), np.array(np.broadcast_to(gains, (len(bias),) + np.shape(gains)[-2:]))))
-        return step_pd(bias, gains)
+        return step_pd(bias, gains, external)
 
     env.sim.step_pd = spy
     worst, checked = 0.0, 0
