@@ -7,8 +7,10 @@ for bit):
 * link masses: each link's mass and its inertia (at the same density) x a uniform draw;
 * centre-of-mass offsets: each link's centre of mass moved by a uniform draw per axis of its frame.
   PyBullet cannot move a link's inertial frame once loaded, so the offset acts as the moment of its
-  weight, (R delta) x m g on the link at every physics step: exact for the gravity load the offset
-  shifts, without the (second-order) change of the link's inertia about the joint;
+  weight, the couple (R delta) x m g on the link, as the generalised forces it makes (joint torques
+  and a couple on the root, :meth:`biped_envs.sim.BulletSim.offset_loads`), evaluated once per control
+  step: exact for the gravity load the offset shifts, without the (second-order) change of the link's
+  inertia about its joint;
 * friction: the soles' coefficient with the ground x a uniform draw;
 * motor strength: each joint's torque limit (the clipping) x a uniform draw;
 * PD gain scale: each joint's row of [Kp | Kd] x a uniform draw (the feed-forward is the plan's);

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pybullet_data
+from scipy.spatial.transform import Rotation
 
 from reference.robots import Robot
 from reference.spatial import inverse_transform, matrix_from_quaternion_xyzw, quaternion_xyzw_from_matrix
@@ -199,7 +200,9 @@ class BulletSim(Simulation):
         self._robot_links = [self.link_id(j) for j in range(robot.n_links)]
         self._nominal_dynamics = {link: pb.getDynamicsInfo(self.body, link, physicsClientId=c)[:3:2]
                                   for link in self._robot_links}
-        self._offset_links = []  # (link, centre-of-mass offset in its CoM frame (3,), weight m g (3,) [N])
+        self._offsets = None  # (centre-of-mass offsets (n_links, 3) [m], link masses (n_links,) [kg])
+        # each robot link's URDF frame axes in its centre-of-mass frame (link rotation = R_com @ this)
+        self._com_to_link = np.stack([self._frame_in_com[link][:3, :3] for link in self._robot_links])
         self.gravity = np.array([0.0, 0.0, -9.81])
         self._disable_motors()
         self._baseline = pb.saveState(physicsClientId=c)
@@ -279,10 +282,14 @@ class BulletSim(Simulation):
         during the step."""
         limit = self.torque_limits
         tau = np.minimum(np.maximum(torques, -limit), limit)
-        pb.setJointMotorControlArray(self.body, self.joints, pb.TORQUE_CONTROL, forces=tau.tolist(),
+        applied, couple = tau, None
+        if self._offsets is not None:
+            joints, couple = self.offset_loads()
+            applied = tau + joints  # the offsets' load is the world's, not the motors': not clipped
+        pb.setJointMotorControlArray(self.body, self.joints, pb.TORQUE_CONTROL, forces=applied.tolist(),
                                      physicsClientId=self.client)
-        if external is not None or self._offset_links:
-            self.apply_loads(external)
+        if external is not None or couple is not None:
+            self.apply_loads(external, couple)
         pb.stepSimulation(physicsClientId=self.client)
         self.last_torques = tau
         return tau
@@ -301,34 +308,62 @@ class BulletSim(Simulation):
         low, high = self._negative_torque_limits, self.torque_limits
         taus = np.empty(np.shape(bias))
         single = np.ndim(gains) == 2
-        loads = external is not None or bool(self._offset_links)
+        offsets = self._offsets is not None
+        loads = external is not None or offsets
         for k, b in enumerate(bias):
             states = pb.getJointStates(body, joints, physicsClientId=c)
             x = np.array([s[0] for s in states] + [s[1] for s in states])
             tau = np.minimum(np.maximum(b - (gains if single else gains[k]) @ x, low), high)
-            pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c)
+            if offsets:
+                if k == 0:  # the offsets' load, once per call: the links turn little in a control step
+                    offset_joints, couple = self.offset_loads()
+                # the world's load, not the motors': added after the clipping
+                pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=(tau + offset_joints).tolist(),
+                                             physicsClientId=c)
+            else:
+                pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c)
             if loads:
-                self.apply_loads(None if external is None else external[k])
+                self.apply_loads(None if external is None else external[k], couple if offsets else None)
             pb.stepSimulation(physicsClientId=c)
             taus[k] = tau
         self.last_torques = tau
         return taus
 
-    def apply_loads(self, force=None) -> None:
-        """The loads of the coming physics step (PyBullet clears them after it): the moments of the
-        centre-of-mass offsets' weights, and ``force`` [N] (3,) on the torso's centre of mass."""
+    def apply_loads(self, force=None, offset_couple=None) -> None:
+        """The external loads of the coming physics step (PyBullet clears them after it): the couple of
+        the centre-of-mass offsets' weights on the root (see :meth:`offset_loads`) and ``force`` [N] (3,)
+        on the torso's centre of mass."""
         c, body = self.client, self.body
-        if self._offset_links:
-            links = [link for link, _, _ in self._offset_links]
-            frames = [pb.getBasePositionAndOrientation(body, physicsClientId=c) if link == -1 else
-                      pb.getLinkState(body, link, physicsClientId=c)[:2] for link in links]
-            for (link, delta, weight), (_, quaternion) in zip(self._offset_links, frames):
-                torque = np.cross(_rotation_fast(quaternion) @ delta, weight)
-                pb.applyExternalTorque(body, link, torque.tolist(), pb.WORLD_FRAME, physicsClientId=c)
+        if offset_couple is not None:
+            pb.applyExternalTorque(body, self._root_id, offset_couple, pb.WORLD_FRAME, physicsClientId=c)
         if force is not None and (force[0] or force[1] or force[2]):
             centre = pb.getLinkState(body, self._torso_id, physicsClientId=c)[0]
             pb.applyExternalForce(body, self._torso_id, list(map(float, force)), centre, pb.WORLD_FRAME,
                                   physicsClientId=c)
+
+    def offset_loads(self):
+        """The generalised forces of the centre-of-mass offsets' weights now: each offset delta_i moves
+        link i's weight m_i g, which adds the couple T_i = (R_i delta_i) x m_i g; a couple on link i acts
+        on every joint j between the root and it as z_j . T_i and on the root as T_i. Returns (joint
+        torques (n,) [N m], the couple on the root (3,) [N m], world) — exact in statics; the env
+        evaluates it once per control step (the links turn little in one)."""
+        deltas, weights = self._offsets
+        c, body = self.client, self.body
+        links = pb.getLinkStates(body, self._robot_links[1:], physicsClientId=c)
+        root = pb.getBasePositionAndOrientation(body, physicsClientId=c) if self._root_id == -1 else \
+            pb.getLinkState(body, self._root_id, physicsClientId=c)
+        # link axes in the world: the centre-of-mass frames' rotations (scipy's batch is the fastest here)
+        R = Rotation.from_quat([root[1]] + [state[1] for state in links]).as_matrix() @ self._com_to_link
+        r = (R @ deltas[:, :, None])[:, :, 0]
+        gx, gy, gz = self.gravity
+        couples = np.empty_like(r)  # m (r x g), column by column
+        couples[:, 0] = r[:, 1] * gz - r[:, 2] * gy
+        couples[:, 1] = r[:, 2] * gx - r[:, 0] * gz
+        couples[:, 2] = r[:, 0] * gy - r[:, 1] * gx
+        couples *= weights[:, None]
+        beyond = np.cumsum(couples[::-1], axis=0)[::-1]  # sum over links i >= j
+        joints = (R[1:, :, 2] * beyond[1:]).sum(axis=1)  # joint j turns about z of frame j
+        return joints, beyond[0].tolist()
 
     # ------------------------------------------------------------------ randomised dynamics
     def set_mass_scales(self, scales) -> None:
@@ -341,14 +376,15 @@ class BulletSim(Simulation):
 
     def set_com_offsets(self, offsets) -> None:
         """Move each link's centre of mass by ``offsets`` (n_links, 3) [m] in its frame: its weight's
-        moment (R delta) x m g acts on it at every physics step (PyBullet cannot move an inertial frame
-        once loaded; see :mod:`biped_envs.randomization`). Call after :meth:`set_mass_scales`."""
-        self._offset_links = []
-        for j, delta in enumerate(np.asarray(offsets, dtype=float)):
-            if np.any(delta):
-                link = self._robot_links[j]
-                mass = pb.getDynamicsInfo(self.body, link, physicsClientId=self.client)[0]
-                self._offset_links.append((link, self._frame_in_com[link][:3, :3] @ delta, mass * self.gravity))
+        moment acts through :meth:`offset_loads` at every physics step (PyBullet cannot move an inertial
+        frame once loaded; see :mod:`biped_envs.randomization`). Call after :meth:`set_mass_scales`."""
+        deltas = np.asarray(offsets, dtype=float)
+        if not np.any(deltas):
+            self._offsets = None
+            return
+        masses = np.array([pb.getDynamicsInfo(self.body, link, physicsClientId=self.client)[0]
+                           for link in self._robot_links])
+        self._offsets = (deltas, masses)
 
     def set_friction_scale(self, scale: float) -> None:
         """The soles' friction coefficient = nominal x ``scale``."""

@@ -200,13 +200,14 @@ def test_bad_single_pushes_are_refused():
 
 
 def test_centre_of_mass_offsets_move_the_measured_zmp_of_a_robot_standing_still():
-    """Held still on one foot (joints locked by stiff position motors), the ZMP measured from the contact
-    forces is the ground projection of the centre of mass the offsets give: sum m_i (c_i + R_i delta_i)
-    / M (<= 1 mm), well away from the nominal one."""
-    env = gym.make(SPEJBL, reference_state_init=False, reset_noise_scale=0.0, com_offset=0.02).unwrapped
-    robot, gait, sim = env.robot, env.gait, env.sim
+    """Held still on one foot (joints locked by stiff position motors, which take up the offsets' joint
+    torques), the ZMP measured from the contact forces is the ground projection of the centre of mass the
+    offsets give, sum m_i (c_i + R_i delta_i) / M (<= 1 mm), well away from the nominal one: the couple
+    offset_loads puts on the root is the offsets' whole moment on the rigid robot."""
     from reference.dynamics import inverse_dynamics, support_margin, zmp
 
+    env = gym.make(SPEJBL, reference_state_init=False, reset_noise_scale=0.0, com_offset=0.02).unwrapped
+    robot, gait, sim = env.robot, env.gait, env.sim
     t = np.linspace(0.05, gait.single_support_duration - 0.05, 60)
     q = gait.half_step(t)[0]
     _, wrench = inverse_dynamics(robot, q, np.zeros_like(q), np.zeros_like(q))
@@ -217,9 +218,10 @@ def test_centre_of_mass_offsets_move_the_measured_zmp_of_a_robot_standing_still(
     pb.setJointMotorControlArray(sim.body, sim.joints, pb.POSITION_CONTROL, targetPositions=list(q[k]),
                                  forces=[50.0] * 12, physicsClientId=c)
     for _ in range(1500):
-        sim.apply_loads()
+        sim.apply_loads(None, sim.offset_loads()[1])
         pb.stepSimulation(physicsClientId=c)
-    assert sim.foot_forces()[1] == 0.0
+    _, qd = sim.joint_state()
+    assert np.abs(qd).max() < 1e-3 and sim.foot_forces()[1] == 0.0  # still, on one foot
     total, moment, nominal = 0.0, np.zeros(3), np.zeros(3)
     for j in range(robot.n_links):
         link = sim.link_id(j)
@@ -234,4 +236,41 @@ def test_centre_of_mass_offsets_move_the_measured_zmp_of_a_robot_standing_still(
     expected = (moment / total)[:2]
     assert np.linalg.norm(cop - expected) <= 1e-3
     assert np.linalg.norm(expected - (nominal / total)[:2]) > 3e-3  # the offsets moved it measurably
+    env.close()
+
+
+def test_the_offsets_generalised_forces_equal_the_couples_on_their_links():
+    """One physics step in the air from a moving state: the joint torques and root couple of
+    offset_loads give the same joint and root accelerations as each link's couple (R delta) x m g applied
+    to it by PyBullet (to float noise)."""
+    env = gym.make(DANY, control="torque", com_offset=0.02).unwrapped
+    offsets = env.reset(seed=7)[1]["randomization"]["com_offset"]
+    sim, robot = env.sim, env.robot
+    c = sim.client
+    rng = np.random.default_rng(1)
+    q0, qd0 = env.gait.sample(np.array([0.2]))[0][0], rng.uniform(-0.5, 0.5, robot.n_joints)
+    pose = env.gait.root_pose(np.array([0.2]))[0]
+    pose[2, 3] += 1.0
+
+    def one_step(generalised):
+        sim.reset(q0, qd0, pose, np.array([0.1, 0.0, 0.0, 0.0, 0.2, 0.0]))
+        if generalised:
+            sim.step(np.zeros(robot.n_joints))  # set_com_offsets is on: offset_loads acts
+        else:
+            for j in range(robot.n_links):
+                link = sim.link_id(j)
+                mass = pb.getDynamicsInfo(sim.body, link, physicsClientId=c)[0]
+                couple = np.cross(sim.link_pose(link)[:3, :3] @ offsets[j], mass * sim.gravity)
+                pb.applyExternalTorque(sim.body, link, couple.tolist(), pb.WORLD_FRAME, physicsClientId=c)
+            pb.setJointMotorControlArray(sim.body, sim.joints, pb.TORQUE_CONTROL, forces=[0.0] * robot.n_joints,
+                                         physicsClientId=c)
+            pb.stepSimulation(physicsClientId=c)
+        return np.concatenate([sim.joint_state()[1], *sim.link_velocity(-1)])
+
+    with_couples = one_step(False)
+    with_generalised = one_step(True)
+    env.sim.set_com_offsets(np.zeros_like(offsets))
+    without = one_step(True)
+    assert np.abs(with_generalised - with_couples).max() <= 1e-9 + 1e-6 * np.abs(with_couples - without).max()
+    assert np.abs(with_couples - without).max() > 1e-4  # the offsets do act
     env.close()
