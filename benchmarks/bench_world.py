@@ -5,7 +5,8 @@
 Both envs run residual control with the zero action (the expert's law) from seeded resets, resetting
 on a fall (untimed: ``env.step`` alone is timed); medians of ``--repeats`` timed pairs; the episodes
 column counts nominal / varied episodes in one run. "on": masses, centre-of-mass offsets, friction,
-motor strength, PD gains, latency up to 2 steps, observation noise and a push every 0.5-1 s.
+motor strength, PD gains, latency up to 2 steps, observation noise and a push every 0.5-1 s; then the
+slope and the heightfield alone.
 """
 from __future__ import annotations
 
@@ -25,7 +26,8 @@ WORLD = dict(mass_scale=(0.9, 1.1), com_offset=0.005, friction_scale=(0.8, 1.2),
              pd_gain_scale=(0.9, 1.1), action_latency=2, observation_noise={"joint_velocity": 0.01},
              push_interval=(0.5, 1.0), push_dv=(0.02, 0.05))
 PARTS = {"everything": WORLD, "pushes only": {k: v for k, v in WORLD.items() if k.startswith("push")},
-         "no centre-of-mass offset": {k: v for k, v in WORLD.items() if k != "com_offset"}}
+         "no centre-of-mass offset": {k: v for k, v in WORLD.items() if k != "com_offset"},
+         "slope 0.1 rad": {"slope_pitch": 0.1}, "rough ground 1 cm": {"roughness": 0.01}}
 
 
 def rate(env, steps):

@@ -1,8 +1,8 @@
 """The environment's configuration: one tree of frozen dataclasses, validated in one place.
 
 Groups: :class:`SimConfig`, :class:`ControlConfig`, :class:`ResetConfig`, :class:`TerminationConfig`,
-:class:`RewardConfig` (weights and kernel scales), :class:`RandomizationConfig`, :class:`PushConfig` and
-:class:`RenderConfig`, under :class:`EnvConfig`.
+:class:`RewardConfig` (weights and kernel scales), :class:`RandomizationConfig`, :class:`PushConfig`,
+:class:`TerrainConfig` and :class:`RenderConfig`, under :class:`EnvConfig`.
 Every field is also a flat ``gym.make`` keyword (its name, or the one in its metadata):
 
 >>> from biped_envs.config import EnvConfig
@@ -22,7 +22,7 @@ from dataclasses import dataclass, field, fields, replace
 import numpy as np
 
 from reference.gait import ReferenceGait
-from reference.robots import ROBOT_NAMES
+from reference.robots import ROBOT_NAMES, get_robot
 
 from .observation import OBSERVATION_ENTRIES
 from .registry import ROBOT_ENVS
@@ -228,6 +228,20 @@ class PushConfig(_Validated):
 
 
 @dataclass(frozen=True)
+class TerrainConfig(_Validated):
+    """The ground (:mod:`biped_envs.terrain`): flat by default."""
+
+    slope_pitch: float = field(default=0.0, metadata=_spec("float", -0.5, 0.5))
+    """[rad] a constant slope, uphill walking forward positive."""
+    slope_roll: float = field(default=0.0, metadata=_spec("float", -0.5, 0.5))
+    """[rad] its sideways tilt, the left side up positive (3D robots only)."""
+    roughness: float = field(default=0.0, metadata=_spec("float", 0.0, 0.1))
+    """[m] a rough ground: heights uniform in [-roughness/2, roughness/2], drawn per episode."""
+    roughness_cell: float = field(default=0.05, metadata=_spec("float", 0.02, 1.0))
+    """[m] the heightfield's cell."""
+
+
+@dataclass(frozen=True)
 class RewardWeights(_Validated):
     """Weights of the named reward terms (each a ``gym.make`` keyword of the same name), >= 0."""
 
@@ -286,7 +300,8 @@ class RenderConfig(_Validated):
 
 
 GROUPS = {"sim": SimConfig, "control": ControlConfig, "reset": ResetConfig, "termination": TerminationConfig,
-          "randomization": RandomizationConfig, "push": PushConfig, "render": RenderConfig}
+          "randomization": RandomizationConfig, "push": PushConfig, "terrain": TerrainConfig,
+          "render": RenderConfig}
 """The flat groups of :class:`EnvConfig` (the reward's two are ``reward.weights``, ``reward.scales``)."""
 
 
@@ -309,6 +324,7 @@ class EnvConfig:
     reward: RewardConfig = field(default_factory=RewardConfig)
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
     push: PushConfig = field(default_factory=PushConfig)
+    terrain: TerrainConfig = field(default_factory=TerrainConfig)
     render: RenderConfig = field(default_factory=RenderConfig)
 
     def __post_init__(self):
@@ -327,6 +343,9 @@ class EnvConfig:
         if (self.step_duration is not None or self.speed is not None) and self.planner in ("lipm", "cubic"):
             raise ValueError(f"step_duration and speed are optimal-planner parameters; for {self.planner!r} pass a "
                              f"gait planned with reference.{self.planner}.plan(robot, ...) as the planner")
+        if self.terrain.slope_roll and get_robot(self.robot).planar:
+            raise ValueError(f"slope_roll must be 0 for the planar robot {self.robot!r} (its rig holds it in its "
+                             f"sagittal plane), got {self.terrain.slope_roll!r}")
         if self.control.pd_frequency is None:
             object.__setattr__(self, "control", replace(self.control, pd_frequency=ROBOT_ENVS[self.robot].pd_frequency))
         c, dt = self.control, self.sim.timestep

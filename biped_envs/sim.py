@@ -135,10 +135,12 @@ class BulletSim(Simulation):
             multiplies the two bodies' coefficients, so the ground's is 1 and the soles' ``friction``);
             ``"product"``: both ``friction``, i.e. friction^2 between them (the v1 envs, kept to
             reproduce their episodes).
+        terrain: a :class:`biped_envs.terrain.Terrain` (default: flat ground, vertical gravity): its
+            gravity, and a heightfield instead of the plane for a rough ground.
     """
 
     def __init__(self, robot: Robot, timestep: float = 0.002, friction: float | None = None, gui: bool = False,
-                 friction_combination: str = "exact"):
+                 friction_combination: str = "exact", terrain=None):
         if friction_combination not in FRICTION_COMBINATIONS:
             raise ValueError(f"friction_combination must be one of {FRICTION_COMBINATIONS}, "
                              f"got {friction_combination!r}")
@@ -156,7 +158,14 @@ class BulletSim(Simulation):
         # back out of the ground and bounces a 70 kg robot off its new stance foot), and 150 solver
         # iterations for the landing impulses (measured: tests/biped_envs/test_experts.py)
         pb.setPhysicsEngineParameter(contactERP=0.01, numSolverIterations=150, physicsClientId=c)
-        self.plane = pb.loadURDF(str(Path(pybullet_data.getDataPath()) / "plane.urdf"), physicsClientId=c)
+        self.terrain = terrain
+        self.gravity = np.array([0.0, 0.0, -9.81]) if terrain is None else np.array(terrain.gravity)
+        if terrain is not None and terrain.sloped:
+            pb.setGravity(*self.gravity.tolist(), physicsClientId=c)
+        if terrain is not None and terrain.rough:
+            self.plane, self._heightfield = self._load_heightfield(terrain)
+        else:
+            self.plane = pb.loadURDF(str(Path(pybullet_data.getDataPath()) / "plane.urdf"), physicsClientId=c)
         self.planar = bool(robot.planar)
         if self.planar:
             # the sagittal-plane rig: a fixed world link, prismatic x and z, revolute pitch, then the robot
@@ -203,7 +212,6 @@ class BulletSim(Simulation):
         self._offsets = None  # (centre-of-mass offsets (n_links, 3) [m], link masses (n_links,) [kg])
         # each robot link's URDF frame axes in its centre-of-mass frame (link rotation = R_com @ this)
         self._com_to_link = np.stack([self._frame_in_com[link][:3, :3] for link in self._robot_links])
-        self.gravity = np.array([0.0, 0.0, -9.81])
         self._disable_motors()
         self._baseline = pb.saveState(physicsClientId=c)
         # the points the task reads, in PyBullet's centre-of-mass frames of their links (which it reports)
@@ -364,6 +372,43 @@ class BulletSim(Simulation):
         beyond = np.cumsum(couples[::-1], axis=0)[::-1]  # sum over links i >= j
         joints = (R[1:, :, 2] * beyond[1:]).sum(axis=1)  # joint j turns about z of frame j
         return joints, beyond[0].tolist()
+
+    # ------------------------------------------------------------------ the ground
+    HEIGHT_BOUND = 0.1
+    """[m] the heightfield's heights stay within +-this (the bound its vertical placement is made for)."""
+
+    def _load_heightfield(self, terrain):
+        """The ground as a static heightfield at z = height: PyBullet centres a heightfield's vertical
+        extent on its body, once, at creation; with two corner heights at +-HEIGHT_BOUND the centre is 0
+        and later heights (:meth:`set_ground_heights`) sit where they say."""
+        c = self.client
+        heights = np.zeros(terrain.rows * terrain.columns)
+        heights[0], heights[-1] = self.HEIGHT_BOUND, -self.HEIGHT_BOUND
+        cell = terrain.config.roughness_cell
+        shape = pb.createCollisionShape(pb.GEOM_HEIGHTFIELD, meshScale=[cell, cell, 1.0],
+                                        heightfieldData=heights.tolist(), numHeightfieldRows=terrain.rows,
+                                        numHeightfieldColumns=terrain.columns, physicsClientId=c)
+        centre = terrain.origin + 0.5 * cell * np.array([terrain.rows - 1, terrain.columns - 1])
+        body = pb.createMultiBody(0, shape, basePosition=[centre[0], centre[1], 0.0], physicsClientId=c)
+        return body, shape
+
+    def set_ground_heights(self, heights) -> None:
+        """The heightfield's heights [m] (rows * columns, x index fastest), within +-HEIGHT_BOUND."""
+        terrain = self.terrain
+        heights = np.asarray(heights, dtype=float)
+        if np.abs(heights).max() > self.HEIGHT_BOUND:
+            raise ValueError(f"ground heights must stay within +-{self.HEIGHT_BOUND} m, got {np.abs(heights).max()}")
+        cell = terrain.config.roughness_cell
+        pb.createCollisionShape(pb.GEOM_HEIGHTFIELD, meshScale=[cell, cell, 1.0], heightfieldData=heights.tolist(),
+                                numHeightfieldRows=terrain.rows, numHeightfieldColumns=terrain.columns,
+                                replaceHeightfieldIndex=self._heightfield, physicsClientId=self.client)
+
+    def ground_height(self, x: float, y: float) -> float:
+        """The ground's height [m] at (x, y) (0 on a flat ground or a slope, in the ground frame)."""
+        if self.terrain is None or not self.terrain.rough:
+            return 0.0
+        hit = pb.rayTest([x, y, 1.0], [x, y, -1.0], physicsClientId=self.client)[0]
+        return float(hit[3][2]) if hit[0] == self.plane else 0.0
 
     # ------------------------------------------------------------------ randomised dynamics
     def set_mass_scales(self, scales) -> None:

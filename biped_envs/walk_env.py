@@ -34,6 +34,7 @@ from .rewards import (
 )
 from .sim import BulletSim
 from .simulation import body_points
+from .terrain import Terrain
 
 MAX_POLYGON_VERTICES = 8
 """``info["support_polygon"]`` rows: the hull of two soles has at most 8 vertices."""
@@ -146,6 +147,7 @@ class BipedWalkEnv(gym.Env):
         self.track = ReferenceTrack(self.gait, config.sim.timestep, torques=self.controller.uses_feedforward,
                                     extras={"torso": self.torso_reference.at,
                                             "gain_row": self.controller.schedule.rows})
+        self.terrain = Terrain(config.terrain, flat_length=4 * self.gait.step_length + robot.foot_length + 0.1)
         self.randomizer = Randomizer(robot, config.randomization)
         self.world = self.randomizer.nominal()
         self.pushes = PushSchedule(config.push, config.sim.timestep)
@@ -160,11 +162,13 @@ class BipedWalkEnv(gym.Env):
         self._inverse_torque_limits = 1.0 / np.asarray(robot.torque_limits, dtype=float)
         self._inverse_weight = 1.0 / (robot.total_mass * 9.81)
         self._reference_speed = max(float(self.gait.speed), 1e-6)  # [m/s], the progress term's target
-        self.tick, self._needs_reset, self._nonfinite, self.frame = 0, True, False, None
+        self.tick, self._needs_reset, self._nonfinite, self.frame, self._hip_height = 0, True, False, None, 0.0
         self._reference_now = self._reference_next = None
         # last: the one resource to release (every check above raised before it existed)
+        varied_ground = self.terrain.sloped or self.terrain.rough
         self.sim = BulletSim(robot, config.sim.timestep, gui=(self.render_mode == "human"),
-                             friction_combination=config.sim.friction_combination)
+                             friction_combination=config.sim.friction_combination,
+                             terrain=self.terrain if varied_ground else None)
 
     # the former names of the config's fields, read by scripts
     control = property(lambda self: self.config.control.mode)
@@ -190,6 +194,8 @@ class BipedWalkEnv(gym.Env):
         if self.randomizer.enabled:
             self.world = self.randomizer.draw(self.np_random)
             self.randomizer.apply(self.sim, self.world)
+        if self.terrain.rough:
+            self.sim.set_ground_heights(self.terrain.heights(self.np_random))
         self._latency = deque([np.zeros(self.action_space.shape)] * self.world.action_latency) \
             if self.world.action_latency else None
         single = None if not options or "push" not in options else Push.from_options(options["push"])
@@ -251,14 +257,19 @@ class BipedWalkEnv(gym.Env):
 
     def _observation(self) -> np.ndarray:
         f = self.frame = self.sim.read()
-        quat = f.torso_quaternion
+        quat, omega, hip = f.torso_quaternion, f.torso_angular_velocity, f.hip
+        if self.terrain.sloped:  # what an IMU reads: relative to gravity, not to the ground
+            quat = self.terrain.quaternion_to_gravity_frame(quat)
+            omega = tuple(self.terrain.rotation @ np.array(omega))
+        # the hip's height above the ground under it (0 but on a rough ground)
+        self._hip_height = hip[2] - self.sim.ground_height(hip[0], hip[1]) if self.terrain.rough else hip[2]
         quat = quat if quat[3] >= 0 else tuple(-v for v in quat)
         scale = self._inverse_weight
         right, left = f.foot_forces
         # gait phase at the next control step, as ReferenceGait.phase
         phase = 2 * math.pi * ((self.track.time(self.tick + self.frame_skip) / self.gait.period) % 1.0)
         q_ref, qd_ref = self._reference_next
-        middle = (*quat, *f.torso_angular_velocity, f.hip[2], *f.hip_velocity, right * scale, left * scale,
+        middle = (*quat, *omega, self._hip_height, *f.hip_velocity, right * scale, left * scale,
                   math.sin(phase), math.cos(phase))
         obs = np.concatenate([f.q, f.qd, middle, q_ref, qd_ref]).astype(np.float32)
         # a non-finite or out-of-bounds value means the simulation diverged: the episode ends (see
@@ -301,7 +312,7 @@ class BipedWalkEnv(gym.Env):
         # _nonfinite covers non-finite q and qd and joint speeds beyond their bounds in the space
         diverged = bool(self._nonfinite or not vx * vx + vy * vy + vz * vz <= 100.0)
         term = self.config.termination
-        fall = bool(hip[2] < term.fall_height * ref_height or tilt > term.fall_tilt)
+        fall = bool(self._hip_height < term.fall_height * ref_height or tilt > term.fall_tilt)
         return {"fall": fall, "ground_contact": bool(f.ground_contact), "diverged": diverged,
                 "zmp": np.array([np.nan, np.nan]) if cop is None else cop, "support_polygon": polygon,
                 "support_polygon_size": 0 if points is None else len(points), "zmp_margin": margin,
@@ -321,7 +332,7 @@ class BipedWalkEnv(gym.Env):
             "tracking_joint_position": reward_tracking_joint_position(info["q_error"] ** 2,
                                                                       scales.tracking_joint_position),
             "tracking_joint_velocity": reward_tracking_joint_velocity(e_qd, scales.tracking_joint_velocity),
-            "tracking_torso": reward_tracking_torso(hip[2] - info["reference_hip_height"], self._leg,
+            "tracking_torso": reward_tracking_torso(self._hip_height - info["reference_hip_height"], self._leg,
                                                     info["torso_tilt"], scales.tracking_torso),
             "progress": reward_progress(speed, self._reference_speed),
             "alive": reward_alive(),
