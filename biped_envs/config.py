@@ -171,6 +171,10 @@ class ResetConfig(_Validated):
     """Uniform joint noise [rad] and rate noise [rad/s] x this (keyword ``reset_noise_scale``)."""
     reference_state_init: bool = field(default=True, metadata=_spec("bool"))
     """Start at a random phase of the reference (on the control-step grid); False: at its start."""
+    keep_feet_on_ground: bool = field(default=True, metadata=_spec("bool"))
+    """A start with both feet on the ground (a double support, or the first instant of a half step)
+    re-solves the perturbed swing leg so its foot keeps its reference pose and velocity (False: v1's
+    reset, whose noise could put that foot up to a centimetre into the ground)."""
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reference.kinematics import swing_foot_pose
+from reference.dynamics import swing_foot_jacobian
+from reference.kinematics import KinematicsError, solve_swing_leg, swing_foot_pose
 
 from .config import ResetConfig
 
@@ -71,8 +72,8 @@ class ResetSampler:
 
     def _perturbed(self, rng, t0, q_ref, qd_ref):
         """q, qd: the reference plus the uniform reset noise; a draw that would put the swing sole into
-        the ground (the reference's clearance can be millimetres) is redrawn, up to REDRAWS times, then
-        none."""
+        the ground (the reference's clearance can be millimetres), or from which a swing foot on the
+        ground cannot stay on its footprint, is redrawn, up to REDRAWS times, then none."""
         noise, robot = self.config.noise_scale, self.robot
         leg = int(self.gait.stance_leg(np.array(t0)))
         _, t_step = self.gait.split(np.array([t0]))
@@ -83,13 +84,46 @@ class ResetSampler:
         for _ in range(REDRAWS):
             q = np.clip(q_ref + rng.uniform(-noise, noise, q_ref.shape), robot.lower_limits, robot.upper_limits)
             qd = qd_ref + rng.uniform(-noise, noise, qd_ref.shape)
-            if noise == 0.0 or swing_on_ground:
+            if noise == 0.0:
                 return q, qd
+            if swing_on_ground:
+                if not self.config.keep_feet_on_ground:
+                    return q, qd
+                kept = self._feet_kept(leg, q, qd, q_ref, qd_ref)
+                if kept is not None:
+                    return kept
+                continue  # the swing foot cannot stay on its footprint from this draw: another
             T = swing_foot_pose(robot, E @ q if leg == 1 else q)  # in the stance foot's R0 (x up)
             height = (np.asarray(robot.sole_corners()) @ T[:3, :3].T + T[:3, 3])[:, 0]
             if height.min() >= 0.0:
                 return q, qd
         return np.clip(q_ref, robot.lower_limits, robot.upper_limits), qd_ref.copy()
+
+
+    def _feet_kept(self, leg, q, qd, q_ref, qd_ref):
+        """A perturbed start with both feet on the ground, its swing leg re-solved: the swing foot at its
+        reference pose (inverse kinematics within the limits) and moving at its reference velocity
+        (least squares on the leg's rates); None if the foot cannot be reached from this draw."""
+        robot = self.robot
+        E = np.asarray(robot.leg_exchange)
+        to_stance = (lambda a: E @ a) if leg == 1 else (lambda a: a)  # E E = I: its own inverse
+        qs, qds, qs_ref, qds_ref = (to_stance(a) for a in (q, qd, q_ref, qd_ref))
+        try:
+            qs = solve_swing_leg(robot, qs, swing_foot_pose(robot, qs_ref), tol=1e-9)
+        except KinematicsError:
+            return None
+        half = robot.n_joints // 2
+        rows = _task_rows(robot)
+        J, J_ref = (swing_foot_jacobian(robot, a)[rows, 6:] for a in (qs, qs_ref))
+        twist = J_ref @ qds_ref  # the reference swing foot's, with the stance foot still
+        qds[half:] = np.linalg.lstsq(J[:, half:], twist - J[:, :half] @ qds[:half], rcond=None)[0]
+        return to_stance(qs), to_stance(qds)
+
+
+def _task_rows(robot) -> list:
+    """The swing-foot twist components a leg's joints can set: as many as it has joints."""
+    half = robot.n_joints // 2
+    return [0, 2, 4] if robot.planar else ([0, 1, 2, 4, 5] if half == 5 else list(range(6)))
 
 
 def _angular_rate(T0, T1, dt):

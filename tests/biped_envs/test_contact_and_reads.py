@@ -81,7 +81,8 @@ def test_hip_velocity_is_the_derivative_of_the_hip_position(env_id):
     qd(t + dt) dt, so the two differ by about |v(t + dt) - v(t)| (measured up to 0.95 of it on planar7
     over 12 action seeds); a wrong lever arm (the torso's centre-of-mass velocity instead) is off by
     |w x r|, 19-74 % of the speed, far above that bound."""
-    env = gym.make(env_id, reference_state_init=False).unwrapped
+    # the start the bounds below were measured from (v1's reset at the cycle's start)
+    env = gym.make(env_id, reference_state_init=False, keep_feet_on_ground=False).unwrapped
     env.reset(seed=2)
     env.action_space.seed(0)
     sim, dt = env.sim, env.sim.timestep

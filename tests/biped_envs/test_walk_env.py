@@ -361,3 +361,37 @@ def test_the_soles_slide_at_the_robots_friction_coefficient(combination, expecte
     target = expected(mu)
     assert not slides(target - 0.05) and slides(target + 0.05)
     env.close()
+
+
+@pytest.mark.parametrize("planner", ["lipm", "cubic", "optimal"])
+def test_a_noisy_start_on_both_feet_keeps_the_swing_foot_on_its_footprint(planner):
+    """At the start of the cycle both feet are on the ground: the reset's noise is taken up by the swing
+    leg, whose sole stays flat on the ground (its corners at height 0 to 1e-6 m) and moves as the
+    reference's; v1's reset (keep_feet_on_ground=False) put it up to a centimetre into the ground."""
+    from reference.dynamics import swing_foot_jacobian
+    from reference.kinematics import swing_foot_pose
+
+    env = gym.make("biped_envs/Planar7Walk-v2", planner=planner, reference_state_init=False,
+                   reset_noise_scale=0.02).unwrapped
+    robot = env.robot
+    q_ref, qd_ref, _ = env.gait.sample(np.array([0.0]))
+    rows, deepest = [0, 2, 4], 0.0
+    for seed in range(6):
+        env.reset(seed=seed)
+        q, qd = env.sim.joint_state()
+        assert np.abs(q - q_ref[0]).max() > 1e-3  # perturbed
+        T = swing_foot_pose(robot, q)
+        heights = (np.asarray(robot.sole_corners()) @ T[:3, :3].T + T[:3, 3])[:, 0]
+        assert np.abs(heights).max() <= 1e-6
+        twist = swing_foot_jacobian(robot, q)[rows, 6:] @ qd
+        assert np.allclose(twist, swing_foot_jacobian(robot, q_ref[0])[rows, 6:] @ qd_ref[0], atol=1e-9)
+    legacy = gym.make("biped_envs/Planar7Walk-v2", planner=planner, reference_state_init=False,
+                      reset_noise_scale=0.02, keep_feet_on_ground=False).unwrapped
+    for seed in range(6):
+        legacy.reset(seed=seed)
+        q, _ = legacy.sim.joint_state()
+        T = swing_foot_pose(robot, q)
+        deepest = min(deepest, ((np.asarray(robot.sole_corners()) @ T[:3, :3].T + T[:3, 3])[:, 0]).min())
+    assert deepest < -1e-3  # the noise alone sinks it
+    env.close()
+    legacy.close()
