@@ -203,8 +203,10 @@ class RandomizationConfig(_Validated):
     pd_gain_scale: tuple | None = field(default=None, metadata=_spec("range", 0.0, low_open=True, optional=True))
     """(low, high): each joint's row of the PD gains [Kp | Kd] x a uniform draw."""
     action_latency: int = field(default=0, metadata=_spec("int", 0, 100))
-    """k: the action applied is the one given 0..k control steps before (uniform per episode; a FIFO
-    filled with zero actions at the reset)."""
+    """k: the action applied is the one given action_latency_min..k control steps before (uniform per
+    episode; a FIFO filled with zero actions at the reset)."""
+    action_latency_min: int = field(default=0, metadata=_spec("int", 0, 100))
+    """The smallest latency drawn [control steps] (= action_latency: a fixed latency)."""
     observation_noise: tuple | None = field(default=None, metadata=_spec("noise", choices=OBSERVATION_ENTRIES,
                                                                          optional=True))
     """{entry: std} Gaussian noise added to the named observation entries (in their units), every step."""
@@ -347,6 +349,10 @@ class EnvConfig:
         if (self.step_duration is not None or self.speed is not None) and self.planner in ("lipm", "cubic"):
             raise ValueError(f"step_duration and speed are optimal-planner parameters; for {self.planner!r} pass a "
                              f"gait planned with reference.{self.planner}.plan(robot, ...) as the planner")
+        r = self.randomization
+        if r.action_latency_min > r.action_latency:
+            raise ValueError(f"action_latency_min must be <= action_latency ({r.action_latency}), got "
+                             f"{r.action_latency_min!r}")
         if self.terrain.slope_roll and get_robot(self.robot).planar:
             raise ValueError(f"slope_roll must be 0 for the planar robot {self.robot!r} (its rig holds it in its "
                              f"sagittal plane), got {self.terrain.slope_roll!r}")

@@ -14,7 +14,8 @@ for bit):
 * friction: the soles' coefficient with the ground x a uniform draw;
 * motor strength: each joint's torque limit (the clipping) x a uniform draw;
 * PD gain scale: each joint's row of [Kp | Kd] x a uniform draw (the feed-forward is the plan's);
-* action latency: the action applied is the one given d control steps before, d uniform in 0..k;
+* action latency: the action applied is the one given d control steps before, d uniform in
+  action_latency_min..action_latency;
 * observation noise: Gaussian noise on the named observation entries, drawn every step.
 
 The planner and the expert keep the nominal model: the mismatch is the point.
@@ -76,7 +77,7 @@ class Randomizer:
             friction_scale=float(rng.uniform(*c.friction_scale)) if c.friction_scale else 1.0,
             motor_strength=rng.uniform(*c.motor_strength, n) if c.motor_strength else d.motor_strength,
             pd_gain_scale=rng.uniform(*c.pd_gain_scale, n) if c.pd_gain_scale else d.pd_gain_scale,
-            action_latency=int(rng.integers(0, c.action_latency + 1)) if c.action_latency else 0)
+            action_latency=int(rng.integers(c.action_latency_min, c.action_latency + 1)) if c.action_latency else 0)
 
     def apply(self, sim, draw: WorldDraw) -> None:
         """Set the draw's dynamics in ``sim`` (every reset: a restored state keeps the last episode's)."""

@@ -1,0 +1,291 @@
+"""The robustness panel: every controller measured on the same seeded trials of a varied world.
+
+A controller is a factory ``make(env) -> predict(obs) -> action`` (a planner's expert:
+:func:`expert_controller`; a saved policy: ``train.robustness``), so an expert and a policy run through
+one code path. The panel measures:
+
+* the **critical push** per direction: the largest velocity change dv [m/s] survived in >= 80 % of the
+  trials, each seed pushed at 4 phases of the half step after two half steps from the cycle's start,
+  bisected to 0.01 m/s (a push lasts 0.1 s; surviving is walking 4 half steps after it);
+* **survival rate** against mass scale, friction scale, motor strength, action latency, slope and
+  roughness: each seed walks 10 half steps from a random phase with that factor fixed;
+* **while walking** the nominal world: the speed against the reference's, the ZMP margin (mean, min)
+  and J_r measured.
+
+Trials run in a process pool (each worker keeps its envs); results are deterministic for a seed.
+"""
+from __future__ import annotations
+
+import math
+import multiprocessing
+import time
+from dataclasses import asdict, dataclass, field
+
+import gymnasium as gym
+import numpy as np
+
+from .pushes import DIRECTIONS
+
+FACTORS = {
+    "mass_scale": (0.6, 0.8, 1.0, 1.2, 1.4),
+    "friction_scale": (0.2, 0.35, 0.5, 0.75, 1.0),
+    "motor_strength": (0.4, 0.6, 0.8, 1.0),
+    "action_latency": (0, 1, 2, 3, 4),
+    "slope_pitch": (-0.15, -0.075, 0.0, 0.075, 0.15),
+    "roughness": (0.0, 0.005, 0.01, 0.02),
+}
+"""Each factor's values [its unit: 1, 1, 1, control steps, rad, m]; the nominal is among them."""
+NOMINAL = {"mass_scale": 1.0, "friction_scale": 1.0, "motor_strength": 1.0, "action_latency": 0,
+           "slope_pitch": 0.0, "roughness": 0.0}
+
+
+@dataclass(frozen=True)
+class PanelSettings:
+    """How much of the panel to run."""
+
+    seeds: int = 10
+    """Trials per setting (each its own reset noise and, for the curves, phase)."""
+    push_phases: tuple = (0.0, 0.25, 0.5, 0.75)
+    """Phases of the half step the pushes start at."""
+    push_after: int = 2
+    """Half steps walked from the cycle's start before the push's half step."""
+    push_duration: float = 0.1
+    """[s]"""
+    survive_after: int = 4
+    """Half steps to walk after the push to survive it."""
+    dv_max: float = 1.5
+    """[m/s] the bisection's upper end."""
+    resolution: float = 0.01
+    """[m/s] the bisection stops when its bracket is this narrow."""
+    threshold: float = 0.8
+    """The share of trials a push must be survived in."""
+    curve_half_steps: int = 10
+    """Half steps a survival-curve trial walks."""
+    factors: dict = field(default_factory=lambda: dict(FACTORS))
+    """The factors and their values (a subset of FACTORS' keys)."""
+
+
+def factor_kwargs(name: str, value) -> dict:
+    """The env keywords that fix a factor at ``value``."""
+    if name in ("mass_scale", "friction_scale", "motor_strength"):
+        return {} if value == 1.0 else {name: (float(value), float(value))}
+    if name == "action_latency":
+        return {"action_latency": int(value), "action_latency_min": int(value)} if value else {}
+    return {name: float(value)} if value else {}
+
+
+# ---------------------------------------------------------------------------- controllers
+def expert_controller(env):
+    """The planner's expert of ``env`` (:func:`biped_envs.make_expert`) as ``predict(obs) -> action``."""
+    from . import make_expert
+
+    expert = make_expert(env)
+    return lambda obs: expert.predict(obs, deterministic=True)[0]
+
+
+def zero_controller(env):
+    """The zero action: in residual control, the env's PD on the reference (and its feed-forward when
+    ``feedforward``)."""
+    shape = env.action_space.shape
+    return lambda obs: np.zeros(shape, dtype=np.float32)
+
+
+# ---------------------------------------------------------------------------- trials
+@dataclass(frozen=True)
+class Trial:
+    kind: str
+    """"push" or "curve"."""
+    key: tuple
+    """What the trial belongs to: ("push", direction, dv) or ("curve", factor, value)."""
+    env_kwargs: tuple
+    """The env's keywords beyond the panel's base ones, as sorted (name, value) pairs."""
+    seed: int
+    push: tuple | None = None
+    """(time [s], dv [m/s], heading [rad], duration [s]) of a push."""
+    half_steps: float = 10.0
+    """How long the trial walks [half steps]."""
+
+
+_ENVS: dict = {}
+"""A worker's envs and controllers, per (env id, keywords, controller)."""
+
+
+def _env_and_controller(env_id, kwargs, factory):
+    key = (env_id, kwargs, factory)
+    if key not in _ENVS:
+        env = gym.make(env_id, max_episode_steps=10 ** 7, **dict(kwargs))
+        _ENVS[key] = (env, factory(env))
+    return _ENVS[key]
+
+
+def run_trial(env_id: str, base_kwargs: tuple, factory, trial: Trial) -> dict:
+    """One trial: survived (no fall), half steps walked, and the walking figures."""
+    env, predict = _env_and_controller(env_id, tuple(sorted(base_kwargs + trial.env_kwargs)), factory)
+    u = env.unwrapped
+    options = None
+    if trial.push is not None:
+        t, dv, heading, duration = trial.push
+        options = {"push": {"time": t, "dv": dv, "direction": heading, "duration": duration}}
+    obs, _ = env.reset(seed=trial.seed, options=options)
+    steps = int(math.ceil(trial.half_steps * u.gait.half_period / u.dt))
+    x0, margins, square = u.frame.hip[0], [], 0.0
+    terminated = False
+    for k in range(steps):
+        obs, _, terminated, _, info = env.step(predict(obs))
+        margins.append(info["zmp_margin"])
+        square += info["torque_square_integral"]
+        if terminated:
+            break
+    walked = (k + 1) * u.dt
+    distance = float(u.frame.hip[0] - x0)
+    margins = np.array(margins, dtype=float)
+    return {"key": trial.key, "seed": trial.seed, "survived": not terminated,
+            "half_steps": walked / u.gait.half_period,
+            "speed_ratio": distance / walked / u.gait.speed,
+            "margin_mean": float(np.nanmean(margins)) if np.isfinite(margins).any() else math.nan,
+            "margin_min": float(np.nanmin(margins)) if np.isfinite(margins).any() else math.nan,
+            "J_r": square / distance if distance > 1e-3 else math.nan}
+
+
+def _run_trial_args(args):
+    return run_trial(*args)
+
+
+class Panel:
+    """Runs a panel for one env id (and base keywords) and one controller factory.
+
+    Args:
+        env_id, base_kwargs: the env (``gym.make`` keywords, e.g. planner and control).
+        factory: picklable ``make(env) -> predict`` (a module-level function or a partial of one).
+        settings: :class:`PanelSettings`. workers: processes (1: in this process). log: progress.
+    """
+
+    def __init__(self, env_id: str, base_kwargs: dict, factory, settings: PanelSettings = PanelSettings(),
+                 workers: int = 2, log=print):
+        self.env_id, self.base = env_id, tuple(sorted(base_kwargs.items()))
+        self.factory, self.settings, self.workers, self.log = factory, settings, int(workers), log
+        probe = gym.make(env_id, **base_kwargs).unwrapped
+        self.half_period, self.planar = probe.gait.half_period, probe.robot.planar
+        probe.close()
+        self._pool = None
+        self.trials_run = 0
+
+    def _map(self, trials):
+        args = [(self.env_id, self.base, self.factory, t) for t in trials]
+        self.trials_run += len(trials)
+        if self.workers <= 1:
+            return [run_trial(*a) for a in args]
+        if self._pool is None:
+            self._pool = multiprocessing.get_context("spawn").Pool(self.workers)
+        return self._pool.map(_run_trial_args, args, chunksize=1)
+
+    def close(self):
+        if self._pool is not None:
+            self._pool.close()
+            self._pool.join()
+            self._pool = None
+
+    # ------------------------------------------------------------------ the measures
+    def directions(self) -> tuple:
+        return ("forward", "backward") if self.planar else ("forward", "backward", "left", "right")
+
+    def push_survival(self, direction: str, dv: float) -> float:
+        """The share of (seed, phase) trials that survive a push of dv [m/s] in ``direction``."""
+        s = self.settings
+        trials = [Trial("push", ("push", direction, dv), (), seed,
+                        ((s.push_after + phase) * self.half_period, dv, DIRECTIONS[direction], s.push_duration),
+                        s.push_after + phase + s.survive_after)
+                  for seed in range(s.seeds) for phase in s.push_phases]
+        base = (("reference_state_init", False),)
+        trials = [Trial(t.kind, t.key, base, t.seed, t.push, t.half_steps) for t in trials]
+        return float(np.mean([r["survived"] for r in self._map(trials)]))
+
+    def critical_push(self, direction: str) -> dict:
+        """The largest dv [m/s] survived in >= threshold of the trials, by bisection."""
+        s = self.settings
+        lo, hi = 0.0, s.dv_max
+        if self.push_survival(direction, 0.0) < s.threshold:
+            return {"direction": direction, "critical_dv": 0.0, "note": "falls without a push"}
+        if self.push_survival(direction, hi) >= s.threshold:
+            return {"direction": direction, "critical_dv": hi, "note": f">= {hi} (the bracket's end)"}
+        while hi - lo > s.resolution:
+            mid = round(0.5 * (lo + hi), 4)
+            if self.push_survival(direction, mid) >= s.threshold:
+                lo = mid
+            else:
+                hi = mid
+        return {"direction": direction, "critical_dv": lo, "note": ""}
+
+    def curve(self, name: str) -> list:
+        """Survival rate (and walking figures) at each of the factor's values."""
+        s = self.settings
+        trials = [Trial("curve", ("curve", name, value), tuple(sorted(factor_kwargs(name, value).items())), seed,
+                        None, s.curve_half_steps)
+                  for value in s.factors[name] for seed in range(s.seeds)]
+        results = self._map(trials)
+        out = []
+        for value in s.factors[name]:
+            rows = [r for r in results if r["key"] == ("curve", name, value)]
+            walking = [r for r in rows if r["survived"]]
+            out.append({"factor": name, "value": value, "survival": float(np.mean([r["survived"] for r in rows])),
+                        **{k: float(np.nanmean([r[k] for r in walking])) if walking else math.nan
+                           for k in ("speed_ratio", "margin_mean", "J_r")},
+                        "margin_min": float(np.nanmin([r["margin_min"] for r in walking])) if walking else math.nan})
+        return out
+
+    def run(self) -> dict:
+        start = time.perf_counter()
+        pushes = []
+        for direction in self.directions():
+            pushes.append(self.critical_push(direction))
+            self.log(f"  critical push {direction}: {pushes[-1]['critical_dv']:.2f} m/s {pushes[-1]['note']} "
+                     f"({time.perf_counter() - start:.0f} s, {self.trials_run} trials)", flush=True)
+        curves = {}
+        for name in self.settings.factors:
+            curves[name] = self.curve(name)
+            rates = ", ".join(f"{c['value']}: {c['survival']:.0%}" for c in curves[name])
+            self.log(f"  survival vs {name}: {rates} ({time.perf_counter() - start:.0f} s)", flush=True)
+        self.close()
+        return {"env_id": self.env_id, "base": dict(self.base), "settings": asdict(self.settings),
+                "pushes": pushes, "curves": curves, "trials": self.trials_run,
+                "seconds": time.perf_counter() - start}
+
+
+# ---------------------------------------------------------------------------- report
+def markdown(result: dict, name: str) -> str:
+    """The panel's table (critical pushes, survival per factor value, the nominal walk's figures)."""
+    lines = [f"### {name}", "", "| critical push | " + " | ".join(p["direction"] for p in result["pushes"]) + " |",
+             "|---|" + "---|" * len(result["pushes"]),
+             "| dv [m/s] | " + " | ".join(f"{p['critical_dv']:.2f}" + (f" ({p['note']})" if p["note"] else "")
+                                       for p in result["pushes"]) + " |", ""]
+    lines += ["| factor | survival at each value |", "|---|---|"]
+    for curve in result["curves"].values():
+        cells = ", ".join(f"{c['value']}: {c['survival']:.0%}" for c in curve)
+        lines.append(f"| {curve[0]['factor']} | {cells} |")
+    nominal = [c for curve in result["curves"].values() for c in curve if c["value"] == NOMINAL[c["factor"]]]
+    if nominal:
+        n = nominal[0]
+        lines += ["", f"Nominal world: survival {n['survival']:.0%}, speed / reference {n['speed_ratio']:.3f}, ZMP "
+                  f"margin mean / min {1e3 * n['margin_mean']:.1f} / {1e3 * n['margin_min']:.1f} mm, J_r "
+                  f"{n['J_r']:.4g} N^2 m s. {result['trials']} trials in {result['seconds']:.0f} s."]
+    return "\n".join(lines)
+
+
+def plot(results: dict, path) -> None:
+    """Survival curves (one panel per factor, one line per controller) and the critical pushes."""
+    from reference.plotting import pyplot, save_figure
+
+    plt = pyplot()
+    factors = list(next(iter(results.values()))["curves"])
+    fig, axes = plt.subplots(1, len(factors) + 1, figsize=(3.0 * (len(factors) + 1), 3.2))
+    for name, result in results.items():
+        for ax, factor in zip(axes, factors):
+            curve = result["curves"][factor]
+            ax.plot([c["value"] for c in curve], [c["survival"] for c in curve], "o-", label=name)
+            ax.set(xlabel=factor, ylim=(-0.05, 1.05))
+        axes[-1].plot([p["direction"] for p in result["pushes"]], [p["critical_dv"] for p in result["pushes"]],
+                      "o-", label=name)
+    axes[0].set_ylabel("survival")
+    axes[-1].set(ylabel="critical push dv [m/s]")
+    axes[0].legend(fontsize=7)
+    save_figure(fig, path)

@@ -1,0 +1,72 @@
+"""The robustness panel: deterministic, separating controllers, one code path for experts and policies."""
+from functools import partial
+
+import numpy as np
+import pytest
+
+from biped_envs.registry import ENV_IDS
+from biped_envs.robustness import Panel, PanelSettings, expert_controller, factor_kwargs, markdown, zero_controller
+from train.robustness import policy_controller
+
+QUICK = PanelSettings(seeds=2, push_phases=(0.0, 0.5), resolution=0.04, factors={})
+DANY = ENV_IDS["dany_walker"]
+
+
+def _critical(base, factory, direction="forward", workers=2):
+    panel = Panel(DANY, base, factory, QUICK, workers=workers, log=lambda *a, **k: None)
+    try:
+        return panel.critical_push(direction)["critical_dv"]
+    finally:
+        panel.close()
+
+
+def test_the_panel_separates_the_expert_from_pd_on_the_reference_alone():
+    """The expert (PD on the reference plus the planned torques) survives a harder forward push than the
+    env's PD holding the reference without them."""
+    expert = _critical({"planner": "optimal"}, expert_controller)
+    pd_only = _critical({"planner": "optimal", "feedforward": False}, zero_controller)
+    assert pd_only + 0.05 < expert
+
+
+def test_the_panel_is_deterministic_for_a_seed():
+    settings = PanelSettings(seeds=2, push_phases=(0.25,), factors={"mass_scale": (0.8, 1.2)}, curve_half_steps=3)
+    runs = []
+    for workers in (1, 2):
+        panel = Panel(DANY, {"planner": "cubic"}, expert_controller, settings, workers=workers,
+                      log=lambda *a, **k: None)
+        runs.append((panel.push_survival("left", 0.2), panel.curve("mass_scale")))
+        panel.close()
+    assert runs[0] == runs[1]
+
+
+def test_a_policy_checkpoint_runs_through_the_same_trials(tmp_path):
+    """An (untrained) policy saved in the pipeline's format is measured by the same panel: its critical
+    push and curve come back, and the report names them."""
+    from train.config import load_config
+    from train.data import Normalizer, make_env
+    from train.learning import make_vec_env, new_model, save_checkpoint
+
+    config = load_config("dany_walker", quick=True)
+    env = make_env(config)
+    obs = np.stack([env.reset(seed=s)[0] for s in range(4)])
+    env.close()
+    normalizer = Normalizer.fit(obs)
+    vec = make_vec_env(config, normalizer, n_envs=1)
+    model = new_model(config, vec)
+    save_checkpoint(model, normalizer, config, tmp_path / "policy")
+    vec.close()
+    settings = PanelSettings(seeds=1, push_phases=(0.0,), resolution=0.2, factors={"friction_scale": (1.0,)},
+                             curve_half_steps=2)
+    panel = Panel(DANY, {"planner": config.planner, "control": config.control},
+                  partial(policy_controller, str(tmp_path / "policy")), settings, workers=1, log=lambda *a, **k: None)
+    result = panel.run()
+    assert result["pushes"][0]["direction"] == "forward" and 0.0 <= result["pushes"][0]["critical_dv"] <= 1.5
+    assert result["curves"]["friction_scale"][0]["survival"] in (0.0, 1.0)
+    assert "critical push" in markdown(result, "policy")
+
+
+@pytest.mark.parametrize("name, value, expected", [
+    ("mass_scale", 1.2, {"mass_scale": (1.2, 1.2)}), ("mass_scale", 1.0, {}),
+    ("action_latency", 2, {"action_latency": 2, "action_latency_min": 2}), ("roughness", 0.01, {"roughness": 0.01})])
+def test_factor_settings_are_env_keywords(name, value, expected):
+    assert factor_kwargs(name, value) == expected

@@ -1,0 +1,80 @@
+"""The robustness panel for a planner's expert or a saved policy (:mod:`biped_envs.robustness`).
+
+    python -m train.robustness --robot planar7 --planner lipm [--policy runs/planar7_lipm/bc_dagger_ppo]
+        [--seeds 10] [--workers 2] [--out runs/robustness]
+
+Writes ``<out>/<robot>_<planner>_<controller>.md`` / ``.json`` and a plot of the survival curves and
+critical pushes; prints progress. A policy checkpoint (the pipeline's ``.zip`` + normaliser + config)
+runs in the env of its own config, through the same trials as the expert.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from functools import partial
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+from biped_envs.registry import ROBOT_ENVS  # noqa: E402
+from biped_envs.robustness import Panel, PanelSettings, expert_controller, markdown, plot, zero_controller  # noqa: E402
+
+
+def policy_controller(path, env):
+    """A saved policy (:func:`train.learning.load_checkpoint`) as ``predict(obs) -> action``: the
+    checkpoint's normaliser on the raw observation, deterministic actions, one torch thread."""
+    import torch
+
+    from .data import NormalizedObservation, Normalizer
+    from .learning import load_checkpoint
+
+    torch.set_num_threads(1)
+    normalizer = Normalizer.load(Path(path).with_suffix(".normalizer.npz"))
+    model, normalizer = load_checkpoint(path, NormalizedObservation(env, normalizer))  # the spaces checked
+    return lambda obs: model.predict(normalizer(obs), deterministic=True)[0]
+
+
+def controller_for(name: str, policy: str | None):
+    """The factory of a controller name: "expert", "zero" (the env's PD on the reference), or a
+    policy checkpoint path."""
+    if policy is not None:
+        return partial(policy_controller, str(policy))
+    return {"expert": expert_controller, "zero": zero_controller}[name]
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--robot", required=True, choices=list(ROBOT_ENVS))
+    parser.add_argument("--planner", default="optimal", choices=("optimal", "lipm", "cubic"))
+    parser.add_argument("--controller", default="expert", choices=("expert", "zero"),
+                        help="without --policy: the planner's expert, or the zero action (PD on the reference)")
+    parser.add_argument("--policy", default=None, help="a policy checkpoint (path without suffix, or the .zip)")
+    parser.add_argument("--control", default="residual", help="the env's control mode for the expert")
+    parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--out", type=Path, default=Path("runs/robustness"))
+    args = parser.parse_args(argv)
+    base = {"planner": args.planner, "control": args.control}
+    name = args.controller
+    if args.policy is not None:
+        policy = Path(args.policy).with_suffix("")
+        config = json.loads(policy.with_suffix(".json").read_text())
+        base = {"planner": config["planner"], "control": config["control"], **config.get("env_kwargs", {})}
+        name = policy.name
+    factory = controller_for(args.controller, None if args.policy is None else str(Path(args.policy).with_suffix("")))
+    env_id = ROBOT_ENVS[args.robot].env_id
+    print(f"robustness panel: {env_id} {base}, controller {name}, {args.seeds} seeds, {args.workers} workers",
+          flush=True)
+    result = Panel(env_id, base, factory, PanelSettings(seeds=args.seeds), workers=args.workers).run()
+    args.out.mkdir(parents=True, exist_ok=True)
+    stem = args.out / f"{args.robot}_{base['planner']}_{name}"
+    stem.with_suffix(".json").write_text(json.dumps(result, indent=1, default=str))
+    table = markdown(result, f"{args.robot} / {base['planner']} / {name}")
+    stem.with_suffix(".md").write_text(table + "\n")
+    plot({name: result}, stem.with_suffix(".png"))
+    print(table)
+
+
+if __name__ == "__main__":
+    main()
