@@ -13,7 +13,10 @@ gain schedule). Per control mode:
   held over the step; a step that mixed two stance legs would mix two gain regimes, which the env's
   control-step grid avoids for the shipped gaits).
 * ``torque``: tau_ff + PD on the reference, evaluated once per control step (held over the substeps),
-  at a bandwidth stable at the control step: ``torque_frequency``.
+  at the env's PD bandwidth where the control step lets a held PD be stable (``torque_frequency``,
+  default min(w_env, 0.25 / dt)). It walks at a control step of 1 ms (every robot) or 2 ms (SPEJBL, Dany
+  Walker), not at 5 or 10 ms (measured: tests/biped_envs/test_experts.py); the earlier fixed 8 rad/s,
+  chosen for the 10 ms step, was too soft to walk at any rate (1.0-5.4 half steps at 1 ms).
 
 The feed-forward is the planner's inverse dynamics with the stance foot flat (Tlalolini section 2.3,
 :meth:`reference.gait.ReferenceGait.torques`), from the half-step table of
@@ -37,10 +40,11 @@ class PlannerExpert:
     Args:
         env: a :class:`~biped_envs.walk_env.BipedWalkEnv` (or a wrapper of one, as ``gym.make`` returns).
         torque_frequency: PD bandwidth [rad/s] of the torque-control expert (its PD runs at the control
-            step, so it must stay well below 1 / (2 zeta dt_control)).
+            step, so it must stay well below 1 / (2 zeta dt_control)); None: the env's PD bandwidth, capped
+            at 0.25 / dt_control.
     """
 
-    def __init__(self, env, torque_frequency: float = 8.0):
+    def __init__(self, env, torque_frequency: float | None = None):
         env = env.unwrapped
         law: ControlLaw = env.controller
         self.law, self.control, self.robot, self.gait = law, law.mode, env.robot, env.gait
@@ -54,6 +58,8 @@ class PlannerExpert:
         # Kp^-1 per gain row, for the modes that encode the planned torque in the PD's set point
         needs_inverse = self.control == "pd" or (self.control == "residual" and not self.env_feedforward)
         self._kp_inverse = np.linalg.inv(self.schedule.table[:, :, :self.n]) if needs_inverse else None
+        if torque_frequency is None:
+            torque_frequency = min(self.schedule.frequency, np.nextafter(0.25 / env.dt, 0.0))
         if not (np.isfinite(torque_frequency) and 0 < torque_frequency < 0.25 / env.dt):
             raise ValueError(f"torque_frequency must be in (0, {0.25 / env.dt:.0f}) rad/s, got {torque_frequency!r}")
         self.torque_frequency = float(torque_frequency)

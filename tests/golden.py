@@ -55,7 +55,8 @@ EXTRA = {
 
 def rollout_hash(robot: str, control: str, planner: str, steps: int = STEPS, version: str = "v1", **kwargs) -> str:
     env = gym.make(VERSIONS[version][robot], control=control, planner=planner, **kwargs)
-    expert = biped_envs.make_expert(env)
+    # the torque-mode expert's bandwidth of the recording (its default became the env's in issue 14)
+    expert = biped_envs.make_expert(env, **({"torque_frequency": 8.0} if control == "torque" else {}))
     digest = hashlib.sha256()
 
     def add(*values):

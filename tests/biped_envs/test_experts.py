@@ -141,3 +141,51 @@ def test_pd_expert_law_holds_on_every_substep_of_a_cycle_and_it_walks(env_id):
             worst = max(worst, float(np.max(np.abs(bias - law) / env.robot.torque_limits)))
     assert checked >= cycle // 2 and worst <= 2e-3, (checked, worst)
     env.close()
+
+
+@pytest.mark.parametrize("robot, frame_skip", [("spejbl", 1), ("spejbl", 2), ("dany_walker", 1), ("dany_walker", 2),
+                                               ("planar7", 1)])
+def test_the_torque_control_expert_walks_at_the_control_rate_it_needs(robot, frame_skip):
+    """In torque control the expert's PD is held over a control step: at the env's bandwidth it walks
+    10 half steps at 1 ms (every robot) and 2 ms (SPEJBL, Dany Walker). (It falls at 5 and 10 ms;
+    the former fixed 8 rad/s fell at every rate, after 1.0-5.4 half steps at 1 ms.)"""
+    from biped_envs.registry import ENV_IDS
+
+    env = gym.make(ENV_IDS[robot], control="torque", frame_skip=frame_skip, reference_state_init=False,
+                   reset_noise_scale=0.0, max_episode_steps=10 ** 7)
+    expert = biped_envs.make_expert(env)
+    u = env.unwrapped
+    assert expert.torque_frequency == u.config.control.pd_frequency
+    obs, _ = env.reset(seed=0)
+    for _ in range(int(np.ceil(10 * u.gait.half_period / u.dt))):
+        obs, _, terminated, _, _ = env.step(expert.predict(obs)[0])
+        assert not terminated
+    env.close()
+
+
+WEAK = {("planar7", "optimal"): "17 of 20 (measured): starts late in a half step fall within 2 half steps",
+        ("planar7", "cubic"): "12 of 20 (measured): its noisy starts fall in the first half step"}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("robot, planner", [
+    pytest.param(r, p, marks=[pytest.mark.xfail(strict=True, reason=WEAK[(r, p)])] if (r, p) in WEAK else [])
+    for r in ROBOTS for p in ("optimal", "lipm", "cubic")])
+def test_the_expert_walks_from_at_least_19_of_20_random_noisy_starts(robot, planner):
+    """At the registered defaults (random phase, reset noise 0.01), residual control, 10 half steps; the
+    pairs of WEAK do not yet (strict: they fail the suite once they do)."""
+    from biped_envs.registry import ENV_IDS
+
+    env = gym.make(ENV_IDS[robot], planner=planner, max_episode_steps=10 ** 7)
+    expert = biped_envs.make_expert(env)
+    u = env.unwrapped
+    walked = 0
+    for seed in range(20):
+        obs, _ = env.reset(seed=seed)
+        for _ in range(int(np.ceil(10 * u.gait.half_period / u.dt))):
+            obs, _, terminated, _, _ = env.step(expert.predict(obs)[0])
+            if terminated:
+                break
+        walked += not terminated
+    env.close()
+    assert walked >= 19
