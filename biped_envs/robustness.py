@@ -271,6 +271,47 @@ def markdown(result: dict, name: str) -> str:
     return "\n".join(lines)
 
 
+def held_range(curve: list, threshold: float = 0.8) -> tuple | None:
+    """The factor's values around the nominal one survived in >= threshold of the trials: (lowest,
+    highest) of the unbroken run of such values through the nominal, or None if the nominal falls."""
+    values = [c["value"] for c in curve]
+    ok = [c["survival"] >= threshold for c in curve]
+    i = values.index(NOMINAL[curve[0]["factor"]])
+    if not ok[i]:
+        return None
+    lo = hi = i
+    while lo > 0 and ok[lo - 1]:
+        lo -= 1
+    while hi < len(values) - 1 and ok[hi + 1]:
+        hi += 1
+    return values[lo], values[hi]
+
+
+def summary(results: dict, threshold: float = 0.8) -> str:
+    """One row per controller {(robot, planner): panel result}: the nominal survival, the critical
+    pushes, each factor's range held in >= threshold of the trials, and the nominal walk's figures."""
+    factors = list(FACTORS)
+    head = ["robot", "planner", "nominal survival", "critical push fwd / bwd / left / right [m/s]"]
+    head += [f"{f} held" for f in factors] + ["speed / ref", "ZMP margin mean / min [mm]", "J_r [N²m s]",
+                                              "trials / wall time"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for (robot, planner), result in results.items():
+        nominal = [c for curve in result["curves"].values() for c in curve if c["value"] == NOMINAL[c["factor"]]]
+        n = nominal[0]
+        unpushed = any(p["note"] == "falls without a push" for p in result["pushes"])
+        pushes = " / ".join(f"{p['critical_dv']:.2f}" for p in result["pushes"]) + (
+            " (< 80 % walk unpushed from the cycle's start)" if unpushed else "")
+        held = []
+        for f in factors:
+            r = held_range(result["curves"][f], threshold)
+            held.append("—" if r is None else (f"{r[0]}" if r[0] == r[1] else f"{r[0]}–{r[1]}"))
+        walk = [f"{n['speed_ratio']:.3f}", f"{1e3 * n['margin_mean']:.0f} / {1e3 * n['margin_min']:.1f}",
+                f"{n['J_r']:.3g}"] if n["survival"] > 0 else ["—"] * 3
+        lines.append("| " + " | ".join([robot, planner, f"{n['survival']:.0%}", pushes, *held, *walk,
+                                        f"{result['trials']} / {result['seconds'] / 60:.1f} min"]) + " |")
+    return "\n".join(lines)
+
+
 def plot(results: dict, path) -> None:
     """Survival curves (one panel per factor, one line per controller) and the critical pushes."""
     from reference.plotting import pyplot, save_figure

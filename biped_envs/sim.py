@@ -12,7 +12,6 @@ from pathlib import Path
 
 import numpy as np
 import pybullet_data
-from scipy.spatial.transform import Rotation
 
 from reference.robots import Robot
 from reference.spatial import inverse_transform, matrix_from_quaternion_xyzw, quaternion_xyzw_from_matrix
@@ -121,6 +120,10 @@ def _disconnect(client: int) -> None:
         pb.disconnect(physicsClientId=client)
     except pb.error:
         pass
+
+
+# cross-product index rotations: (a x b)_i = a_{i+1} b_{i+2} - a_{i+2} b_{i+1}
+_NEXT, _AFTER = np.array([1, 2, 0]), np.array([2, 0, 1])
 
 
 class BulletSim(Simulation):
@@ -355,22 +358,21 @@ class BulletSim(Simulation):
         on every joint j between the root and it as z_j . T_i and on the root as T_i. Returns (joint
         torques (n,) [N m], the couple on the root (3,) [N m], world) — exact in statics; the env
         evaluates it once per control step (the links turn little in one)."""
-        deltas, weights = self._offsets
+        local, local_next, local_after, twice, beyond_of_r, skew = self._offsets
         c, body = self.client, self.body
         links = pb.getLinkStates(body, self._robot_links[1:], physicsClientId=c)
         root = pb.getBasePositionAndOrientation(body, physicsClientId=c) if self._root_id == -1 else \
             pb.getLinkState(body, self._root_id, physicsClientId=c)
-        # link axes in the world: the centre-of-mass frames' rotations (scipy's batch is the fastest here)
-        R = Rotation.from_quat([root[1]] + [state[1] for state in links]).as_matrix() @ self._com_to_link
-        r = (R @ deltas[:, :, None])[:, :, 0]
-        gx, gy, gz = self.gravity
-        couples = np.empty_like(r)  # m (r x g), column by column
-        couples[:, 0] = r[:, 1] * gz - r[:, 2] * gy
-        couples[:, 1] = r[:, 2] * gx - r[:, 0] * gz
-        couples[:, 2] = r[:, 0] * gy - r[:, 1] * gx
-        couples *= weights[:, None]
-        beyond = np.cumsum(couples[::-1], axis=0)[::-1]  # sum over links i >= j
-        joints = (R[1:, :, 2] * beyond[1:]).sum(axis=1)  # joint j turns about z of frame j
+        # each link's offset and joint axis, rotated by its centre-of-mass frame's quaternion at once:
+        # v' = v + w t + u x t with t = 2 u x v (unit quaternion (u, w)); the fewest numpy calls found
+        # (a control step's budget: see benchmarks/bench_world.py)
+        quaternions = np.array([root[1]] + [state[1] for state in links])[twice]
+        u_next, u_after, w = quaternions[:, _NEXT], quaternions[:, _AFTER], quaternions[:, 3:]
+        t = 2.0 * (u_next * local_after - u_after * local_next)
+        rotated = local + w * t + (u_next * t[:, _AFTER] - u_after * t[:, _NEXT])
+        n = len(links) + 1
+        beyond = beyond_of_r @ (rotated[:n] @ skew)  # sum over links i >= j of m_i (r_i x g)
+        joints = np.einsum("ij,ij->i", rotated[n + 1:], beyond[1:])  # joint j turns about z of frame j
         return joints, beyond[0].tolist()
 
     # ------------------------------------------------------------------ the ground
@@ -429,7 +431,13 @@ class BulletSim(Simulation):
             return
         masses = np.array([pb.getDynamicsInfo(self.body, link, physicsClientId=self.client)[0]
                            for link in self._robot_links])
-        self._offsets = (deltas, masses)
+        # in the centre-of-mass frames: the offsets and the joint (z) axes, stacked for one rotation
+        local = np.concatenate(((self._com_to_link @ deltas[:, :, None])[:, :, 0], self._com_to_link[:, :, 2]))
+        gx, gy, gz = self.gravity  # r x g = r @ [g]x
+        skew = np.array([[0.0, -gz, gy], [gz, 0.0, -gx], [-gy, gx, 0.0]])
+        n = len(masses)
+        beyond_of_r = np.triu(np.ones((n, n))) * masses  # row j: the masses of links i >= j
+        self._offsets = (local, local[:, _NEXT], local[:, _AFTER], np.r_[0:n, 0:n], beyond_of_r, skew)
 
     def set_friction_scale(self, scale: float) -> None:
         """The soles' friction coefficient = nominal x ``scale``."""

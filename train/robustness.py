@@ -2,9 +2,14 @@
 
     python -m train.robustness --robot planar7 --planner lipm [--policy runs/planar7_lipm/bc_dagger_ppo]
         [--seeds 10] [--workers 2] [--out runs/robustness]
+    python -m train.robustness --summary docs/robustness [--plot-robot spejbl]
 
 Writes ``<out>/<robot>_<planner>_<controller>.md`` / ``.json`` and a plot of the survival curves and
-critical pushes; prints progress. A policy checkpoint (the pipeline's ``.zip`` + normaliser + config)
+critical pushes; prints progress. ``--summary DIR`` tabulates every expert panel saved in DIR (one row
+per robot and planner, ``DIR/summary.md``) and plots one robot's three experts together
+(``DIR/<robot>_experts.png``).
+
+A policy checkpoint (the pipeline's ``.zip`` + normaliser + config)
 runs in the env of its own config, through the same trials as the expert.
 """
 from __future__ import annotations
@@ -17,8 +22,9 @@ from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
+from biped_envs.gaits import PLANNERS  # noqa: E402
 from biped_envs.registry import ROBOT_ENVS  # noqa: E402
-from biped_envs.robustness import Panel, PanelSettings, expert_controller, markdown, plot, zero_controller  # noqa: E402
+from biped_envs.robustness import Panel, PanelSettings, expert_controller, markdown, plot, summary, zero_controller  # noqa: E402
 
 
 def policy_controller(path, env):
@@ -43,9 +49,32 @@ def controller_for(name: str, policy: str | None):
     return {"expert": expert_controller, "zero": zero_controller}[name]
 
 
+def write_summary(directory: Path, plot_robot: str) -> str:
+    """The expert panels saved in ``directory``, robots and planners in registry order: summary.md and
+    the plot of ``plot_robot``'s experts. Returns the table."""
+    results = {}
+    for robot in ROBOT_ENVS:
+        for planner in PLANNERS:
+            path = directory / f"{robot}_{planner}_expert.json"
+            if path.is_file():
+                results[(robot, planner)] = json.loads(path.read_text())
+    if not results:
+        raise FileNotFoundError(f"no expert panel (<robot>_<planner>_expert.json) in {directory}")
+    table = summary(results)
+    (directory / "summary.md").write_text(table + "\n")
+    mine = {planner: r for (robot, planner), r in results.items() if robot == plot_robot}
+    if mine:
+        plot(mine, directory / f"{plot_robot}_experts.png")
+    return table
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--robot", required=True, choices=list(ROBOT_ENVS))
+    parser.add_argument("--robot", choices=list(ROBOT_ENVS))
+    parser.add_argument("--summary", type=Path, default=None,
+                        help="tabulate the expert panels saved in this directory instead of running one")
+    parser.add_argument("--plot-robot", default="spejbl", choices=list(ROBOT_ENVS),
+                        help="with --summary: the robot whose three experts are plotted together")
     parser.add_argument("--planner", default="optimal", choices=("optimal", "lipm", "cubic"))
     parser.add_argument("--controller", default="expert", choices=("expert", "zero"),
                         help="without --policy: the planner's expert, or the zero action (PD on the reference)")
@@ -55,6 +84,11 @@ def main(argv=None) -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("runs/robustness"))
     args = parser.parse_args(argv)
+    if args.summary is not None:
+        print(write_summary(args.summary, args.plot_robot))
+        return
+    if args.robot is None:
+        parser.error("--robot is required (unless --summary)")
     base = {"planner": args.planner, "control": args.control}
     name = args.controller
     if args.policy is not None:

@@ -163,8 +163,8 @@ def test_the_torque_control_expert_walks_at_the_control_rate_it_needs(robot, fra
     env.close()
 
 
-WEAK = {("planar7", "optimal"): "17 of 20 (measured): starts late in a half step fall within 2 half steps",
-        ("planar7", "cubic"): "12 of 20 (measured): its noisy starts fall in the first half step"}
+WEAK = {("planar7", "optimal"): "17 of 20 (measured) at the 1 ms physics step: 20 at 0.5 ms (see below)",
+        ("planar7", "cubic"): "12 of 20 (measured) at the 1 ms physics step: 15 at 0.5 ms, 20 at 0.25 ms"}
 
 
 @pytest.mark.slow
@@ -189,3 +189,32 @@ def test_the_expert_walks_from_at_least_19_of_20_random_noisy_starts(robot, plan
         walked += not terminated
     env.close()
     assert walked >= 19
+
+
+def _walks_from_noisy_starts(env_id, planner, **kwargs):
+    env = gym.make(env_id, planner=planner, max_episode_steps=10 ** 7, **kwargs)
+    expert = biped_envs.make_expert(env)
+    u = env.unwrapped
+    walked = 0
+    for seed in range(20):
+        obs, _ = env.reset(seed=seed)
+        for _ in range(int(np.ceil(10 * u.gait.half_period / u.dt))):
+            obs, _, terminated, _, _ = env.step(expert.predict(obs)[0])
+            if terminated:
+                break
+        walked += not terminated
+    env.close()
+    return walked
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("planner", ["optimal", "cubic"])
+def test_planar7s_weak_experts_walk_from_noisy_starts_at_a_finer_physics_step(planner):
+    """What planar7's optimal and cubic experts lack at the registered defaults is the physics step, not
+    a model: the same law, the same control step (10 ms) and the same noisy starts walk from >= 19 of 20
+    seeds at a 0.25 ms physics step (measured 20 and 20; at 1 ms 17 and 12, at 0.5 ms 20 and 15). The
+    falls at 1 ms are the stiff stance-rooted PD evaluated once a millisecond against contacts that
+    open and close: the stance foot rocks from toe to heel and leaves the ground."""
+    from biped_envs.registry import ENV_IDS
+
+    assert _walks_from_noisy_starts(ENV_IDS["planar7"], planner, sim_timestep=0.00025, frame_skip=40) >= 19

@@ -70,3 +70,26 @@ def test_a_policy_checkpoint_runs_through_the_same_trials(tmp_path):
     ("action_latency", 2, {"action_latency": 2, "action_latency_min": 2}), ("roughness", 0.01, {"roughness": 0.01})])
 def test_factor_settings_are_env_keywords(name, value, expected):
     assert factor_kwargs(name, value) == expected
+
+
+def _curve(factor, pairs):
+    return [{"factor": factor, "value": v, "survival": s, "speed_ratio": 1.0, "margin_mean": 0.02, "J_r": 1.0,
+             "margin_min": 0.01} for v, s in pairs]
+
+
+def test_the_summary_reports_the_unbroken_range_held_around_the_nominal_value():
+    """held_range: the run of values at >= 80 % through the nominal one (a survived value beyond a failed
+    one does not extend it), None when the nominal world already fails; summary: one row per panel,
+    the pushes' note when the unpushed walk fails."""
+    from biped_envs.robustness import FACTORS, held_range, summary
+
+    curve = _curve("friction_scale", [(0.2, 0.9), (0.35, 0.5), (0.5, 0.8), (0.75, 1.0), (1.0, 1.0)])
+    assert held_range(curve) == (0.5, 1.0)
+    assert held_range(_curve("mass_scale", [(0.8, 1.0), (1.0, 0.7), (1.2, 1.0)])) is None
+    assert held_range(_curve("action_latency", [(0, 0.8), (1, 0.79)])) == (0, 0)
+    result = {"pushes": [{"direction": "forward", "critical_dv": 0.0, "note": "falls without a push"}],
+              "curves": {f: _curve(f, [(v, 1.0) for v in values]) for f, values in FACTORS.items()},
+              "trials": 10, "seconds": 60.0}
+    result["curves"]["friction_scale"] = curve
+    rows = summary({("planar7", "lipm"): result}).splitlines()
+    assert len(rows) == 3 and "| 0.5–1.0 |" in rows[2] and "unpushed" in rows[2]
