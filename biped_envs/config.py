@@ -161,6 +161,12 @@ class ControlConfig(_Validated):
     """The loaded foot's ankle PD as a fraction of its diagonal inertia gains."""
     feedforward: bool = field(default=True, metadata=_spec("bool"))
     """Add the planned torques in residual control."""
+    airborne_gains: str | None = field(default=None, metadata=_spec("choice", choices=("free", "stance"),
+                                                                   optional=True))
+    """The PD gains when the feet carry less than 5 % of the weight (a step's start): ``free`` — the
+    free-floating ones; ``stance`` — the planned stance foot's (the v1 envs); None: ``free`` in
+    residual control, ``stance`` in pd and torque control (where an action is a joint target or a
+    torque, whose meaning a switch in the air would change). :mod:`biped_envs.control`."""
 
 
 @dataclass(frozen=True)

@@ -10,6 +10,19 @@ chatter). The loaded foot's ankle — the centre-of-pressure actuator — keeps 
 (``stance_ankle_gain`` x its diagonal gains) on top of the planned torque, so feedback does not tip
 the foot.
 
+In the air (``airborne_gains``): when the feet's measured normal forces at a control step's start sum
+to less than AIRBORNE of the weight — a foot rocking off its edge, a bounce, a late landing, the first
+step after a reset (PyBullet has no contact forces before a step) — ``free`` (v2's residual control)
+uses the free-floating gains (M the joint block's Schur complement: no foot held); ``stance`` (v1) keeps the
+planned stance foot's. Gains sized for moving the whole robot about a foot that has left the ground
+drive the light links that then move instead unstable at the 1 ms physics step: the stance foot rocks
+from toe to heel, leaves the ground and the robot falls (planar7's experts from noisy starts: optimal 17,
+LIPM 19, cubic 12 of 20 with ``stance``; 20, 20, 19 with ``free``; 20 of 20 at a 0.25 ms physics step
+with ``stance``). In ``pd`` control an action is a joint target and the law's gains say what it
+means: a switch in the air changed it, and the pipeline's behaviour-cloned students (pd control) fell
+(SPEJBL: 12.1 half steps without a fall with ``stance``, 1.7-2.3 with ``free``; measured), so pd and
+torque control keep ``stance`` unless told.
+
 The laws, per control mode (:class:`ControlLaw`), all evaluated at every physics substep:
 
 | mode | joint torque |
@@ -28,6 +41,10 @@ from reference.dynamics import mass_matrix
 
 from .config import ControlConfig
 from .gait_tables import gait_table
+
+AIRBORNE = 0.05
+"""[1, of the robot's weight m g] below this total normal force on the feet, the robot is in the air
+(``airborne_gains``)."""
 
 
 def stance_ankle_joints(robot) -> tuple:
@@ -54,10 +71,46 @@ class GainSchedule:
         self.robot, self.gait = robot, gait
         self.frequency, self.damping = float(frequency), float(damping)
         self.rows_per_half_step = max(int(np.ceil(gait.half_period / control_timestep)), 2)
+        self._key = (self.frequency, self.damping, float(stance_ankle_gain), float(control_timestep))
+        self._stance_ankle_gain = float(stance_ankle_gain)
+        self._free = None
         self.table = gait_table(gait, ("gains", self.frequency, self.damping, float(stance_ankle_gain),
                                        float(control_timestep)),
                                 lambda: self._build(robot, gait, frequency, damping, stance_ankle_gain))
-        """(2 K, n, 2n) [N m/rad | N m s/rad]: rows 0..K-1 the right stance's, K.. the left's."""
+        """(2 K, n, 2n) [N m/rad | N m s/rad], planned rooting: rows 0..K-1 the right stance's, K.. the
+        left's."""
+
+    @property
+    def free(self) -> np.ndarray:
+        """(2 K, n, 2n): the free-floating gains of each row (no foot held, neither ankle compliant), for
+        ``airborne_gains="free"`` (made on first use, cached)."""
+        if self._free is None:
+            self._free = gait_table(self.gait, ("free gains",) + self._key, self._build_free)
+        return self._free
+
+    def _table_of(self, M, compliant_leg):
+        """Kp = w^2 M, Kd = 2 zeta w M (rows, n, 2n); the ankle(s) of ``compliant_leg`` (0 right, 1 left,
+        None: neither) keep a compliant, uncoupled PD of their own (module docstring)."""
+        n, w, zeta = self.robot.n_joints, self.frequency, self.damping
+        t = np.concatenate([w ** 2 * M, 2 * zeta * w * M], axis=2)
+        if compliant_leg is not None:
+            for j in stance_ankle_joints(self.robot)[compliant_leg]:
+                kp, kd = t[:, j, j].copy(), t[:, j, n + j].copy()
+                t[:, j, :] = 0.0
+                t[:, j, j], t[:, j, n + j] = self._stance_ankle_gain * kp, self._stance_ankle_gain * kd
+        return t
+
+    def _build_free(self) -> np.ndarray:
+        robot, gait = self.robot, self.gait
+        count = self.rows_per_half_step
+        q_stance, _, _ = gait.half_step(gait.half_period * np.arange(count) / count)
+        E = np.asarray(robot.leg_exchange, dtype=float)
+        D = mass_matrix(robot, q_stance)  # floating base at the stance foot (stance convention)
+        # the joints' inertia with no foot held: the Schur complement of the base block
+        M_free = D[:, 6:, 6:] - D[:, 6:, :6] @ np.linalg.solve(D[:, :6, :6], D[:, :6, 6:])
+        free = np.concatenate([self._table_of(M_free, None), self._table_of(E @ M_free @ E.T, None)])
+        free.setflags(write=False)
+        return free
 
     def _build(self, robot, gait, frequency, damping, stance_ankle_gain) -> np.ndarray:
         count = self.rows_per_half_step
@@ -68,18 +121,7 @@ class GainSchedule:
         # in a finite double support the rear foot carries part of the robot: rooted at it (E q is the
         # same configuration with the legs' roles swapped), blended by its planned share of the load
         rear = gait.rear_foot_share(t_step)
-        n = robot.n_joints
-        ankles = stance_ankle_joints(robot)
-
-        def table_of(M, compliant_leg):
-            t = np.concatenate([frequency ** 2 * M, 2 * damping * frequency * M], axis=2)
-            # the loaded foot's ankle keeps a compliant, uncoupled PD of its own (module docstring)
-            for j in ankles[compliant_leg]:
-                kp, kd = t[:, j, j].copy(), t[:, j, n + j].copy()
-                t[:, j, :] = 0.0
-                t[:, j, j], t[:, j, n + j] = stance_ankle_gain * kp, stance_ankle_gain * kd
-            return t
-
+        table_of = self._table_of
         right, left = table_of(M_front, 0), table_of(E @ M_front @ E.T, 1)
         if np.any(rear > 0):  # (none for an instantaneous double support: no second mass matrix)
             M_rear = E @ mass_matrix(robot, q_stance @ E.T)[:, 6:, 6:] @ E.T
@@ -118,24 +160,27 @@ class ControlLaw:
         self.torque_limits = np.asarray(robot.torque_limits, dtype=float)
         self.uses_feedforward = self.mode == "residual" and config.feedforward
         """The law adds the planned torques (the reference track must serve them)."""
+        airborne = config.airborne_gains or ("free" if self.mode == "residual" else "stance")
+        self.free_when_airborne = airborne == "free"
+        """The free-floating gains when the feet carry less than AIRBORNE (module docstring)."""
 
     # ------------------------------------------------------------------ forward: action -> torques
-    def run(self, sim, action, rows, q_refs, qd_refs, tau_refs, gain_scale=None, external=None) -> np.ndarray:
+    def run(self, sim, action, rows, q_refs, qd_refs, tau_refs, gain_scale=None, external=None,
+            foot_loads=None) -> np.ndarray:
         """Run one action over the k physics substeps of a control step on ``sim``.
 
         ``q_refs``, ``qd_refs`` (k, n): the reference at each substep; ``rows``: the gain-schedule row of
         each substep (None in torque mode); ``tau_refs`` (k, n) the planned torques (or None);
         ``gain_scale`` (n,): each joint's PD gains x this (randomised gains); ``external`` (k, 3): world
-        forces [N] on the torso at each substep (pushes). Returns the applied torques (k, n)."""
+        forces [N] on the torso at each substep (pushes); ``foot_loads`` (right, left) [m g]: the feet's
+        normal forces at the step's start (``airborne_gains``). Returns the applied torques (k, n)."""
         if self.mode == "torque":
             taus = np.empty((len(q_refs), self.robot.n_joints))
             command = action * self.torque_limits  # the robot's limits: motor strength clips, not scales
             for k in range(len(q_refs)):
                 taus[k] = sim.step(command, None if external is None else external[k])
             return taus
-        table = self.schedule.table
-        # [Kp | Kd] of each substep (one matrix, unless the stance leg changes within this step)
-        G = table[rows[0]] if rows[0] == rows[-1] else table[rows]
+        G = self.gains(rows, foot_loads)
         if gain_scale is not None:
             G = G * (gain_scale[:, None] if G.ndim == 2 else gain_scale[None, :, None])
         # tau = Kp (q_target - q) + Kd (qd_target - qd) = bias_k - G_k [q; qd], bias_k per substep
@@ -148,6 +193,18 @@ class ControlLaw:
             if self.uses_feedforward:
                 bias = bias + tau_refs
         return sim.step_pd(bias, G, external)
+
+    def gains(self, rows, foot_loads=None) -> np.ndarray:
+        """[Kp | Kd] of the substeps' gain rows (k,): one matrix (n, 2n), unless the stance leg changes
+        within the step (k, n, 2n); free-floating when ``airborne_gains="free"`` and the feet's loads
+        ``foot_loads`` (right, left) [m g] sum to less than :data:`AIRBORNE` (NaN loads too)."""
+        table = self.schedule.table
+        if self.free_when_airborne:
+            if foot_loads is None:
+                raise ValueError("airborne_gains='free' needs foot_loads (right, left) [m g]")
+            if not float(foot_loads[0]) + float(foot_loads[1]) >= AIRBORNE:
+                table = self.schedule.free
+        return table[rows[0]] if rows[0] == rows[-1] else table[rows]
 
     def pd_target(self, action) -> np.ndarray:
         """``pd`` mode: the joint target [rad] of an action, mid-range + a * half-range."""

@@ -30,7 +30,7 @@ import math
 
 import numpy as np
 
-from .control import ControlLaw
+from .control import AIRBORNE, ControlLaw
 from .reference_track import ReferenceTrack
 
 
@@ -56,6 +56,7 @@ class PlannerExpert:
         self.env_feedforward = bool(law.config.feedforward)
         self.schedule = law.schedule
         # Kp^-1 per gain row, for the modes that encode the planned torque in the PD's set point
+        # (in the air the step's gains are the free-floating ones: solved for then)
         needs_inverse = self.control == "pd" or (self.control == "residual" and not self.env_feedforward)
         self._kp_inverse = np.linalg.inv(self.schedule.table[:, :, :self.n]) if needs_inverse else None
         if torque_frequency is None:
@@ -107,15 +108,22 @@ class PlannerExpert:
             t = self.reference_time(obs)
             tau_ff = self._feedforward(t)
             row = int(self.schedule.rows(np.array([t]))[0])
+            loads = self.layout.get(obs, "foot_forces")
+            G = self.law.gains(np.array([row]), loads)  # the env's gains this step, from the loads it observed
+            airborne = self.law.free_when_airborne and not float(loads[0]) + float(loads[1]) >= AIRBORNE
+            kp_inverse = None if self._kp_inverse is None or airborne else self._kp_inverse[row]
+            Kp, Kd = G[:, :n], G[:, n:]
+
+            def kp_solve(b):
+                return kp_inverse @ b if kp_inverse is not None else np.linalg.solve(Kp, b)
+
             if self.control == "residual":
-                raw = self._kp_inverse[row] @ tau_ff / self.residual_scale
+                raw = kp_solve(tau_ff) / self.residual_scale
             else:
                 q, qd = self.layout.get(obs, "joint_position"), self.layout.get(obs, "joint_velocity")
                 q_ref, qd_ref, _ = (a[0] for a in self.gait.sample(np.array([t])))
-                G = self.schedule.table[row]
-                Kp, Kd = G[:, :n], G[:, n:]
                 if self.control == "pd":
-                    raw = self.law.pd_action(q_ref + self._kp_inverse[row] @ (Kd @ qd_ref + tau_ff))
+                    raw = self.law.pd_action(q_ref + kp_solve(Kd @ qd_ref + tau_ff))
                 else:
                     # the env's gains scaled to the torque expert's bandwidth w (damping ratio 1):
                     # Kp' = w^2 M = (w / w_env)^2 Kp, Kd' = 2 w M = (w / w_env) / zeta_env Kd

@@ -107,7 +107,7 @@ class BipedWalkEnv(gym.Env):
     planner solves at construction, 3-30 s, cached per process); sim ``sim_timestep`` [s],
     ``frame_skip``; control ``control``, ``residual_scale`` [rad], ``pd_frequency`` [rad/s]
     (registered per robot, :mod:`biped_envs.registry`), ``pd_damping``, ``stance_ankle_gain``,
-    ``feedforward``; reset ``reset_noise_scale``, ``reference_state_init``; termination
+    ``feedforward``, ``airborne_gains``; reset ``reset_noise_scale``, ``reference_state_init``; termination
     ``fall_height``, ``fall_tilt`` [rad]; reward weights and scales; ``render_mode`` ("rgb_array",
     "human"), ``width``, ``height`` [pixels]. A bad value raises ValueError naming the keyword.
 
@@ -115,7 +115,12 @@ class BipedWalkEnv(gym.Env):
     * v2: the soles slide on the ground at the robot's friction coefficient mu (0.7 SPEJBL, 0.5
       planar7, Dany Walker's): PyBullet multiplies the two bodies' coefficients, and v1 gave both mu, so
       its robots walked on mu^2 (0.49, 0.25; measured: a box slips at F / m g = mu^2). v1 stays
-      registered (``friction_combination="product"``) and reproduces its episodes bit for bit.
+      registered (``friction_combination="product"``, ``keep_feet_on_ground=False``,
+      ``airborne_gains="stance"``) and reproduces its episodes bit for bit. When the feet carry less
+      than 5 % of the weight the residual control's PD gains are the free-floating ones (``airborne_gains``,
+      :mod:`biped_envs.control`): the stance foot's, on a robot in the air, made the light links' explicit
+      update unstable at the 1 ms step (planar7's experts from noisy starts: 12-19 of 20 -> 19-20 of
+      20). A noisy start with both feet down keeps the swing foot on its footprint.
     * v1: the planners "lipm" and "cubic" (finite double supports: the PD gains blended with those
       rooted at the rear foot, the feed-forward shared between the feet); the robot placed 1 um into
       the ground at a reset (``biped_envs.sim.CONTACT_SINK``); planar7's ``zmp_margin`` is the forward
@@ -221,8 +226,9 @@ class BipedWalkEnv(gym.Env):
         rows = None if self.controller.mode == "torque" else self.track.extra("gain_row", self.tick, fs)
         forces = self.pushes.forces(self.tick, fs) if self.pushes.active else None
         gain_scale = self.world.pd_gain_scale if self.config.randomization.pd_gain_scale else None
+        loads = self.frame.foot_forces[0] * self._inverse_weight, self.frame.foot_forces[1] * self._inverse_weight
         taus = self.controller.run(self.sim, action, rows, q_refs[:fs], qd_refs[:fs],
-                                   None if tau_refs is None else tau_refs[:fs], gain_scale, forces)
+                                   None if tau_refs is None else tau_refs[:fs], gain_scale, forces, loads)
         flat = taus.ravel()
         self.tick += fs
         self._reference_now, self._reference_next = (q_refs[fs], qd_refs[fs]), (q_refs[2 * fs], qd_refs[2 * fs])

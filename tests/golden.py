@@ -21,7 +21,8 @@ from biped_envs.registry import ENV_IDS, LEGACY_ENV_IDS
 
 VERSIONS = {"v1": LEGACY_ENV_IDS["v1"], "v2": ENV_IDS}
 """The recorded sets: v1's before the env refactor of issue 13 (its ids kept registered to reproduce
-them), v2's (the soles' friction exact) before the randomisation, pushes and terrain of issue 14."""
+them), v2's (the soles' friction exact) before the randomisation, pushes and terrain of issue 14,
+re-recorded for v2's reset keeping the feet on the ground and for its free-floating gains in the air."""
 IDS = VERSIONS["v1"]
 
 CONTROLS = ("torque", "pd", "residual")

@@ -87,7 +87,7 @@ def test_pd_expert_reproduces_the_feedforward_pd_law():
     action, _ = expert.predict(obs)
     t = expert.reference_time(obs)  # the time of the step the action is for
     assert t == pytest.approx(env.t % env.gait.period, abs=1e-6)
-    G = env.controller.schedule.at(env.t)
+    G = env.controller.schedule.at(env.t)  # (pd control keeps the stance foot's gains in the air)
     q, qd = env.sim.joint_state()
     q_ref, qd_ref, _ = (x[0] for x in env.gait.sample(np.array([env.t])))
     mid = 0.5 * (env.robot.upper_limits + env.robot.lower_limits)
@@ -163,35 +163,8 @@ def test_the_torque_control_expert_walks_at_the_control_rate_it_needs(robot, fra
     env.close()
 
 
-WEAK = {("planar7", "optimal"): "17 of 20 (measured) at the 1 ms physics step: 20 at 0.5 ms (see below)",
-        ("planar7", "cubic"): "12 of 20 (measured) at the 1 ms physics step: 15 at 0.5 ms, 20 at 0.25 ms"}
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("robot, planner", [
-    pytest.param(r, p, marks=[pytest.mark.xfail(strict=True, reason=WEAK[(r, p)])] if (r, p) in WEAK else [])
-    for r in ROBOTS for p in ("optimal", "lipm", "cubic")])
-def test_the_expert_walks_from_at_least_19_of_20_random_noisy_starts(robot, planner):
-    """At the registered defaults (random phase, reset noise 0.01), residual control, 10 half steps; the
-    pairs of WEAK do not yet (strict: they fail the suite once they do)."""
-    from biped_envs.registry import ENV_IDS
-
-    env = gym.make(ENV_IDS[robot], planner=planner, max_episode_steps=10 ** 7)
-    expert = biped_envs.make_expert(env)
-    u = env.unwrapped
-    walked = 0
-    for seed in range(20):
-        obs, _ = env.reset(seed=seed)
-        for _ in range(int(np.ceil(10 * u.gait.half_period / u.dt))):
-            obs, _, terminated, _, _ = env.step(expert.predict(obs)[0])
-            if terminated:
-                break
-        walked += not terminated
-    env.close()
-    assert walked >= 19
-
-
 def _walks_from_noisy_starts(env_id, planner, **kwargs):
+    """Of 20 seeded resets (random phase, reset noise), how many walk 10 half steps under the expert."""
     env = gym.make(env_id, planner=planner, max_episode_steps=10 ** 7, **kwargs)
     expert = biped_envs.make_expert(env)
     u = env.unwrapped
@@ -208,13 +181,25 @@ def _walks_from_noisy_starts(env_id, planner, **kwargs):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("planner", ["optimal", "cubic"])
-def test_planar7s_weak_experts_walk_from_noisy_starts_at_a_finer_physics_step(planner):
-    """What planar7's optimal and cubic experts lack at the registered defaults is the physics step, not
-    a model: the same law, the same control step (10 ms) and the same noisy starts walk from >= 19 of 20
-    seeds at a 0.25 ms physics step (measured 20 and 20; at 1 ms 17 and 12, at 0.5 ms 20 and 15). The
-    falls at 1 ms are the stiff stance-rooted PD evaluated once a millisecond against contacts that
-    open and close: the stance foot rocks from toe to heel and leaves the ground."""
+@pytest.mark.parametrize("robot, planner", [(r, p) for r in ROBOTS for p in ("optimal", "lipm", "cubic")])
+def test_the_expert_walks_from_at_least_19_of_20_random_noisy_starts(robot, planner):
+    """At the registered defaults (random phase, reset noise 0.01), residual control, 10 half steps
+    (measured: 20 of 20 for every pair but planar7's cubic, 19; with ``airborne_gains="stance"`` planar7
+    walked 17, 19 and 12 of 20 — see the next test)."""
     from biped_envs.registry import ENV_IDS
 
-    assert _walks_from_noisy_starts(ENV_IDS["planar7"], planner, sim_timestep=0.00025, frame_skip=40) >= 19
+    assert _walks_from_noisy_starts(ENV_IDS[robot], planner) >= 19
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("planner", ["optimal", "cubic"])
+def test_planar7s_weak_experts_walk_from_noisy_starts_at_a_finer_physics_step(planner):
+    """With the stance foot's gains kept in the air (``airborne_gains="stance"``, v1's law) planar7's
+    optimal and cubic experts fall from noisy starts at the 1 ms physics step (17 and 12 of 20) but walk
+    from >= 19 of 20 at 0.25 ms, with the same law, control step (10 ms) and starts (measured 20 and 20;
+    at 0.5 ms 20 and 15): what they lacked was not a model but a PD stable when the stance foot rocks
+    off the ground, which the free-floating gains give at 1 ms (the previous test)."""
+    from biped_envs.registry import ENV_IDS
+
+    assert _walks_from_noisy_starts(ENV_IDS["planar7"], planner, sim_timestep=0.00025, frame_skip=40,
+                                    airborne_gains="stance") >= 19

@@ -112,6 +112,7 @@ def test_pd_gain_scale_scales_each_joints_gain_row():
         seen.append(np.array(gains))
         return step_pd(bias, gains, external)
 
+    env.step(np.zeros(12, dtype=np.float32))  # (a reset's first step has the free-floating gains)
     env.sim.step_pd = spy
     env.step(np.zeros(12, dtype=np.float32))
     nominal = env.controller.schedule.at(env.t - env.dt)
