@@ -74,8 +74,7 @@ class GainSchedule:
         self._key = (self.frequency, self.damping, float(stance_ankle_gain), float(control_timestep))
         self._stance_ankle_gain = float(stance_ankle_gain)
         self._free = None
-        self.table = gait_table(gait, ("gains", self.frequency, self.damping, float(stance_ankle_gain),
-                                       float(control_timestep)),
+        self.table = gait_table(gait, ("gains",) + self._key,
                                 lambda: self._build(robot, gait, frequency, damping, stance_ankle_gain))
         """(2 K, n, 2n) [N m/rad | N m s/rad], planned rooting: rows 0..K-1 the right stance's, K.. the
         left's."""
@@ -198,13 +197,18 @@ class ControlLaw:
         """[Kp | Kd] of the substeps' gain rows (k,): one matrix (n, 2n), unless the stance leg changes
         within the step (k, n, 2n); free-floating when ``airborne_gains="free"`` and the feet's loads
         ``foot_loads`` (right, left) [m g] sum to less than :data:`AIRBORNE` (NaN loads too)."""
-        table = self.schedule.table
-        if self.free_when_airborne:
-            if foot_loads is None:
-                raise ValueError("airborne_gains='free' needs foot_loads (right, left) [m g]")
-            if not float(foot_loads[0]) + float(foot_loads[1]) >= AIRBORNE:
-                table = self.schedule.free
+        table = self.schedule.free if self.airborne(foot_loads) else self.schedule.table
         return table[rows[0]] if rows[0] == rows[-1] else table[rows]
+
+    def airborne(self, foot_loads) -> bool:
+        """Whether this law's step with the feet's loads ``foot_loads`` (right, left) [m g] uses the
+        free-floating gains: ``airborne_gains="free"`` and the loads sum to less than :data:`AIRBORNE`
+        (NaN loads too)."""
+        if not self.free_when_airborne:
+            return False
+        if foot_loads is None:
+            raise ValueError("airborne_gains='free' needs foot_loads (right, left) [m g]")
+        return not float(foot_loads[0]) + float(foot_loads[1]) >= AIRBORNE
 
     def pd_target(self, action) -> np.ndarray:
         """``pd`` mode: the joint target [rad] of an action, mid-range + a * half-range."""

@@ -30,7 +30,7 @@ import math
 
 import numpy as np
 
-from .control import AIRBORNE, ControlLaw
+from .control import ControlLaw
 from .reference_track import ReferenceTrack
 
 
@@ -110,7 +110,7 @@ class PlannerExpert:
             row = int(self.schedule.rows(np.array([t]))[0])
             loads = self.layout.get(obs, "foot_forces")
             G = self.law.gains(np.array([row]), loads)  # the env's gains this step, from the loads it observed
-            airborne = self.law.free_when_airborne and not float(loads[0]) + float(loads[1]) >= AIRBORNE
+            airborne = self.law.airborne(loads)
             kp_inverse = None if self._kp_inverse is None or airborne else self._kp_inverse[row]
             Kp, Kd = G[:, :n], G[:, n:]
 

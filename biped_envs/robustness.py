@@ -252,6 +252,12 @@ class Panel:
 
 
 # ---------------------------------------------------------------------------- report
+def nominal_point(result: dict) -> dict | None:
+    """The panel's nominal world: the first survival-curve point at its factor's nominal value."""
+    return next((c for curve in result["curves"].values() for c in curve if c["value"] == NOMINAL[c["factor"]]),
+                None)
+
+
 def markdown(result: dict, name: str) -> str:
     """The panel's table (critical pushes, survival per factor value, the nominal walk's figures)."""
     lines = [f"### {name}", "", "| critical push | " + " | ".join(p["direction"] for p in result["pushes"]) + " |",
@@ -262,9 +268,8 @@ def markdown(result: dict, name: str) -> str:
     for curve in result["curves"].values():
         cells = ", ".join(f"{c['value']}: {c['survival']:.0%}" for c in curve)
         lines.append(f"| {curve[0]['factor']} | {cells} |")
-    nominal = [c for curve in result["curves"].values() for c in curve if c["value"] == NOMINAL[c["factor"]]]
-    if nominal:
-        n = nominal[0]
+    n = nominal_point(result)
+    if n is not None:
         lines += ["", f"Nominal world: survival {n['survival']:.0%}, speed / reference {n['speed_ratio']:.3f}, ZMP "
                   f"margin mean / min {1e3 * n['margin_mean']:.1f} / {1e3 * n['margin_min']:.1f} mm, J_r "
                   f"{n['J_r']:.4g} N^2 m s. {result['trials']} trials in {result['seconds']:.0f} s."]
@@ -296,8 +301,7 @@ def summary(results: dict, threshold: float = 0.8) -> str:
                                               "trials / wall time"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for (robot, planner), result in results.items():
-        nominal = [c for curve in result["curves"].values() for c in curve if c["value"] == NOMINAL[c["factor"]]]
-        n = nominal[0]
+        n = nominal_point(result)
         unpushed = any(p["note"] == "falls without a push" for p in result["pushes"])
         pushes = " / ".join(f"{p['critical_dv']:.2f}" for p in result["pushes"]) + (
             " (< 80 % walk unpushed from the cycle's start)" if unpushed else "")

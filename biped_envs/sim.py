@@ -14,7 +14,12 @@ import numpy as np
 import pybullet_data
 
 from reference.robots import Robot
-from reference.spatial import inverse_transform, matrix_from_quaternion_xyzw, quaternion_xyzw_from_matrix
+from reference.spatial import (
+    inverse_transform,
+    matrix_from_quaternion_xyzw,
+    quaternion_xyzw_from_matrix,
+    quaternion_xyzw_product,
+)
 
 from .bullet import connect, load_robot, pb
 from .contact import foot_contact
@@ -35,14 +40,6 @@ def _pose_fast(position, quaternion) -> np.ndarray:
     T[:3, :3] = _rotation_fast(quaternion)
     T[:3, 3] = position
     return T
-
-
-def _quaternion_product(a, b):
-    """a b for quaternions (x, y, z, w), as a tuple."""
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
 
 
 def _rotation_fast(quaternion) -> np.ndarray:
@@ -77,7 +74,7 @@ class Snapshot:
         """World position of the torso's centre of mass (3,) [m]."""
         self.torso_com_rotation = _rotation_fast(torso_state[1])
         """World rotation (3, 3) of the torso's centre-of-mass (inertial) frame."""
-        self.torso_quaternion = _quaternion_product(torso_state[1], sim._torso_frame_in_com_quaternion)
+        self.torso_quaternion = quaternion_xyzw_product(torso_state[1], sim._torso_frame_in_com_quaternion)
         """The torso link frame's orientation as a quaternion (x, y, z, w)."""
         self.torso_com_velocity = (torso_state[6], torso_state[7])
         """(v [m/s] of the torso's centre of mass, w [rad/s]), world axes."""
@@ -212,7 +209,7 @@ class BulletSim(Simulation):
         self._robot_links = [self.link_id(j) for j in range(robot.n_links)]
         self._nominal_dynamics = {link: pb.getDynamicsInfo(self.body, link, physicsClientId=c)[:3:2]
                                   for link in self._robot_links}
-        self._offsets = None  # (centre-of-mass offsets (n_links, 3) [m], link masses (n_links,) [kg])
+        self._offsets = None  # the centre-of-mass offsets' precomputed terms (set_com_offsets), or None
         # each robot link's URDF frame axes in its centre-of-mass frame (link rotation = R_com @ this)
         self._com_to_link = np.stack([self._frame_in_com[link][:3, :3] for link in self._robot_links])
         self._disable_motors()
@@ -325,14 +322,11 @@ class BulletSim(Simulation):
             states = pb.getJointStates(body, joints, physicsClientId=c)
             x = np.array([s[0] for s in states] + [s[1] for s in states])
             tau = np.minimum(np.maximum(b - (gains if single else gains[k]) @ x, low), high)
-            if offsets:
-                if k == 0:  # the offsets' load, once per call: the links turn little in a control step
-                    offset_joints, couple = self.offset_loads()
-                # the world's load, not the motors': added after the clipping
-                pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=(tau + offset_joints).tolist(),
-                                             physicsClientId=c)
-            else:
-                pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c)
+            if offsets and k == 0:  # the offsets' load, once per call: the links turn little in a control step
+                offset_joints, couple = self.offset_loads()
+            # the offsets' load is the world's, not the motors': added after the clipping
+            applied = tau + offset_joints if offsets else tau
+            pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=applied.tolist(), physicsClientId=c)
             if loads:
                 self.apply_loads(None if external is None else external[k], couple if offsets else None)
             pb.stepSimulation(physicsClientId=c)
@@ -356,8 +350,9 @@ class BulletSim(Simulation):
         """The generalised forces of the centre-of-mass offsets' weights now: each offset delta_i moves
         link i's weight m_i g, which adds the couple T_i = (R_i delta_i) x m_i g; a couple on link i acts
         on every joint j between the root and it as z_j . T_i and on the root as T_i. Returns (joint
-        torques (n,) [N m], the couple on the root (3,) [N m], world) — exact in statics; the env
-        evaluates it once per control step (the links turn little in one)."""
+        torques (n,) [N m], the couple on the root (3,) [N m], world) — exact in statics; evaluated once
+        per control step in the PD modes (:meth:`step_pd`: the links turn little in one), at every
+        physics step in torque control (:meth:`step`)."""
         local, local_next, local_after, twice, beyond_of_r, skew = self._offsets
         c, body = self.client, self.body
         links = pb.getLinkStates(body, self._robot_links[1:], physicsClientId=c)
@@ -486,7 +481,7 @@ class BulletSim(Simulation):
         a, b, cc = self._up_in_torso_com
         forces, cop, other_link = foot_contact([(p[3], p[6], p[9]) for p in pts], self.foot_links)
         return SimFrame(
-            q, qd, _quaternion_product(quaternion, self._torso_frame_in_com_quaternion), omega,
+            q, qd, quaternion_xyzw_product(quaternion, self._torso_frame_in_com_quaternion), omega,
             (px + rx, py + ry, pz + rz), (vx + wy * rz - wz * ry, vy + wz * rx - wx * rz, vz + wx * ry - wy * rx),
             (r00 * a + r01 * b + r02 * cc, r10 * a + r11 * b + r12 * cc, r20 * a + r21 * b + r22 * cc),
             base_velocity, forces, cop, other_link, (root, (links[1][0], links[1][1])), self._sole_corners_in_foot_com)

@@ -21,6 +21,8 @@ import math
 
 import numpy as np
 
+from reference.spatial import quaternion_xyzw_from_matrix, quaternion_xyzw_product
+
 from .config import TerrainConfig
 
 FIELD_LENGTH, FIELD_WIDTH, FIELD_BACK = 16.0, 4.0, 1.0
@@ -51,6 +53,7 @@ class Terrain:
         """The ground frame's axes in the gravity-aligned (z-up) frame."""
         self.gravity = self.rotation.T @ np.array([0.0, 0.0, -9.81])
         """[m/s^2] gravity in the ground frame."""
+        self._rotation_quaternion = tuple(float(v) for v in quaternion_xyzw_from_matrix(self.rotation))
         self.flat_length = float(flat_length)
         cell = config.roughness_cell
         self.rows = int(round((FIELD_LENGTH + FIELD_BACK) / cell)) + 1  # along x
@@ -71,13 +74,4 @@ class Terrain:
         """An orientation (x, y, z, w) given in the ground frame, in the gravity-aligned frame."""
         if not self.sloped:
             return quaternion
-        qx, qy, qz, qw = _quaternion_of(self.rotation)
-        x, y, z, w = quaternion
-        return (qw * x + qx * w + qy * z - qz * y, qw * y - qx * z + qy * w + qz * x,
-                qw * z + qx * y - qy * x + qz * w, qw * w - qx * x - qy * y - qz * z)
-
-
-def _quaternion_of(R) -> tuple:
-    """(x, y, z, w) of a rotation matrix with w > 0 (the slopes are small)."""
-    w = 0.5 * math.sqrt(max(1.0 + R[0, 0] + R[1, 1] + R[2, 2], 0.0))
-    return ((R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w), (R[1, 0] - R[0, 1]) / (4 * w), w)
+        return quaternion_xyzw_product(self._rotation_quaternion, quaternion)

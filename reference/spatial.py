@@ -156,6 +156,15 @@ def quaternion_xyzw_from_matrix(R):
     return q / np.linalg.norm(q)
 
 
+def quaternion_xyzw_product(a, b) -> tuple:
+    """The product a b of quaternions (x, y, z, w), as a tuple of floats (plain arithmetic: the envs
+    call it every step)."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
+
+
 def matrix_from_quaternion_xyzw(q):
     """Rotation matrix of a quaternion (x, y, z, w)."""
     x, y, z, w = np.asarray(q, dtype=float) / np.linalg.norm(q)
