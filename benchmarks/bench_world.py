@@ -3,8 +3,9 @@
     python benchmarks/bench_world.py [--steps 2000] [--repeats 5]
 
 Both envs run residual control with the zero action (the expert's law) from seeded resets, resetting
-on a fall (untimed: ``env.step`` alone is timed); medians of ``--repeats`` timed pairs; the episodes
-column counts nominal / varied episodes in one run. "on": masses, centre-of-mass offsets, friction,
+on a fall (untimed: ``env.step`` alone is timed), alternating every 100 steps (a shared machine's speed
+drifts by more than the differences measured); medians of ``--repeats`` runs; the episodes column
+counts nominal / varied episodes in one run. "on": masses, centre-of-mass offsets, friction,
 motor strength, PD gains, latency up to 2 steps, observation noise and a push every 0.5-1 s; then the
 slope and the heightfield alone.
 """
@@ -30,19 +31,35 @@ PARTS = {"everything": WORLD, "pushes only": {k: v for k, v in WORLD.items() if 
          "slope 0.1 rad": {"slope_pitch": 0.1}, "rough ground 1 cm": {"roughness": 0.01}}
 
 
-def rate(env, steps):
-    """Steps/s of ``env.step`` alone (resets after falls untimed) and the number of episodes."""
-    env.reset(seed=0)
-    action = np.zeros(env.action_space.shape, dtype=np.float32)
-    elapsed, episodes = 0.0, 1
-    for _ in range(steps):
-        start = time.perf_counter()
-        _, _, term, _, _ = env.step(action)
-        elapsed += time.perf_counter() - start
-        if term:
-            env.reset()
-            episodes += 1
-    return steps / elapsed, episodes
+class Stepper:
+    """Times ``env.step`` with the zero action (the expert's law), in blocks; resets after a fall untimed."""
+
+    def __init__(self, env):
+        self.env, self.elapsed, self.steps, self.episodes = env, 0.0, 0, 1
+        self.action = np.zeros(env.action_space.shape, dtype=np.float32)
+        env.reset(seed=0)
+
+    def block(self, steps: int) -> None:
+        env, action = self.env, self.action
+        for _ in range(steps):
+            start = time.perf_counter()
+            _, _, term, _, _ = env.step(action)
+            self.elapsed += time.perf_counter() - start
+            if term:
+                env.reset()
+                self.episodes += 1
+        self.steps += steps
+
+
+def ratio(nominal, varied, steps: int, block: int = 100) -> tuple:
+    """(nominal steps/s, varied steps/s, their ratio, episodes) over ``steps`` steps each, the two envs
+    alternating every ``block`` steps so that the machine's drift (a shared VM's) falls on both alike."""
+    a, b = Stepper(nominal), Stepper(varied)
+    for _ in range(steps // block):
+        a.block(block)
+        b.block(block)
+    rate_a, rate_b = a.steps / a.elapsed, b.steps / b.elapsed
+    return rate_a, rate_b, rate_b / rate_a, f"{a.episodes}/{b.episodes}"
 
 
 def main() -> None:
@@ -56,11 +73,10 @@ def main() -> None:
         nominal = gym.make(env_id).unwrapped
         for name, kwargs in PARTS.items():
             varied = gym.make(env_id, **kwargs).unwrapped
-            pairs = [(rate(nominal, args.steps), rate(varied, args.steps)) for _ in range(args.repeats)]
-            a, b = (float(np.median([p[i][0] for p in pairs])) for i in (0, 1))
-            ratio = np.median([v[0] / n[0] for n, v in pairs])
-            episodes = f"{pairs[0][0][1]}/{pairs[0][1][1]}"
-            print(f"{env_id:<32} {name:<26} {a:>16.0f} {b:>15.0f} {ratio:>7.2f} {episodes:>9}")
+            runs = [ratio(nominal, varied, args.steps) for _ in range(args.repeats)]
+            a, b, r = (float(np.median([run[i] for run in runs])) for i in (0, 1, 2))
+            episodes = runs[0][3]
+            print(f"{env_id:<32} {name:<26} {a:>16.0f} {b:>15.0f} {r:>7.2f} {episodes:>9}")
             varied.close()
         nominal.close()
 

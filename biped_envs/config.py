@@ -167,6 +167,10 @@ class ControlConfig(_Validated):
     free-floating ones; ``stance`` — the planned stance foot's (the v1 envs); None: ``free`` in
     residual control, ``stance`` in pd and torque control (where an action is a joint target or a
     torque, whose meaning a switch in the air would change). :mod:`biped_envs.control`."""
+    turning_foot_gains: str = field(default="pivot", metadata=_spec("choice", choices=("pivot", "held")))
+    """The PD gains while a loaded foot turns about its heel or toe (walking patterns 2 and 3):
+    ``pivot`` — rooted at that edge, the foot's turn a free coordinate; ``held`` — the foot held flat
+    (the v1 envs). Gaits whose feet stay flat have the same gains either way. :mod:`biped_envs.control`."""
 
 
 @dataclass(frozen=True)

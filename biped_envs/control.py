@@ -23,6 +23,14 @@ means: a switch in the air changed it, and the pipeline's behaviour-cloned stude
 (SPEJBL: 12.1 half steps without a fall with ``stance``, 1.7-2.3 with ``free``; measured), so pd and
 torque control keep ``stance`` unless told.
 
+A foot turning about its heel or toe (walking patterns 2 and 3, ``turning_foot_gains``): ``pivot``
+(v2) roots the gains at that edge where exactly one foot turns — M is the held model's less the
+turn's share, D_qq - D_qs D_sq / D_ss for the base twist s of a unit turn (the gait's
+``pivot_twists``): gains sized for the held foot's larger inertia tipped the foot onto its edge in the
+next single support (planar7's pattern 3: 4.9 half steps held, 20 pivoting, and 20 of 20 from noisy
+starts). ``held`` (v1) keeps the foot held flat. Where both feet turn at once (pattern 2) the chain
+closes through two edges and the held gains are kept (measured better: SPEJBL's pattern 2 walks).
+
 The laws, per control mode (:class:`ControlLaw`), all evaluated at every physics substep:
 
 | mode | joint torque |
@@ -52,6 +60,19 @@ def stance_ankle_joints(robot) -> tuple:
     return robot.ankle_joints(0), robot.ankle_joints(1)
 
 
+def _pivoting(D, twist, turns) -> np.ndarray:
+    """The joints' inertia (K, n, n) of the model (K, 6+n, 6+n) rooted at a foot that, where ``turns``
+    (K,), turns freely about an edge with the base twist ``twist`` (K, 6) per unit rate: the Schur
+    complement of that one passive coordinate, D_qq - D_qs D_sq / D_ss (D_qq, the foot held, elsewhere)."""
+    M = D[:, 6:, 6:].copy()
+    if np.any(turns):
+        s, Dk = twist[turns], D[turns]
+        coupling = np.einsum("kqb,kb->kq", Dk[:, 6:, :6], s)  # D_qs (K, n)
+        inertia = np.einsum("ka,kab,kb->k", s, Dk[:, :6, :6], s)  # D_ss (K,)
+        M[turns] -= coupling[:, :, None] * coupling[:, None, :] / inertia[:, None, None]
+    return M
+
+
 class GainSchedule:
     """The PD gain matrices [Kp | Kd] (n, 2n) over one cycle of a reference gait.
 
@@ -63,15 +84,17 @@ class GainSchedule:
     Args:
         robot, gait: the robot and its reference gait.
         frequency: w [rad/s]. damping: zeta. stance_ankle_gain: the loaded ankle's fraction of its
-        diagonal gains. control_timestep: [s], the rows' spacing.
+        diagonal gains. control_timestep: [s], the rows' spacing. pivoting: a foot that turns about its
+        heel or toe (the gait's ``pivot_twists``) is a free pivot of the rooted model, not held flat.
     """
 
     def __init__(self, robot, gait, frequency: float, damping: float, stance_ankle_gain: float,
-                 control_timestep: float):
+                 control_timestep: float, pivoting: bool = True):
         self.robot, self.gait = robot, gait
         self.frequency, self.damping = float(frequency), float(damping)
         self.rows_per_half_step = max(int(np.ceil(gait.half_period / control_timestep)), 2)
-        self._key = (self.frequency, self.damping, float(stance_ankle_gain), float(control_timestep))
+        self.pivoting = bool(pivoting) and hasattr(gait, "pivot_twists")
+        self._key = (self.frequency, self.damping, float(stance_ankle_gain), float(control_timestep), self.pivoting)
         self._stance_ankle_gain = float(stance_ankle_gain)
         self._free = None
         self.table = gait_table(gait, ("gains",) + self._key,
@@ -84,7 +107,7 @@ class GainSchedule:
         """(2 K, n, 2n): the free-floating gains of each row (no foot held, neither ankle compliant), for
         ``airborne_gains="free"`` (made on first use, cached)."""
         if self._free is None:
-            self._free = gait_table(self.gait, ("free gains",) + self._key, self._build_free)
+            self._free = gait_table(self.gait, ("free gains",) + self._key[:4], self._build_free)
         return self._free
 
     def _table_of(self, M, compliant_leg):
@@ -116,14 +139,24 @@ class GainSchedule:
         t_step = gait.half_period * np.arange(count) / count  # [s] into the half step
         q_stance, _, _ = gait.half_step(t_step)
         E = np.asarray(robot.leg_exchange, dtype=float)
-        M_front = mass_matrix(robot, q_stance)[:, 6:, 6:]  # rooted at the stance foot (stance convention)
+        twists = None
+        if self.pivoting:
+            # one foot turning about an edge while the other is flat (pattern 3): rooted at the edge, the
+            # turn a free coordinate; when both turn at once (pattern 2) the chain closes through two
+            # edges, which neither one-pivot model is, and the held gains walked where they fell
+            # (SPEJBL's pattern 2: 20 half steps held, 3.7 with one pivot each; measured)
+            front, front_turns, rear, rear_turns = gait.pivot_twists(t_step)
+            twists = (front, front_turns & ~rear_turns, rear, rear_turns & ~front_turns)
+        D = mass_matrix(robot, q_stance)  # rooted at the stance foot (stance convention)
+        M_front = D[:, 6:, 6:] if twists is None else _pivoting(D, twists[0], twists[1])
         # in a finite double support the rear foot carries part of the robot: rooted at it (E q is the
         # same configuration with the legs' roles swapped), blended by its planned share of the load
         rear = gait.rear_foot_share(t_step)
         table_of = self._table_of
         right, left = table_of(M_front, 0), table_of(E @ M_front @ E.T, 1)
         if np.any(rear > 0):  # (none for an instantaneous double support: no second mass matrix)
-            M_rear = E @ mass_matrix(robot, q_stance @ E.T)[:, 6:, 6:] @ E.T
+            D_rear = mass_matrix(robot, q_stance @ E.T)
+            M_rear = E @ (D_rear[:, 6:, 6:] if twists is None else _pivoting(D_rear, twists[2], twists[3])) @ E.T
             w = rear[:, None, None]
             right = (1 - w) * right + w * table_of(M_rear, 1)
             left = (1 - w) * left + w * table_of(E @ M_rear @ E.T, 0)
@@ -155,7 +188,8 @@ class ControlLaw:
     def __init__(self, robot, gait, config: ControlConfig, control_timestep: float):
         self.robot, self.config, self.mode = robot, config, config.mode
         self.schedule = GainSchedule(robot, gait, config.pd_frequency, config.pd_damping,
-                                     config.stance_ankle_gain, control_timestep)
+                                     config.stance_ankle_gain, control_timestep,
+                                     pivoting=config.turning_foot_gains == "pivot")
         self.torque_limits = np.asarray(robot.torque_limits, dtype=float)
         self.uses_feedforward = self.mode == "residual" and config.feedforward
         """The law adds the planned torques (the reference track must serve them)."""

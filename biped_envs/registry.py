@@ -49,7 +49,8 @@ ROBOT_ENVS = {row.robot: row for row in (
 ENV_IDS = {name: row.env_id for name, row in ROBOT_ENVS.items()}
 """robot name -> env id."""
 
-LEGACY_VERSIONS = {"v1": {"friction_combination": "product", "keep_feet_on_ground": False, "airborne_gains": "stance"}}
+LEGACY_VERSIONS = {"v1": {"friction_combination": "product", "keep_feet_on_ground": False, "airborne_gains": "stance",
+                          "turning_foot_gains": "held"}}
 """Earlier env versions kept registered, with the keywords that reproduce their episodes bit for bit."""
 LEGACY_ENV_IDS = {version: {name: row.env_id.rsplit("-", 1)[0] + f"-{version}" for name, row in ROBOT_ENVS.items()}
                   for version in LEGACY_VERSIONS}

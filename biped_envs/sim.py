@@ -8,6 +8,7 @@ disconnects its client when it is garbage-collected.
 from __future__ import annotations
 
 import weakref
+from itertools import chain
 from pathlib import Path
 
 import numpy as np
@@ -119,8 +120,23 @@ def _disconnect(client: int) -> None:
         pass
 
 
-# cross-product index rotations: (a x b)_i = a_{i+1} b_{i+2} - a_{i+2} b_{i+1}
-_NEXT, _AFTER = np.array([1, 2, 0]), np.array([2, 0, 1])
+def _rotation_quadratic(vectors) -> np.ndarray:
+    """(m, 3, 16) tensors K with R(q) v = K (q q^T).ravel() for each of ``vectors`` (m, 3) and any unit
+    quaternion q = (x, y, z, w): R(q) v = (w^2 - u.u) v + 2 (u.v) u + 2 w (u x v), u = (x, y, z), is a
+    quadratic form in q; its symmetric coefficients are read off by polarisation on the basis."""
+    v = np.asarray(vectors, dtype=float)
+
+    def rotate(q):  # the homogeneous formula, exact for any q
+        u, w = np.asarray(q[:3], dtype=float), float(q[3])
+        return (w * w - u @ u) * v + 2.0 * np.outer(v @ u, u) + 2.0 * w * np.cross(u, v)
+
+    basis = np.eye(4)
+    K = np.empty((len(v), 3, 4, 4))
+    for a in range(4):
+        K[:, :, a, a] = rotate(basis[a])
+        for b in range(a):
+            K[:, :, a, b] = K[:, :, b, a] = 0.5 * (rotate(basis[a] + basis[b]) - rotate(basis[a]) - rotate(basis[b]))
+    return K.reshape(len(v), 3, 16)
 
 
 class BulletSim(Simulation):
@@ -317,21 +333,26 @@ class BulletSim(Simulation):
         taus = np.empty(np.shape(bias))
         single = np.ndim(gains) == 2
         offsets = self._offsets is not None
-        loads = external is not None or offsets
+        if offsets:  # the offsets' load, once per call: the links turn little in a control step
+            offset_joints, couple = self.offset_loads()
+            root, world = self._root_id, pb.WORLD_FRAME
+            # the offsets' load is the world's, not the motors': it is added after the clipping, as
+            # clip(b - Gx, low, high) + o = clip(b + o - Gx, low + o, high + o), shifted once here
+            bias, low, high = bias + offset_joints, low + offset_joints, high + offset_joints
         for k, b in enumerate(bias):
             states = pb.getJointStates(body, joints, physicsClientId=c)
             x = np.array([s[0] for s in states] + [s[1] for s in states])
-            tau = np.minimum(np.maximum(b - (gains if single else gains[k]) @ x, low), high)
-            if offsets and k == 0:  # the offsets' load, once per call: the links turn little in a control step
-                offset_joints, couple = self.offset_loads()
-            # the offsets' load is the world's, not the motors': added after the clipping
-            applied = tau + offset_joints if offsets else tau
+            applied = np.minimum(np.maximum(b - (gains if single else gains[k]) @ x, low), high)
             pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=applied.tolist(), physicsClientId=c)
-            if loads:
-                self.apply_loads(None if external is None else external[k], couple if offsets else None)
+            if offsets:  # the external loads last one physics step: renewed at each
+                pb.applyExternalTorque(body, root, couple, world, physicsClientId=c)
+            if external is not None:
+                self.apply_loads(external[k])
             pb.stepSimulation(physicsClientId=c)
-            taus[k] = tau
-        self.last_torques = tau
+            taus[k] = applied
+        if offsets:  # the motors' share, inside their limits
+            taus = np.minimum(np.maximum(taus - offset_joints, self._negative_torque_limits), self.torque_limits)
+        self.last_torques = taus[-1]
         return taus
 
     def apply_loads(self, force=None, offset_couple=None) -> None:
@@ -352,22 +373,20 @@ class BulletSim(Simulation):
         on every joint j between the root and it as z_j . T_i and on the root as T_i. Returns (joint
         torques (n,) [N m], the couple on the root (3,) [N m], world) — exact in statics; evaluated once
         per control step in the PD modes (:meth:`step_pd`: the links turn little in one), at every
-        physics step in torque control (:meth:`step`)."""
-        local, local_next, local_after, twice, beyond_of_r, skew = self._offsets
+        physics step in torque control (:meth:`step`).
+
+        R_i v is a quadratic form in link i's quaternion, so both T_i and z_i are one precomputed
+        tensor (n, 6, 16) contracted with the quaternions' outer products (see :meth:`set_com_offsets`)."""
+        tensor, beyond_of_r = self._offsets
         c, body = self.client, self.body
         links = pb.getLinkStates(body, self._robot_links[1:], physicsClientId=c)
         root = pb.getBasePositionAndOrientation(body, physicsClientId=c) if self._root_id == -1 else \
             pb.getLinkState(body, self._root_id, physicsClientId=c)
-        # each link's offset and joint axis, rotated by its centre-of-mass frame's quaternion at once:
-        # v' = v + w t + u x t with t = 2 u x v (unit quaternion (u, w)); the fewest numpy calls found
-        # (a control step's budget: see benchmarks/bench_world.py)
-        quaternions = np.array([root[1]] + [state[1] for state in links])[twice]
-        u_next, u_after, w = quaternions[:, _NEXT], quaternions[:, _AFTER], quaternions[:, 3:]
-        t = 2.0 * (u_next * local_after - u_after * local_next)
-        rotated = local + w * t + (u_next * t[:, _AFTER] - u_after * t[:, _NEXT])
-        n = len(links) + 1
-        beyond = beyond_of_r @ (rotated[:n] @ skew)  # sum over links i >= j of m_i (r_i x g)
-        joints = np.einsum("ij,ij->i", rotated[n + 1:], beyond[1:])  # joint j turns about z of frame j
+        quaternions = np.fromiter(chain(root[1], *[state[1] for state in links]), float, 4 * len(tensor))
+        quaternions = quaternions.reshape(-1, 4, 1)
+        couples_axes = (tensor @ (quaternions * quaternions.reshape(-1, 1, 4)).reshape(-1, 16, 1))[:, :, 0]
+        beyond = beyond_of_r @ couples_axes[:, :3]  # sum over links i >= j of T_i
+        joints = (couples_axes[1:, 3:] * beyond[1:]).sum(axis=1)  # joint j turns about z of frame j
         return joints, beyond[0].tolist()
 
     # ------------------------------------------------------------------ the ground
@@ -426,13 +445,14 @@ class BulletSim(Simulation):
             return
         masses = np.array([pb.getDynamicsInfo(self.body, link, physicsClientId=self.client)[0]
                            for link in self._robot_links])
-        # in the centre-of-mass frames: the offsets and the joint (z) axes, stacked for one rotation
-        local = np.concatenate(((self._com_to_link @ deltas[:, :, None])[:, :, 0], self._com_to_link[:, :, 2]))
-        gx, gy, gz = self.gravity  # r x g = r @ [g]x
-        skew = np.array([[0.0, -gz, gy], [gz, 0.0, -gx], [-gy, gx, 0.0]])
-        n = len(masses)
-        beyond_of_r = np.triu(np.ones((n, n))) * masses  # row j: the masses of links i >= j
-        self._offsets = (local, local[:, _NEXT], local[:, _AFTER], np.r_[0:n, 0:n], beyond_of_r, skew)
+        # in the centre-of-mass frames: each offset and joint (z) axis
+        offsets = (self._com_to_link @ deltas[:, :, None])[:, :, 0]
+        axes = self._com_to_link[:, :, 2]
+        gx, gy, gz = self.gravity  # r x g = -[g]x r
+        minus_g_cross = -np.array([[0.0, -gz, gy], [gz, 0.0, -gx], [-gy, gx, 0.0]])
+        couples = masses[:, None, None] * np.einsum("kl,nlm->nkm", minus_g_cross, _rotation_quadratic(offsets))
+        self._offsets = (np.concatenate((couples, _rotation_quadratic(axes)), axis=1),
+                         np.triu(np.ones((len(masses), len(masses)))))  # row j: the links i >= j
 
     def set_friction_scale(self, scale: float) -> None:
         """The soles' friction coefficient = nominal x ``scale``."""

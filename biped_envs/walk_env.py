@@ -107,7 +107,8 @@ class BipedWalkEnv(gym.Env):
     planner solves at construction, 3-30 s, cached per process); sim ``sim_timestep`` [s],
     ``frame_skip``; control ``control``, ``residual_scale`` [rad], ``pd_frequency`` [rad/s]
     (registered per robot, :mod:`biped_envs.registry`), ``pd_damping``, ``stance_ankle_gain``,
-    ``feedforward``, ``airborne_gains``; reset ``reset_noise_scale``, ``reference_state_init``; termination
+    ``feedforward``, ``airborne_gains``, ``turning_foot_gains``; reset ``reset_noise_scale``,
+    ``reference_state_init``; termination
     ``fall_height``, ``fall_tilt`` [rad]; reward weights and scales; ``render_mode`` ("rgb_array",
     "human"), ``width``, ``height`` [pixels]. A bad value raises ValueError naming the keyword.
 
@@ -116,11 +117,13 @@ class BipedWalkEnv(gym.Env):
       planar7, Dany Walker's): PyBullet multiplies the two bodies' coefficients, and v1 gave both mu, so
       its robots walked on mu^2 (0.49, 0.25; measured: a box slips at F / m g = mu^2). v1 stays
       registered (``friction_combination="product"``, ``keep_feet_on_ground=False``,
-      ``airborne_gains="stance"``) and reproduces its episodes bit for bit. When the feet carry less
-      than 5 % of the weight the residual control's PD gains are the free-floating ones (``airborne_gains``,
-      :mod:`biped_envs.control`): the stance foot's, on a robot in the air, made the light links' explicit
-      update unstable at the 1 ms step (planar7's experts from noisy starts: 12-19 of 20 -> 19-20 of
-      20). A noisy start with both feet down keeps the swing foot on its footprint.
+      ``airborne_gains="stance"``, ``turning_foot_gains="held"``) and reproduces its episodes bit for
+      bit. When the feet carry less than 5 % of the weight the residual control's PD gains are the
+      free-floating ones (``airborne_gains``, :mod:`biped_envs.control`): the stance foot's, on a robot in
+      the air, made the light links' explicit update unstable at the 1 ms step (planar7's experts from
+      noisy starts: 12-19 of 20 -> 19-20 of 20). A noisy start with both feet down keeps the swing foot on
+      its footprint. A foot turning about its heel or toe (walking patterns 2, 3) has gains rooted at that
+      edge (``turning_foot_gains``; v1: ``"held"``): planar7's pattern 3 walks (4.9 -> 20 half steps).
     * v1: the planners "lipm" and "cubic" (finite double supports: the PD gains blended with those
       rooted at the rear foot, the feed-forward shared between the feet); the robot placed 1 um into
       the ground at a reset (``biped_envs.sim.CONTACT_SINK``); planar7's ``zmp_margin`` is the forward

@@ -38,6 +38,10 @@ def robot_from_meta(meta: dict, path):
     return robot
 
 
+TURNING = 1e-9
+"""[rad] a foot pitched by more than this is turning about an edge (:meth:`TaskSpaceGait.pivot_twists`)."""
+
+
 class TaskSpaceGait(ReferenceGait):
     """A reference gait from task-space trajectories: the joint motion is solved by inverse kinematics
     on a uniform grid of the half step (``grid_step`` [s], default 1 ms) with exact rates and
@@ -195,6 +199,28 @@ class TaskSpaceGait(ReferenceGait):
             return np.zeros((3,) + np.shape(t_step))
         t = self.targets(np.atleast_1d(np.asarray(t_step, dtype=float)).ravel())
         return t.stance_pitch.reshape((3,) + np.shape(t_step))
+
+    def pivot_twists(self, t_step):
+        """The base twists [v; w] (K, 6) of R0, in R0 axes, per unit rate of a stance foot turning (1 rad/s)
+        about its heel (``front``) and of the rear foot turning about its toe (``rear``, for the model
+        rooted at the rear foot: R0's origin is the toe, so v = 0), with the masks (K,) of the half-step
+        times t_step [s] at which each turns (Al-Shuka cases 3 and 4: the front foot flat after heel
+        strike, the rear foot's toe-off, both in the double support). Returns (front, front_turns, rear,
+        rear_turns)."""
+        flat = np.ravel(np.asarray(t_step, dtype=float))
+        K = flat.shape[0]
+        T, _, _ = self._stance_frame(flat)
+        axis_in_G = np.array([0.0, 1.0, 0.0])
+        RT = np.swapaxes(T[:, :3, :3], 1, 2)
+        r = T[:, :3, 3] - np.array([self._stance_pivot, 0.0, 0.0])  # O_0 about the heel, in G
+        front = np.concatenate([np.einsum("kab,kb->ka", RT, np.cross(axis_in_G, r)),
+                                np.einsum("kab,b->ka", RT, axis_in_G)], axis=1)
+        # turning: pitched by more than float noise (the foot-angle polynomials end at pi - pi)
+        front_turns = np.abs(self.stance_pitch(flat)[0]) > TURNING if self._stance_turns else np.zeros(K, bool)
+        rear = np.zeros((K, 6))
+        rear[:, 3:] = task_frames(self.robot).R0_from_G @ axis_in_G
+        rear_turns = (np.abs(self.targets(flat).pitch[0]) > TURNING) & (flat < self.double_support_duration)
+        return front, front_turns, rear, rear_turns
 
     def _stance_frame(self, t_step):
         """Pose (K, 4, 4) of R0 in the ground frame G of the flat footprint, and the base motion (K, 6),

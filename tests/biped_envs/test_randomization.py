@@ -275,3 +275,20 @@ def test_the_offsets_generalised_forces_equal_the_couples_on_their_links():
     assert np.abs(with_generalised - with_couples).max() <= 1e-9 + 1e-6 * np.abs(with_couples - without).max()
     assert np.abs(with_couples - without).max() > 1e-4  # the offsets do act
     env.close()
+
+
+def test_the_rotation_quadratic_form_rotates_like_the_quaternion_matrix():
+    """offset_loads rotates each offset and joint axis as a quadratic form in the link's quaternion:
+    K (q q^T) equals R(q) v for random unit quaternions and vectors (to float noise), and a wrong
+    polarisation (the off-diagonal halves dropped) would miss by O(|v|)."""
+    from biped_envs.sim import _rotation_quadratic
+    from reference.spatial import matrix_from_quaternion_xyzw
+
+    rng = np.random.default_rng(4)
+    vectors = rng.normal(size=(7, 3))
+    K = _rotation_quadratic(vectors)
+    for _ in range(50):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        expected = vectors @ matrix_from_quaternion_xyzw(q).T
+        assert np.abs(K @ np.outer(q, q).ravel() - expected).max() <= 1e-14 * 10

@@ -276,3 +276,36 @@ def test_limits_and_cyclicity_are_checked_when_planning():
     assert gait.limit_violations()
     with pytest.raises(ValueError, match="pattern 3"):  # Dany Walker's legs cannot turn the feet
         plan("dany_walker", pattern=3, step_length=0.07)
+
+
+@pytest.mark.parametrize("pattern", [2, 3])
+def test_the_pivot_twists_keep_the_turning_edge_still_when_it_turns(pattern):
+    """pivot_twists: the front foot's unit turn leaves its heel corners (the description's sole corners
+    at the back) still and moves its toe corners along the sole's normal at the foot's length; the rear
+    foot's leaves its toe corners still; each turns just when the paper's phase times say (pattern 2:
+    both through the double support; pattern 3: the front foot in its first half, the rear in its second)."""
+    gait = plan("planar7", pattern=pattern)
+    Td = gait.double_support_duration
+    t = np.linspace(0.0, gait.half_period, 401, endpoint=False)
+    front, front_turns, rear, rear_turns = gait.pivot_twists(t)
+    corners = np.asarray(gait.robot.sole_corners(), dtype=float)
+    forward = corners[:, 2]
+    heel, toe = corners[forward == forward.min()], corners[forward == forward.max()]
+    length = forward.max() - forward.min()
+
+    def velocity(twist, points):  # of body points, in R0 axes
+        return twist[:, None, :3] + np.cross(twist[:, None, 3:], points[None])
+
+    assert np.abs(velocity(front, heel)).max() < 1e-12
+    assert np.allclose(np.linalg.norm(velocity(front, toe), axis=2), length, atol=1e-12)
+    assert np.abs(velocity(rear, toe)).max() < 1e-12
+    inside = (t > 1e-9) & (t < Td - 1e-9)
+    if pattern == 2:
+        assert np.all(front_turns[inside]) and np.all(rear_turns[inside])
+    else:
+        first, second = inside & (t < Td / 2 - 1e-9), inside & (t > Td / 2 + 1e-9)
+        assert np.all(front_turns[first]) and not np.any(front_turns[second])
+        assert np.all(rear_turns[second]) and not np.any(rear_turns[first])
+    assert not np.any((front_turns | rear_turns)[t > Td + 1e-9])  # flat feet in the single support
+    flat = plan("planar7", pattern=1).pivot_twists(t)
+    assert not np.any(flat[1]) and not np.any(flat[3])
