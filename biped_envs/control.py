@@ -93,11 +93,11 @@ class GainSchedule:
         self.robot, self.gait = robot, gait
         self.frequency, self.damping = float(frequency), float(damping)
         self.rows_per_half_step = max(int(np.ceil(gait.half_period / control_timestep)), 2)
-        self.pivoting = bool(pivoting) and hasattr(gait, "pivot_twists")
-        self._key = (self.frequency, self.damping, float(stance_ankle_gain), float(control_timestep), self.pivoting)
+        self.pivoting = bool(pivoting)
+        self._key = (self.frequency, self.damping, float(stance_ankle_gain), float(control_timestep))
         self._stance_ankle_gain = float(stance_ankle_gain)
         self._free = None
-        self.table = gait_table(gait, ("gains",) + self._key,
+        self.table = gait_table(gait, ("gains",) + self._key + (self.pivoting,),
                                 lambda: self._build(robot, gait, frequency, damping, stance_ankle_gain))
         """(2 K, n, 2n) [N m/rad | N m s/rad], planned rooting: rows 0..K-1 the right stance's, K.. the
         left's."""
@@ -107,7 +107,7 @@ class GainSchedule:
         """(2 K, n, 2n): the free-floating gains of each row (no foot held, neither ankle compliant), for
         ``airborne_gains="free"`` (made on first use, cached)."""
         if self._free is None:
-            self._free = gait_table(self.gait, ("free gains",) + self._key[:4], self._build_free)
+            self._free = gait_table(self.gait, ("free gains",) + self._key, self._build_free)
         return self._free
 
     def _table_of(self, M, compliant_leg):

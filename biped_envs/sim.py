@@ -135,7 +135,7 @@ def _rotation_quadratic(vectors) -> np.ndarray:
     for a in range(4):
         K[:, :, a, a] = rotate(basis[a])
         for b in range(a):
-            K[:, :, a, b] = K[:, :, b, a] = 0.5 * (rotate(basis[a] + basis[b]) - rotate(basis[a]) - rotate(basis[b]))
+            K[:, :, a, b] = K[:, :, b, a] = 0.5 * (rotate(basis[a] + basis[b]) - K[:, :, a, a] - K[:, :, b, b])
     return K.reshape(len(v), 3, 16)
 
 

@@ -108,9 +108,9 @@ class BipedWalkEnv(gym.Env):
     ``frame_skip``; control ``control``, ``residual_scale`` [rad], ``pd_frequency`` [rad/s]
     (registered per robot, :mod:`biped_envs.registry`), ``pd_damping``, ``stance_ankle_gain``,
     ``feedforward``, ``airborne_gains``, ``turning_foot_gains``; reset ``reset_noise_scale``,
-    ``reference_state_init``; termination
-    ``fall_height``, ``fall_tilt`` [rad]; reward weights and scales; ``render_mode`` ("rgb_array",
-    "human"), ``width``, ``height`` [pixels]. A bad value raises ValueError naming the keyword.
+    ``reference_state_init``; termination ``fall_height``, ``fall_tilt`` [rad]; reward weights and
+    scales; ``render_mode`` ("rgb_array", "human"), ``width``, ``height`` [pixels]. A bad value raises
+    ValueError naming the keyword.
 
     ## Version history
     * v2: the soles slide on the ground at the robot's friction coefficient mu (0.7 SPEJBL, 0.5

@@ -91,6 +91,14 @@ class ReferenceGait(ABC):
         at half-step times t_step [s]: 0 outside a finite double support."""
         return np.zeros(np.shape(t_step))
 
+    def pivot_twists(self, t_step):
+        """(front, front_turns, rear, rear_turns): the base twists [v; w] (K, 6) of R0 per unit rate of the
+        stance foot turning about its heel and of the rear foot about its toe, and the masks (K,) of the
+        half-step times t_step [s] at which each turns. Here the feet stay flat: no turns (a planner
+        whose feet turn overrides it)."""
+        K = np.size(t_step)
+        return np.zeros((K, 6)), np.zeros(K, bool), np.zeros((K, 6)), np.zeros(K, bool)
+
     # ----------------------------------------------------------------- sampling
     def split(self, t):
         """(k, t_step) for cycle times t [s]: the half step k (int64, t.shape; even k: right stance) and

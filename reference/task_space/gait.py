@@ -208,7 +208,6 @@ class TaskSpaceGait(ReferenceGait):
         strike, the rear foot's toe-off, both in the double support). Returns (front, front_turns, rear,
         rear_turns)."""
         flat = np.ravel(np.asarray(t_step, dtype=float))
-        K = flat.shape[0]
         T, _, _ = self._stance_frame(flat)
         axis_in_G = np.array([0.0, 1.0, 0.0])
         RT = np.swapaxes(T[:, :3, :3], 1, 2)
@@ -216,8 +215,8 @@ class TaskSpaceGait(ReferenceGait):
         front = np.concatenate([np.einsum("kab,kb->ka", RT, np.cross(axis_in_G, r)),
                                 np.einsum("kab,b->ka", RT, axis_in_G)], axis=1)
         # turning: pitched by more than float noise (the foot-angle polynomials end at pi - pi)
-        front_turns = np.abs(self.stance_pitch(flat)[0]) > TURNING if self._stance_turns else np.zeros(K, bool)
-        rear = np.zeros((K, 6))
+        front_turns = np.abs(self.stance_pitch(flat)[0]) > TURNING  # (0 where the stance foot stays flat)
+        rear = np.zeros((flat.shape[0], 6))
         rear[:, 3:] = task_frames(self.robot).R0_from_G @ axis_in_G
         rear_turns = (np.abs(self.targets(flat).pitch[0]) > TURNING) & (flat < self.double_support_duration)
         return front, front_turns, rear, rear_turns
