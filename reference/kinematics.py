@@ -30,14 +30,14 @@ def forward_kinematics(robot, q) -> np.ndarray:
     qf = q.reshape(-1, n)
     # T_{j-1, j} = [P_j Rz(q_j), t_j]: the rotation column by column, (c P0 + s P1, c P1 - s P0, P2)
     c, s = np.cos(qf)[..., None], np.sin(qf)[..., None]
-    A = np.empty(qf.shape + (4, 4))
+    A = np.empty(qf.shape + (4, 4), dtype=qf.dtype)  # complex-safe (complex-step derivatives)
     A[..., :3, 0] = c * ch.P[None, :, :, 0] + s * ch.P[None, :, :, 1]
     A[..., :3, 1] = c * ch.P[None, :, :, 1] - s * ch.P[None, :, :, 0]
     A[..., :3, 2] = ch.P[None, :, :, 2]
     A[..., :3, 3] = ch.t[None]
     A[..., 3, :3] = 0.0
     A[..., 3, 3] = 1.0
-    out = np.empty((qf.shape[0], robot.n_links, 4, 4))
+    out = np.empty((qf.shape[0], robot.n_links, 4, 4), dtype=qf.dtype)
     out[:, 0] = np.eye(4)
     for j in range(n):
         np.matmul(out[:, j], A[:, j], out=out[:, j + 1])

@@ -7,9 +7,11 @@ from .robots import ROBOT_NAMES, Robot, get_robot
 
 
 def check_array(value, name: str, last_dim: int | None = None) -> np.ndarray:
-    """Float array of ``value``; raises ValueError naming ``name`` on a bad shape or non-finite entry."""
+    """Float array of ``value`` (complex kept complex: the complex-step derivatives of
+    :mod:`reference.optimal.derivatives` run the same code); raises ValueError naming ``name`` on a bad
+    shape or non-finite entry."""
     try:
-        a = np.asarray(value, dtype=float)
+        a = np.asarray(value, dtype=complex if np.iscomplexobj(value) else float)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name} must be a numeric array, got {value!r}") from exc
     if last_dim is not None and (a.ndim == 0 or a.shape[-1] != last_dim):

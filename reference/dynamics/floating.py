@@ -38,7 +38,7 @@ def mass_matrix(robot, q) -> np.ndarray:
 
 
 def _skew(v):
-    out = np.zeros(v.shape[:-1] + (3, 3))
+    out = np.zeros(v.shape[:-1] + (3, 3), v.dtype)
     out[..., 0, 1], out[..., 0, 2] = -v[..., 2], v[..., 1]
     out[..., 1, 0], out[..., 1, 2] = v[..., 2], -v[..., 0]
     out[..., 2, 0], out[..., 2, 1] = -v[..., 1], v[..., 0]
@@ -68,7 +68,7 @@ def swing_foot_jacobian(robot, q, frame: str = "sole") -> np.ndarray:
         point = T[..., -1, :3, 3]
     else:
         raise ValueError(f"frame must be 'sole' or 'link', got {frame!r}")
-    J = np.zeros(q.shape[:-1] + (6, 6 + n))
+    J = np.zeros(q.shape[:-1] + (6, 6 + n), q.dtype)
     J[..., :3, :3] = np.eye(3)
     J[..., :3, 3:6] = -_skew(point)  # w0 x P = -P x w0  (eq 20)
     J[..., 3:, 3:6] = np.eye(3)

@@ -90,37 +90,8 @@ def impact(robot, q, qd_minus, friction_coefficient: float | None = None) -> Imp
         raise ValueError(f"q and qd_minus shapes do not broadcast: {q.shape}, {qd_minus.shape}") from exc
     q = np.broadcast_to(q, shape)
     qd_minus = np.broadcast_to(qd_minus, shape)
-    n = robot.n_joints
 
-    D = mass_matrix(robot, q)
-    J = swing_foot_jacobian(robot, q, frame="sole")
-    V_minus = np.concatenate([np.zeros(shape[:-1] + (6,)), qd_minus], axis=-1)  # eq 17
-
-    if robot.planar:
-        keep = np.r_[list(PLANAR_BASE), 6 + np.arange(n)]
-        rows = list(PLANAR_BASE)
-        Dk, Jk, Vk = D[..., keep[:, None], keep], J[..., rows, :][..., keep], V_minus[..., keep]
-    else:
-        keep, rows = np.arange(6 + n), list(range(6))
-        Dk, Jk, Vk = D, J, V_minus
-
-    Df = np.swapaxes(Jk, -1, -2)  # D_f = J^T
-    Dinv_Df = np.linalg.solve(Dk, Df)
-    A = Jk @ Dinv_Df  # D_f^T D^-1 D_f
-    I_Rf = np.linalg.solve(A, (Jk @ Vk[..., None]))[..., 0]  # eq 18
-    dV_k = -(Dinv_Df @ I_Rf[..., None])[..., 0]  # eqs 15, 19
-
-    dV = np.zeros(shape[:-1] + (6 + n,))
-    dV[..., keep] = dV_k
-    V_plus = V_minus + dV
-    impulse = np.zeros(shape[:-1] + (6,))
-    impulse[..., rows] = -I_Rf
-
-    # the rear foot (link 0, the old stance foot) after impact: velocity of its sole corners
-    corners = np.asarray(robot.sole_corners())  # in R0, the rear foot's own frame
-    v0, w0 = V_plus[..., :3], V_plus[..., 3:6]
-    corner_velocity = v0[..., None, :] + np.cross(w0[..., None, :], corners)
-    vertical = corner_velocity[..., 0]
+    V_minus, V_plus, dV, impulse, vertical, D = impact_velocities(robot, q, qd_minus)
     takeoff = np.all(vertical >= -TAKEOFF_TOLERANCE, axis=-1)
 
     force = impulse[..., :3]
@@ -137,3 +108,43 @@ def impact(robot, q, qd_minus, friction_coefficient: float | None = None) -> Imp
                         impulse=impulse, rear_sole_vertical_velocity=vertical, takeoff_valid=takeoff,
                         impulse_friction_ratio=ratio, in_friction_cone=in_cone,
                         kinetic_energy_minus=ke_minus, kinetic_energy_plus=ke_plus)
+
+
+def impact_velocities(robot, q, qd_minus):
+    """The impact map itself (eqs 15-19) for checked q and qd_minus (..., n) whose shapes broadcast (D is
+    computed once per configuration), real or complex (the complex-step derivatives of
+    :mod:`reference.optimal.derivatives` run it): returns V-, V+, V+ - V- (..., 6+n), the ground impulse
+    on the landing foot (..., 6), the rear-sole corners' vertical velocity after impact (..., 4) and the
+    inertia matrix D (..., 6+n, 6+n) of q."""
+    shape, n = np.broadcast_shapes(q.shape, qd_minus.shape), robot.n_joints
+    dtype = np.result_type(q, qd_minus)
+    D = mass_matrix(robot, q)
+    J = swing_foot_jacobian(robot, q, frame="sole")
+    V_minus = np.concatenate([np.zeros(shape[:-1] + (6,), dtype), np.broadcast_to(qd_minus, shape)],
+                             axis=-1)  # eq 17
+
+    if robot.planar:
+        keep = np.r_[list(PLANAR_BASE), 6 + np.arange(n)]
+        rows = list(PLANAR_BASE)
+        Dk, Jk, Vk = D[..., keep[:, None], keep], J[..., rows, :][..., keep], V_minus[..., keep]
+    else:
+        keep, rows = np.arange(6 + n), list(range(6))
+        Dk, Jk, Vk = D, J, V_minus
+
+    Df = np.swapaxes(Jk, -1, -2)  # D_f = J^T
+    Dinv_Df = np.linalg.solve(Dk, Df)
+    A = Jk @ Dinv_Df  # D_f^T D^-1 D_f
+    I_Rf = np.linalg.solve(A, (Jk @ Vk[..., None]))[..., 0]  # eq 18
+    dV_k = -(Dinv_Df @ I_Rf[..., None])[..., 0]  # eqs 15, 19
+
+    dV = np.zeros(shape[:-1] + (6 + n,), dtype)
+    dV[..., keep] = dV_k
+    V_plus = V_minus + dV
+    impulse = np.zeros(shape[:-1] + (6,), dtype)
+    impulse[..., rows] = -I_Rf
+
+    # the rear foot (link 0, the old stance foot) after impact: velocity of its sole corners
+    corners = np.asarray(robot.sole_corners())  # in R0, the rear foot's own frame
+    v0, w0 = V_plus[..., :3], V_plus[..., 3:6]
+    corner_velocity = v0[..., None, :] + np.cross(w0[..., None, :], corners)
+    return V_minus, V_plus, dV, impulse, corner_velocity[..., 0], D

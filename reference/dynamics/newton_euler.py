@@ -33,8 +33,9 @@ from ..validation import check_array, resolve_robot
 def _cross(a, b):
     """Cross product of component-first vectors (3, ...) (in-place arithmetic: fewer temporaries)."""
     shape = np.broadcast_shapes(a.shape, b.shape)
-    out = np.empty(shape)
-    tmp = np.empty(shape[1:])
+    dtype = np.result_type(a, b)
+    out = np.empty(shape, dtype)
+    tmp = np.empty(shape[1:], dtype)
     for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
         np.multiply(a[j], b[k], out=out[i])
         np.multiply(a[k], b[j], out=tmp)
@@ -45,8 +46,9 @@ def _cross(a, b):
 def _matvec(R, v, transpose=False):
     """R v (or R^T v) for component-first R (3, 3, ...) and v (3, ...)."""
     shape = np.broadcast_shapes(R.shape[2:], v.shape[1:])
-    out = np.empty((3,) + shape)
-    tmp = np.empty(shape)
+    dtype = np.result_type(R, v)
+    out = np.empty((3,) + shape, dtype)
+    tmp = np.empty(shape, dtype)
     for i in range(3):
         row = R[:, i] if transpose else R[i]
         np.multiply(row[0], v[0], out=out[i])
@@ -110,12 +112,13 @@ def link_motion(robot, q, qd, qdd, base_velocity=None, base_acceleration=None, g
     N = n + 1
     # A_j = P_j Rz(q_j), column by column: (c P0 + s P1, -s P0 + c P1, P2)
     c, s = np.cos(q)[..., None], np.sin(q)[..., None]
-    A = np.empty((B, n, 3, 3))
+    dtype = np.result_type(q, qd, qdd)  # complex-safe (complex-step derivatives)
+    A = np.empty((B, n, 3, 3), q.dtype)
     P0, P1 = ch.P[None, :, :, 0], ch.P[None, :, :, 1]
     A[..., 0] = c * P0 + s * P1
     A[..., 1] = c * P1 - s * P0
     A[..., 2] = ch.P[None, :, :, 2]
-    R = np.empty((B, N, 3, 3))
+    R = np.empty((B, N, 3, 3), q.dtype)
     R[:, 0] = np.eye(3)
     for j in range(n):
         np.matmul(R[:, j], A[:, j], out=R[:, j + 1])
@@ -125,7 +128,7 @@ def link_motion(robot, q, qd, qdd, base_velocity=None, base_acceleration=None, g
     t = ch.t.T[:, :, None]  # (3, n, 1)
     Rp = Rc[:, :, :-1]
     step = _matvec(Rp, t)  # (3, n, B)
-    origin = np.zeros((3, N, B))
+    origin = np.zeros((3, N, B), q.dtype)
     np.cumsum(step, axis=1, out=origin[:, 1:])
     axis = Rc[:, 2, 1:]  # z_j, (3, n, B)
 
@@ -142,21 +145,21 @@ def link_motion(robot, q, qd, qdd, base_velocity=None, base_acceleration=None, g
     qd_t, qdd_t = qd.T[None], qdd.T[None]  # (1, n, B)
     # eq 2: angular velocities
     spin = qd_t * axis  # qd_j z_j
-    omega = np.empty((3, N, B))
+    omega = np.empty((3, N, B), dtype)
     omega[:, :1] = w0
     omega[:, 1:] = w0 + np.cumsum(spin, axis=1)
     w_prev = omega[:, :-1]
     # eq 4: angular accelerations
-    omega_dot = np.empty((3, N, B))
+    omega_dot = np.empty((3, N, B), dtype)
     omega_dot[:, :1] = wd0
     omega_dot[:, 1:] = wd0 + np.cumsum(qdd_t * axis + _cross(w_prev, spin), axis=1)
     wd_prev = omega_dot[:, :-1]
     # eqs 3 and 5: velocity and acceleration of the frame origins (revolute joints: sigma_j = 0)
     w_x_step = _cross(w_prev, step)
-    v_origin = np.empty((3, N, B))
+    v_origin = np.empty((3, N, B), dtype)
     v_origin[:, :1] = v0
     v_origin[:, 1:] = v0 + np.cumsum(w_x_step, axis=1)
-    a_origin = np.empty((3, N, B))
+    a_origin = np.empty((3, N, B), dtype)
     a_origin[:, :1] = a0
     a_origin[:, 1:] = a0 + np.cumsum(_cross(np.stack([wd_prev, w_prev], axis=1),
                                             np.stack([step, w_x_step], axis=1)).sum(axis=1), axis=1)

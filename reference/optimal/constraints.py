@@ -9,6 +9,7 @@ multipliers and decodes an index (:meth:`ConstraintLayout.locate`) with the same
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -39,9 +40,9 @@ class Axis:
     """One axis of a constraint group's values."""
 
     name: str
-    """What it runs over: "time" (a sample of the evaluation's times), "extremum" (a closed-form extremum
-    candidate), "foot_time" and "air_time" (a sample of its swing-sole check times, all or those in the
-    air), "bound", "joint", "leg", "corner", "edge"."""
+    """What it runs over: "time" (a sample of the evaluation's times), "extremum" (a cubic piece's largest
+    or smallest value, in closed form), "foot_time" and "air_time" (a sample of its swing-sole check times,
+    all or those in the air), "bound", "joint", "leg", "corner", "edge"."""
     size: int
     labels: tuple = ()
     """The entries' names (joint names, "upper"/"lower", ...); empty: the entries are numbered."""
@@ -68,7 +69,7 @@ class ConstraintGroup:
 
     @property
     def size(self) -> int:
-        return int(np.prod(self.shape, dtype=int))
+        return math.prod(a.size for a in self.axes)
 
     @property
     def slice(self) -> slice:

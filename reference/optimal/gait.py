@@ -151,13 +151,17 @@ class OptimalGait(ReferenceGait):
             raise ValueError(f"{path}: the gait was made for another description of {robot.name}; "
                              f"its parameters differ from reference.robots")
         settings = ProblemSettings(**meta["problem_settings"])
-        solver = SolverSettings(**{f.name: meta["solver_settings"][f.name] for f in fields(SolverSettings)
-                                   if f.name in meta["solver_settings"]})
+        saved = {**LEGACY_SOLVER_SETTINGS, **meta["solver_settings"]}
+        solver = SolverSettings(**{f.name: saved[f.name] for f in fields(SolverSettings) if f.name in saved})
         report = SolveReport(**meta["report"]) if meta.get("report") else None
         gait = cls(robot, settings, parameters, solver, report)
         if not np.isclose(gait.cost, meta["cost"], rtol=1e-9, atol=0.0):
             raise ValueError(f"{path}: J_r recomputed as {gait.cost!r}, saved {meta['cost']!r}")
         return gait
+
+
+LEGACY_SOLVER_SETTINGS = {"derivatives": "finite-difference", "first_step_box": None}
+"""The solver settings of files written before these fields existed (what those solves did)."""
 
 
 def _jsonable(d):

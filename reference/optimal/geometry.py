@@ -52,6 +52,69 @@ def targets(robot, p):
     return centre, R_torso, foot
 
 
+def _target_rates(robot, names):
+    """(n_geo, 4, 3): per unit of each parameter, how the targets move — the hip centre's velocity, the
+    torso's angular velocity, the swing foot's velocity and angular velocity, R0 axes (the targets are
+    affine in the positions and a turn about a fixed axis in each angle)."""
+    rates = np.zeros((len(names), 4, 3))
+    for i, name in enumerate(names):
+        if name in ("x_h", "y_h", "z_h"):
+            rates[i, 0, "xyz".index(name[0])] = 1.0
+        elif name == "theta_h":
+            rates[i, 1, 1] = -1.0  # R = rot_y(-theta_h) R0: turning about -y0
+        elif name in ("y_lf", "z_lf"):
+            rates[i, 2, "xyz".index(name[0])] = 1.0
+        elif name == "phi_lf":
+            rates[i, 3, 0] = 1.0  # R = rot_x(phi_lf) R0: turning about x0
+    return rates
+
+
+def _rotation_error_rates(M):
+    """(3, 3) maps of the rotation error e = vee(M - M^T) / 2, M = R R_des^T (pose_tasks.rotation_error):
+    de = G w + H w_des when R turns at w and R_des at w_des (dM = [w]x M - M [w_des]x)."""
+    def vee_skew(A):
+        return 0.5 * np.array([A[2, 1] - A[1, 2], A[0, 2] - A[2, 0], A[1, 0] - A[0, 1]])
+
+    basis = [np.array([np.cross(np.eye(3)[k], np.eye(3)[c]) for c in range(3)]).T for k in range(3)]
+    G = np.stack([vee_skew(S @ M) for S in basis], axis=1)
+    H = np.stack([vee_skew(-M @ S) for S in basis], axis=1)
+    return G, H
+
+
+def configuration_rates(robot, q, p):
+    """dq0/dp (n, n_geo) of the double-support configuration q (n,) that meets the targets of p (n_geo,):
+    the implicit-function theorem on the imposed pose residual r(q, p) = 0, J_q dq = -J_p dp, with the
+    exact derivatives of the rotation errors (a robot whose legs leave a yaw free meets R_des only in the
+    imposed components). Only where the inverse kinematics closed."""
+    lay = layout(robot)
+    pos, rot = list(lay.position_components), list(lay.rotation_components)
+    centre_des, R_des, foot_des = (t[0] for t in targets(robot, p))
+    frames = forward_kinematics(robot, np.asarray(q, dtype=float))
+    centre, R_torso = hip_centre_pose(robot, frames)
+    foot = frames[-1] @ robot.swing_foot_frame
+    axes, origins = frames[1:, :3, 2], frames[1:, :3, 3]  # z_j, o_j (n, 3)
+    k = robot.torso_link  # the joints beyond it do not carry the pelvis
+    carries = (np.arange(robot.n_joints) < k)[:, None]
+    J_centre = np.cross(axes, centre - origins) * carries  # (n, 3): rows per joint
+    J_torso = axes * carries
+    J_foot = np.cross(axes, foot[:3, 3] - origins)
+    G_t, H_t = _rotation_error_rates(R_torso @ R_des.T)
+    G_f, H_f = _rotation_error_rates(foot[:3, :3] @ foot_des[:3, :3].T)
+    J_q = np.concatenate([J_centre[:, pos], (J_torso @ G_t.T)[:, rot], J_foot[:, pos], (axes @ G_f.T)[:, rot]],
+                         axis=1).T  # (m, n)
+    rates = _target_rates(robot, lay.names)  # (n_geo, 4, 3)
+    J_p = np.concatenate([-rates[:, 0][:, pos], (rates[:, 1] @ H_t.T)[:, rot], -rates[:, 2][:, pos],
+                          (rates[:, 3] @ H_f.T)[:, rot]], axis=1).T  # (m, n_geo)
+    if J_q.shape[0] == J_q.shape[1]:
+        return -np.linalg.solve(J_q, J_p)
+    return -np.linalg.lstsq(J_q, J_p, rcond=None)[0]
+
+
+STALL_ITERATIONS = 5
+"""An inverse-kinematics row whose residual has not fallen by 1 % in this many Newton iterations is out of
+reach (it stays at its least-squares point): it stops there instead of running to ``max_iter``."""
+
+
 def double_support_configuration(robot, p, q_guess, tol: float = 1e-12, max_iter: int = 60):
     """q0 (K, n) in double support for geometric parameters p (K, n_geo), by Newton's method.
 
@@ -66,11 +129,15 @@ def double_support_configuration(robot, p, q_guess, tol: float = 1e-12, max_iter
         q = np.repeat(q, centre_des.shape[0], axis=0)
     active = np.ones(q.shape[0], dtype=bool)
     r_norm = np.full(q.shape[0], np.inf)
+    best, stalled_for = np.full(q.shape[0], np.inf), np.zeros(q.shape[0], dtype=int)
     for _ in range(max_iter):
         r, J = pose_residual_jacobian(robot, q[active], (centre_des[active], R_des[active], foot_des[active, :3, 3],
                                                          foot_des[active, :3, :3]))
         r_norm[active] = np.abs(r).max(axis=1)
-        still = r_norm[active] > tol
+        improved = r_norm < 0.99 * best
+        best = np.where(improved, r_norm, best)
+        stalled_for = np.where(improved, 0, stalled_for + active)
+        still = (r_norm[active] > tol) & (stalled_for[active] < STALL_ITERATIONS)
         if not np.any(still):
             break
         idx = np.flatnonzero(active)[still]

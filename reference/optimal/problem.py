@@ -22,6 +22,7 @@ import numpy as np
 
 from ..dynamics import impact as impact_map
 from ..dynamics.floating import swing_foot_jacobian
+from ..dynamics.impact import impact_velocities
 from ..dynamics.newton_euler import _inverse_dynamics_flat
 from ..kinematics import crouch, forward_kinematics
 from ..pose_tasks import layout
@@ -87,6 +88,22 @@ class Evaluation:
     """The times [s] of the swing-sole checks, both double supports included (the axis "foot_time")."""
     air_times: np.ndarray = field(repr=False)
     """The single-support ones among them, 0 < t < Ts (the axis "air_time")."""
+
+
+@dataclass
+class Boundary:
+    """What the double supports fix (:meth:`HalfStepProblem.boundary`), K parameter vectors."""
+
+    q_T: np.ndarray
+    """(K, n) the pre-impact configuration E q0 [rad]."""
+    qd0: np.ndarray
+    """(K, n) the initial rates E qd+ [rad/s]."""
+    step_length: np.ndarray
+    """(K,) d [m]."""
+    groups: dict
+    """The constraint groups they fix: name -> (K, ...) values."""
+    impact: object = None
+    """The ImpactResult (``full_impact``), or None."""
 
 
 class HalfStepProblem:
@@ -183,9 +200,9 @@ class HalfStepProblem:
             robot, m = self.robot, self.settings.segments
             time = Axis("time", samples)
             joint = Axis("joint", self.n, robot.joint_names)
-            # positions and rates at the grid (check) or at their closed-form extrema (extreme_values)
-            q_at = time if check else Axis("extremum", 3 * m + 1)
-            qd_at = time if check else Axis("extremum", 2 * m + 1)
+            # positions and rates at the grid (check) or each piece's largest and smallest (extreme_values)
+            q_at = qd_at = time if check else Axis("extremum", 2 * m, tuple(
+                f"{side} of piece {k + 1}" for side in ("max", "min") for k in range(m)))
             upper_lower, lower_upper = Axis("bound", 2, ("upper", "lower")), Axis("bound", 2, ("lower", "upper"))
             corner = Axis("corner", 4)  # robot.sole_corners() order
             edges = ("heel", "toe") if robot.planar else ("heel", "toe", "outer", "inner")
@@ -234,10 +251,9 @@ class HalfStepProblem:
             q0[idx], closure[idx] = q_alt[better], closure_alt[better]
         if K == 1 and closure[0] < 1e-10:
             self._q_guess = q0[0].copy()
-        q_T = q0 @ self.E.T
-        # Step 3: impact at Ts and leg exchange (eqs 15-19, 24): qd0 = E qd+
-        imp = impact_map(robot, q_T, qd_T, friction_coefficient=self.mu)
-        qd0 = imp.qd_plus
+        # Step 3: q_Ts = E q0 (eq 23), the impact at Ts and the leg exchange (eqs 15-19, 24): qd0 = E qd+
+        bd = self.boundary(q0, qd_T, full_impact=True)
+        q_T, qd0, imp = bd.q_T, bd.qd0, bd.impact
         # Step 4: splines (eqs 38-42)
         nodes = np.concatenate([q0[None], np.moveaxis(q_int, 1, 0), q_T[None], qd0[None], qd_T[None]], axis=0)
         basis = SplineBasis(s.step_duration, s.segments, times)
@@ -253,21 +269,7 @@ class HalfStepProblem:
         foot = forward_kinematics(robot, q_foot)[..., -1, :, :] @ robot.swing_foot_frame
         corners = np.einsum("nkab,cb->nkca", foot[..., :3, :3], robot.sole_corners()) + foot[..., None, :3, 3]
         corners_air = corners[in_air]
-        # the two double-support configurations, once: swing-foot tip frames at landing (q_T) and at
-        # take-off (q0), and q0's link frames for eq 28
-        frames_0 = forward_kinematics(robot, q0)
-        F_T = forward_kinematics(robot, q_T)[:, -1] @ robot.swing_foot_frame
-        F_0 = frames_0[:, -1] @ robot.swing_foot_frame
-        # landing: every swing-sole corner comes down onto the ground (vertical velocity <= 0 at Ts-)
-        twist = np.einsum("kij,kj->ki", swing_foot_jacobian(robot, q_T)[:, :, 6:], qd_T)
-        lever = np.einsum("kab,cb->kca", F_T[:, :3, :3], robot.sole_corners())
-        corner_speed = twist[:, None, :3] + np.cross(twist[:, None, 3:], lever)
-        # half-step length d: half the stride, the forward displacement of a footprint over a cycle.
-        # F_T: right -> left footprint at landing; the next right footprint is F_T inv(T(E q_T)) = F_T inv(F_0)
-        # (with a swing-foot yaw the two half steps advance the toes by different amounts; their mean is d)
-        stride = F_T @ np.linalg.inv(F_0)
-        # (a swing-foot yaw makes the stride slightly oblique to z0: the walking direction is the stride's)
-        d = 0.5 * np.hypot(stride[:, 1, 3], stride[:, 2, 3]) * np.sign(stride[:, 2, 3])
+        d = bd.step_length
         # Step 6: cost (eq 44), trapezoidal rule
         power = np.sum(tau ** 2, axis=-1)  # (N, K)
         integral = np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(times)[:, None], axis=0)
@@ -289,12 +291,8 @@ class HalfStepProblem:
         span = robot.upper_limits - robot.lower_limits
         lay.put(values, "joint_limits", np.moveaxis(np.stack([(q_k - robot.lower_limits) / span,
                                                                (robot.upper_limits - q_k) / span], axis=-2), 0, 1))
-        # eq 28 at q0 (and so at q_Ts by symmetry): both legs
-        f0 = frames_0
-        reach = s.leg_extension * self.leg_reach
-        dist = np.stack([np.linalg.norm(f0[:, h, :3, 3] - f0[:, a, :3, 3], axis=-1)
-                         for h, a in zip(self.hip_links, self.ankle_links)], axis=-1)
-        lay.put(values, "hip_foot_distance", (reach - dist) / self.leg_reach)
+        for name, group in bd.groups.items():  # hip_foot_distance, landing, impact, takeoff, step length
+            lay.put(values, name, group)
         L = robot.foot_length
         if not robot.planar:
             lay.put(values, "lateral_foot_clearance", np.moveaxis((-self.a - corners[..., 1]) / L, 0, 1))
@@ -304,7 +302,6 @@ class HalfStepProblem:
         envelope = s.swing_clearance * L * (4 * u * (1 - u)) ** 2 * (0.5 if check else 1.0)
         lay.put(values, "swing_foot_height",
                 np.moveaxis((corners_air[..., 0] - envelope[:, None, None]) / L, 0, 1))
-        lay.put(values, "landing", -corner_speed[..., 0] / (self.leg_reach / s.step_duration))
         F = wrench[..., :3]
         M = wrench[..., 3:]
         mg = self.mg
@@ -318,21 +315,61 @@ class HalfStepProblem:
         if not robot.planar:
             cop += [W / 2 * F[..., 0] + M[..., 2], W / 2 * F[..., 0] - M[..., 2]]
         lay.put(values, "cop", np.moveaxis(np.stack(cop, axis=-1), 0, 1) / (mg * L))
-        Ix = imp.impulse[:, 0]
-        I_t2 = imp.impulse[:, 2] ** 2 + (0.0 if robot.planar else imp.impulse[:, 1] ** 2)
-        momentum = robot.total_mass * max(self.leg_reach / s.step_duration, 1e-9)
-        lay.put(values, "impact_friction", ((self.mu * Ix) ** 2 - I_t2) / momentum ** 2)
-        lay.put(values, "impact_unilateral", Ix / momentum)
-        lay.put(values, "takeoff", imp.rear_sole_vertical_velocity / (self.leg_reach / s.step_duration))
         # the IK residual, in units of a millimetre per 0.24 m of leg: smooth enough for the solver to
         # steer back from an unreachable target, strict enough for the dense check (1e-6 -> ~1e-9 m)
         lay.put(values, "double_support_closure", (1e-10 - closure) / (1e-3 * self.leg_reach / 0.24))
-        lay.put(values, "step_length", (d - s.min_step_length) / L)
-        if s.speed is not None:
-            lay.put(values, "speed", (d / s.step_duration - s.speed) / max(s.speed, 1e-3))
         return Evaluation(cost=cost, layout=lay, values=values, constraints=lay.split(values), q0=q0, qd0=qd0,
                           q_T=q_T, qd_T=qd_T, step_length=d, times=times, q=q, qd=qd, qdd=qdd, tau=tau, wrench=wrench,
                           impact=imp, closure_residual=closure, foot_times=foot_times, air_times=foot_times[in_air])
+
+    def boundary(self, q0, qd_T, full_impact: bool = False) -> "Boundary":
+        """Everything that depends on the double-support configuration q0 (K, n) and the pre-impact rates
+        qd_T (K, n) only (one of them may have one row for all K): q_Ts = E q0 (eq 23), the impact and
+        leg exchange (eqs 15-19, 24), the step length and the constraint groups of the two double
+        supports. Real or complex (the complex-step derivatives of :mod:`reference.optimal.derivatives`
+        run it); ``full_impact`` also returns the :class:`~reference.dynamics.impact.ImpactResult` (real
+        inputs)."""
+        robot, s = self.robot, self.settings
+        q_T = q0 @ self.E.T
+        if full_impact:
+            imp = impact_map(robot, q_T, qd_T, friction_coefficient=self.mu)
+            qd0, impulse, rear = imp.qd_plus, imp.impulse, imp.rear_sole_vertical_velocity
+        else:
+            imp = None
+            _, V_plus, _, impulse, rear, _ = impact_velocities(robot, q_T, qd_T)
+            qd0 = V_plus[..., 6:] @ self.E.T
+        # swing-foot tip frames at landing (q_T) and at take-off (q0), and q0's link frames for eq 28
+        frames_0 = forward_kinematics(robot, q0)
+        F_T = forward_kinematics(robot, q_T)[:, -1] @ robot.swing_foot_frame
+        F_0 = frames_0[:, -1] @ robot.swing_foot_frame
+        # landing: every swing-sole corner comes down onto the ground (vertical velocity <= 0 at Ts-)
+        twist = (swing_foot_jacobian(robot, q_T)[:, :, 6:] @ qd_T[..., None])[..., 0]
+        lever = np.einsum("kab,cb->kca", F_T[:, :3, :3], robot.sole_corners())
+        corner_speed = twist[:, None, :3] + np.cross(twist[:, None, 3:], lever)
+        # half-step length d: half the stride, the forward displacement of a footprint over a cycle.
+        # F_T: right -> left footprint at landing; the next right footprint is F_T inv(T(E q_T)) = F_T inv(F_0)
+        # (with a swing-foot yaw the two half steps advance the toes by different amounts; their mean is d;
+        # the yaw also makes the stride slightly oblique to z0: the walking direction is the stride's)
+        stride = F_T @ np.linalg.inv(F_0)
+        y, z = stride[:, 1, 3], stride[:, 2, 3]
+        d = 0.5 * np.sqrt(y * y + z * z) * np.sign(z.real)  # sqrt, not hypot: complex-safe
+        # eq 28 at q0 (and so at q_Ts by symmetry): both legs
+        reach = s.leg_extension * self.leg_reach
+        gaps = [frames_0[:, h, :3, 3] - frames_0[:, a, :3, 3] for h, a in zip(self.hip_links, self.ankle_links)]
+        dist = np.stack([np.sqrt((g * g).sum(axis=-1)) for g in gaps], axis=-1)
+        Ix = impulse[:, 0]
+        I_t2 = impulse[:, 2] ** 2 + (0.0 if robot.planar else impulse[:, 1] ** 2)
+        momentum = robot.total_mass * max(self.leg_reach / s.step_duration, 1e-9)
+        rate = self.leg_reach / s.step_duration
+        groups = {"hip_foot_distance": (reach - dist) / self.leg_reach,
+                  "landing": -corner_speed[..., 0] / rate,
+                  "impact_friction": ((self.mu * Ix) ** 2 - I_t2) / momentum ** 2,
+                  "impact_unilateral": Ix / momentum,
+                  "takeoff": rear / rate,
+                  "step_length": (d - s.min_step_length) / robot.foot_length}
+        if s.speed is not None:
+            groups["speed"] = (d / s.step_duration - s.speed) / max(s.speed, 1e-3)
+        return Boundary(q_T, qd0, d, groups, imp)
 
     # ------------------------------------------------------------------ initial guess
     def initial_configuration_guess(self):

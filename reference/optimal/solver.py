@@ -1,8 +1,9 @@
 """SQP solution of the optimal cyclic half step (Tlalolini et al. 2008, §4.4 eq 45 and §5).
 
 The paper solves ``min J_r(P) s.t. g_j(P) <= 0`` with Matlab's SQP (fmincon). Here: scipy's SLSQP on
-the scaled parameters P / scale, with derivatives by central finite differences computed in one
-vectorised evaluation of the 2 n_P + 1 perturbed parameter vectors. The constraints are imposed with a
+the scaled parameters P / scale, with the exact derivatives of :mod:`reference.optimal.derivatives`
+(or, as an option, central finite differences computed in one vectorised evaluation of the 2 n_P + 1
+perturbed parameter vectors). The constraints are imposed with a
 small margin on the optimisation grid; after the solver stops, the result is re-checked on a grid ten
 times denser, and the solver's own status is never taken on trust.
 """
@@ -14,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import Bounds, minimize
 
+from .derivatives import DerivativeUnavailable, evaluate_with_gradients
 from .problem import HalfStepProblem
 
 
@@ -37,10 +39,26 @@ class SolverSettings:
     """A normalised constraint passes the dense check when g >= -check_tolerance."""
     fd_step: float = 1e-6
     """Central finite-difference step on the scaled parameters."""
+    first_step_box: float | None = 0.5
+    """When the first run fails, the restart starts again from the initial point with its first
+    ``box_iterations`` SQP iterations keeping each scaled parameter within this of it (a trust region,
+    which SLSQP lacks: its first steps, with an identity Hessian, can leave the region where the
+    constraints' linearisation holds, and an unreachable double support follows); None: restarts go on
+    from where the run stopped."""
+    box_iterations: int = 20
+    """SQP iterations in that box before the unbounded run."""
+    derivatives: str = "exact"
+    """"exact" (:mod:`reference.optimal.derivatives`; central differences only where the double-support
+    inverse kinematics did not close, counted in ``SolveReport.fallbacks``) or "finite-difference"."""
+
+    def __post_init__(self):
+        if self.derivatives not in DERIVATIVES:
+            raise ValueError(f"derivatives must be one of {DERIVATIVES}, got {self.derivatives!r}")
     verbose: bool = True
     """Print one line per SQP iteration."""
 
 
+DERIVATIVES = ("exact", "finite-difference")
 NO_MARGIN = ("double_support_closure", "step_length", "speed", "swing_foot_height")
 DYNAMIC = ("torque", "cop", "friction", "unilateral")
 
@@ -133,20 +151,29 @@ class SolveReport:
     multipliers: dict | None = None
     """Largest Lagrange multiplier of each constraint group at the solution (scaled problem): the
     groups that bind, and how hard."""
+    gradients: int = 0
+    """Derivative evaluations (one per SQP iteration and line search restart)."""
+    fallbacks: int = 0
+    """Of them, those done by central differences where the exact ones did not exist (``derivatives``
+    "exact": the double-support inverse kinematics did not close)."""
 
 
 def solve(problem: HalfStepProblem, P0, settings: SolverSettings = SolverSettings(), margins_by_group=None,
-          iteration_offset: int = 0):
+          iteration_offset: int = 0, step_box: float | None = None, max_iterations: int | None = None):
     """Run SLSQP from P0 once; returns (P, SolveReport). The caller re-checks the result.
 
     Args:
         margins_by_group: {constraint name: margin} overriding ``settings.margin`` per group.
+        step_box: keep each scaled parameter within this of the (clipped) start (a trust region).
+        max_iterations: overrides ``settings.max_iterations``.
     """
     scale = problem.scales()
     lower, upper = problem.bounds()
     x0 = np.clip(np.asarray(P0, dtype=float), lower, upper) / scale
+    if step_box is not None:  # a trust region: the parameters within step_box scales of P0
+        lower, upper = np.maximum(lower, (x0 - step_box) * scale), np.minimum(upper, (x0 + step_box) * scale)
     cache = {}
-    counter = {"evaluations": 0, "iteration": iteration_offset}
+    counter = {"evaluations": 0, "iteration": iteration_offset, "gradients": 0, "fallbacks": 0}
     t_start = time.perf_counter()
     ev0 = problem.evaluate(P0)
     cost_scale = float(max(ev0.cost[0], 1e-9))
@@ -176,20 +203,33 @@ def solve(problem: HalfStepProblem, P0, settings: SolverSettings = SolverSetting
 
     def jacobians(x):
         key = x.tobytes()
-        if key not in jac_cache:
-            h = settings.fd_step
-            X = np.vstack([x, x + h * np.eye(len(x)), x - h * np.eye(len(x))])
-            ev = problem.evaluate(X * scale)
-            counter["evaluations"] += X.shape[0]
-            n = len(x)
-            f = ev.cost / cost_scale
-            g, e = ev.values[:, ineq], ev.values[:, eq]
-            jac_cache.clear()
-            jac_cache[key] = {
-                "f": (f[1:n + 1] - f[n + 1:]) / (2 * h),
-                "g": ((g[1:n + 1] - g[n + 1:]) / (2 * h)).T,
-                "h": ((e[1:n + 1] - e[n + 1:]) / (2 * h)).T if has_speed else None,
-            }
+        if key in jac_cache:
+            return jac_cache[key]
+        counter["gradients"] += 1
+        if settings.derivatives == "exact":
+            try:
+                grad = evaluate_with_gradients(problem, x * scale, values(x)["ev"])
+            except DerivativeUnavailable:
+                counter["fallbacks"] += 1
+            else:
+                jac = grad.jacobian * scale  # d/dx = d/dP * scale
+                jac_cache.clear()
+                jac_cache[key] = {"f": grad.cost_gradient * scale / cost_scale, "g": jac[ineq],
+                                  "h": jac[eq] if has_speed else None}
+                return jac_cache[key]
+        h = settings.fd_step
+        X = np.vstack([x, x + h * np.eye(len(x)), x - h * np.eye(len(x))])
+        ev = problem.evaluate(X * scale)
+        counter["evaluations"] += X.shape[0]
+        n = len(x)
+        f = ev.cost / cost_scale
+        g, e = ev.values[:, ineq], ev.values[:, eq]
+        jac_cache.clear()
+        jac_cache[key] = {
+            "f": (f[1:n + 1] - f[n + 1:]) / (2 * h),
+            "g": ((g[1:n + 1] - g[n + 1:]) / (2 * h)).T,
+            "h": ((e[1:n + 1] - e[n + 1:]) / (2 * h)).T if has_speed else None,
+        }
         return jac_cache[key]
 
     constraints = [{"type": "ineq", "fun": lambda x: values(x)["g"], "jac": lambda x: jacobians(x)["g"]}]
@@ -211,7 +251,8 @@ def solve(problem: HalfStepProblem, P0, settings: SolverSettings = SolverSetting
 
     result = minimize(lambda x: values(x)["f"], x0, jac=lambda x: jacobians(x)["f"], method="SLSQP",
                       constraints=constraints, callback=progress, bounds=Bounds(lower / scale, upper / scale),
-                      options={"maxiter": settings.max_iterations, "ftol": settings.tolerance, "disp": False})
+                      options={"maxiter": max_iterations or settings.max_iterations, "ftol": settings.tolerance,
+                               "disp": False})
     P = result.x * scale
     multipliers = None
     lam = getattr(result, "multipliers", None)
@@ -223,7 +264,7 @@ def solve(problem: HalfStepProblem, P0, settings: SolverSettings = SolverSetting
     report = SolveReport(success=bool(result.success), status=int(result.status), message=str(result.message),
                          iterations=int(result.nit), evaluations=counter["evaluations"],
                          seconds=time.perf_counter() - t_start, cost=float(values(result.x)["f"] * cost_scale),
-                         multipliers=multipliers)
+                         multipliers=multipliers, gradients=counter["gradients"], fallbacks=counter["fallbacks"])
     return P, report
 
 

@@ -77,16 +77,9 @@ class SplineBasis:
         return tuple(out)
 
 
-def extreme_values(duration: float, segments: int, nodes):
-    """Every value a spline's q and qd can take at their extrema, in closed form.
-
-    On each piece qd is a quadratic in u = (t - t_k) / h, so the extrema of qd over the piece are at its
-    ends or at the vertex, and those of q at its ends or at the roots of qd. Returns (position, velocity)
-    candidate arrays of shapes (3 m + 1, ...) and (2 m + 1, ...): the maximum and minimum over the half
-    step of every joint are among them, so bounds imposed on them hold at every instant, not only on a
-    time grid.
-    """
-    nodes = np.asarray(nodes, dtype=float)
+def _piece_coefficients(duration: float, segments: int, nodes):
+    """Per piece, q(u) = q_k + h (a u + b u^2 / 2 + c u^3 / 3) and qd(u) = a + b u + c u^2 on u in [0, 1]:
+    (h, q at the knots (m + 1, ...), a, b, c (m, ...)), all linear in the nodes (m + 3, ...)."""
     m = int(segments)
     h = duration / m
     knots = np.linspace(0.0, duration, m + 1)
@@ -97,10 +90,14 @@ def extreme_values(duration: float, segments: int, nodes):
     a = qd_knots[:-1]
     b = -3.0 * qd_knots[:-1] + 4.0 * qd_mid - qd_knots[1:]
     c = 2.0 * qd_knots[:-1] - 4.0 * qd_mid + 2.0 * qd_knots[1:]
+    return h, q_knots, qd_knots, a, b, c
+
+
+def _extremum_points(a, b, c):
+    """The u in [0, 1] of each piece's qd vertex and of the roots of qd (u1, u2; 0 where not real)."""
     small = np.abs(c) < 1e-12 * (np.abs(a) + np.abs(b) + 1.0)
     safe_c = np.where(small, 1.0, c)
     vertex = np.clip(np.where(small, 0.0, -b / (2.0 * safe_c)), 0.0, 1.0)
-    qd_vertex = a + b * vertex + c * vertex ** 2
     disc = b * b - 4.0 * a * c
     root = np.sqrt(np.maximum(disc, 0.0))
     linear = np.where(np.abs(b) > 0, -a / np.where(np.abs(b) > 0, b, 1.0), 0.0)
@@ -109,10 +106,59 @@ def extreme_values(duration: float, segments: int, nodes):
     real = (disc >= 0) | small
     u1 = np.clip(np.where(real, u1, 0.0), 0.0, 1.0)
     u2 = np.clip(np.where(real, u2, 0.0), 0.0, 1.0)
+    return vertex, u1, u2
 
+
+def _candidates(h, q_knots, qd_knots, a, b, c, vertex, u1, u2):
+    """Per piece, the values q can take at its extrema (both ends, both roots of qd) and qd can take at
+    its extrema (both ends, the vertex): (4, m, ...) and (3, m, ...)."""
     def q_at(u):
         return q_knots[:-1] + h * (a * u + b * u ** 2 / 2.0 + c * u ** 3 / 3.0)
 
-    position = np.concatenate([q_knots, q_at(u1), q_at(u2)], axis=0)
-    velocity = np.concatenate([qd_knots, qd_vertex], axis=0)
+    position = np.stack([q_knots[:-1], q_knots[1:], q_at(u1), q_at(u2)])
+    velocity = np.stack([qd_knots[:-1], qd_knots[1:], a + b * vertex + c * vertex ** 2])
     return position, velocity
+
+
+def _largest_and_smallest(candidates):
+    """(2 m, ...): each piece's largest candidate, then each piece's smallest; and the candidates' indices."""
+    top, bottom = candidates.argmax(axis=0), candidates.argmin(axis=0)
+    index = np.concatenate([top, bottom])
+    return np.concatenate([candidates.max(axis=0), candidates.min(axis=0)]), index
+
+
+def extreme_values(duration: float, segments: int, nodes):
+    """Each cubic piece's largest and smallest q and qd, in closed form.
+
+    On each piece qd is a quadratic in u = (t - t_k) / h, so its extrema over the piece are at its ends
+    or at its vertex, and those of q at its ends or at the roots of qd. Returns (position, velocity), each
+    (2 m, ...): the pieces' maxima, then their minima. Bounds imposed on them hold at every instant, not
+    only on a time grid; and unlike the candidates themselves (a vertex that leaves the piece, a pair of
+    roots that turns complex) they are continuous in the nodes.
+    """
+    h, q_knots, qd_knots, a, b, c = _piece_coefficients(duration, segments, np.asarray(nodes, dtype=float))
+    position, velocity = _candidates(h, q_knots, qd_knots, a, b, c, *_extremum_points(a, b, c))
+    return _largest_and_smallest(position)[0], _largest_and_smallest(velocity)[0]
+
+
+def extreme_value_tangents(duration: float, segments: int, nodes, d_nodes):
+    """The derivatives of :func:`extreme_values` along directions ``d_nodes`` (m + 3, ..., D) of the nodes
+    (m + 3, ...): (2 m, ..., D) each.
+
+    Each extreme is the spline at a u that is either fixed (a piece's end, a clipped or non-real point)
+    or where the u-derivative vanishes (q at a root of qd, qd at its vertex); in both cases the
+    derivative is the spline's at that u held fixed (the envelope theorem), linear in the nodes — that of
+    the candidate that is largest (smallest).
+    """
+    nodes, d_nodes = np.asarray(nodes, dtype=float), np.asarray(d_nodes, dtype=float)
+    h, q_knots, qd_knots, a, b, c = _piece_coefficients(duration, segments, nodes)
+    points = _extremum_points(a, b, c)
+    position, velocity = _candidates(h, q_knots, qd_knots, a, b, c, *points)
+    d_position, d_velocity = _candidates(*_piece_coefficients(duration, segments, d_nodes),
+                                         *[u[..., None] for u in points])
+    out = []
+    for values, tangents in ((position, d_position), (velocity, d_velocity)):
+        index = _largest_and_smallest(values)[1]  # (2 m, ...): the candidate of each extreme
+        out.append(np.take_along_axis(np.concatenate([tangents, tangents], axis=1), index[None, ..., None],
+                                      axis=0)[0])
+    return tuple(out)
