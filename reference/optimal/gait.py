@@ -40,6 +40,7 @@ class OptimalGait(ReferenceGait):
         self.parameters = np.array(parameters, dtype=float)
         self.parameters.setflags(write=False)
         self.report = report
+        self.check_factor = check_factor
         self.problem = HalfStepProblem(robot, settings)
         dense = np.linspace(0.0, settings.step_duration, check_factor * settings.samples)
         ev = self.problem.evaluate(self.parameters, times=np.linspace(0.0, settings.step_duration, settings.samples))
@@ -53,6 +54,11 @@ class OptimalGait(ReferenceGait):
                                    for name, g in self.dense.constraints.items()}
         q_int, _, _ = self.problem.split(self.parameters)
         self._nodes = np.concatenate([self.q0[None], q_int[0], self.q_end[None], self.qd0[None], self.qd_minus[None]])
+
+    def __reduce__(self):
+        # pickled as what defines it (a Ray task's result): rebuilt, and so re-checked, where unpickled
+        return (OptimalGait, (self.robot, self.settings, np.array(self.parameters), self.solver, self.report,
+                              self.check_factor))
 
     # ------------------------------------------------------------------ the interface
     @property

@@ -80,7 +80,8 @@ def test_the_extrema_tangents_equal_central_differences():
     d_position, d_velocity = extreme_value_tangents(T, m, nodes, d_nodes)
     h = 1e-6
     for k in range(4):
-        plus, minus = extreme_values(T, m, nodes + h * d_nodes[..., k]), extreme_values(T, m, nodes - h * d_nodes[..., k])
+        plus = extreme_values(T, m, nodes + h * d_nodes[..., k])
+        minus = extreme_values(T, m, nodes - h * d_nodes[..., k])
         assert np.abs(d_position[..., k] - (plus[0] - minus[0]) / (2 * h)).max() < 1e-7
         assert np.abs(d_velocity[..., k] - (plus[1] - minus[1]) / (2 * h)).max() < 1e-7
 
@@ -134,3 +135,22 @@ def test_no_exact_gradient_where_the_inverse_kinematics_does_not_close():
     P[-7] += 1.0  # the hip centre a metre higher: out of reach
     with pytest.raises(DerivativeUnavailable, match="did not close"):
         evaluate_with_gradients(problem, P)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ROBOT_NAMES)
+def test_the_exact_and_the_finite_difference_solves_reach_the_same_optimum(name):
+    """Started at the shipped optimum (solved with finite differences), the exact-derivative solve and a
+    finite-difference one end at the same J_r (1e-6 relative) with the same binding constraint groups."""
+    from reference.optimal import SolverSettings, optimize_gait
+
+    shipped = OptimalGait.load(GAITS / f"{name}_optimal.npz")
+    results = {}
+    for mode in ("exact", "finite-difference"):
+        gait = optimize_gait(name, shipped.settings.step_duration, initial=shipped.parameters,
+                             solver=SolverSettings(verbose=False, derivatives=mode))
+        binding = {k for k, v in gait.report.multipliers.items() if v > 1e-8}
+        results[mode] = (gait.cost, binding)
+    (exact, exact_binding), (fd, fd_binding) = results["exact"], results["finite-difference"]
+    assert abs(exact - fd) <= 1e-6 * fd and exact <= shipped.cost * (1 + 1e-8)
+    assert exact_binding == fd_binding

@@ -1,0 +1,393 @@
+"""A library of optimal cyclic gaits over a grid of imposed speeds (Tlalolini et al. 2008, §6 and Fig. 8).
+
+    python -m reference.optimal.library --robot spejbl [--speeds 10] [--address auto] [--out runs/...]
+
+For one robot and one single-support duration Ts, each grid speed v is the optimal half step of §4 with
+the speed imposed (d / Ts = v, an equality), solved by continuation: from the free optimum outwards,
+each speed warm-started from its solved neighbour. The default grid runs from the slowest to the
+fastest feasible speed, both bracketed first the same way (J_r is highest at low speeds; at high ones
+the joint rates and the CoP bind). A grid speed without a feasible gait stays in the library, reported by
+name with its violated constraints — never dropped.
+
+The solves are independent tasks of a *runner* (:class:`SerialRunner`, or
+:class:`~reference.optimal.parallel.RayRunner`: a local Ray on the machine's cores or a cluster): the two
+continuation chains (below and above the free optimum) run in parallel. ``reference`` itself never
+needs Ray (it is imported only by the Ray runner).
+
+A library is one ``.npz`` file (:meth:`GaitLibrary.save`): every gait's parameters, the robot's
+parameters, the grid, the problem and solver settings, each solve's report and each infeasible speed's
+violations; :meth:`GaitLibrary.load` rebuilds every gait and re-checks it (cyclic, J_r as saved, every
+constraint on the dense grid).
+"""
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass, field, fields, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InfeasibleGaitError
+from ..robots import get_robot
+from ..validation import resolve_robot
+from . import DEFAULT_STEP_DURATION, optimize_gait
+from .gait import LEGACY_SOLVER_SETTINGS, OptimalGait, _jsonable
+from .problem import ProblemSettings
+from .solver import SolveReport, SolverSettings
+
+LIBRARY_VERSION = 1
+"""Version of the file :meth:`GaitLibrary.save` writes."""
+
+CYCLIC_TOLERANCE = 1e-8
+"""[rad, rad/s] a library gait's end state, through the impact and the leg exchange, is its initial state
+to within this (eqs 23-24)."""
+
+
+@dataclass
+class GridPoint:
+    """The outcome of one solve at an imposed speed."""
+
+    speed: float
+    """Imposed speed [m/s]."""
+    gait: OptimalGait | None = field(default=None, repr=False)
+    """The optimal gait, or None where no feasible gait was found."""
+    violations: list = field(default_factory=list)
+    """Where infeasible: [(constraint group, worst normalised margin, detail)]; or [("error", 0, message)]
+    for a solve that raised something else."""
+    seconds: float = 0.0
+    """Wall time of the solve [s]."""
+
+    @property
+    def feasible(self) -> bool:
+        return self.gait is not None
+
+    @property
+    def cost(self) -> float:
+        """J_r [N^2 m s] (NaN where infeasible)."""
+        return self.gait.cost if self.gait is not None else float("nan")
+
+
+def solve_speed(robot_name: str, step_duration: float, speed: float, initial, solver: SolverSettings,
+                problem_options: dict, restarts: int = 2) -> GridPoint:
+    """One grid solve, as a task: never raises for an infeasible speed (its violations are kept), and a
+    solve that fails otherwise is reported with the error's message."""
+    t0 = time.perf_counter()
+    try:
+        gait = optimize_gait(robot_name, step_duration, speed=float(speed), initial=initial, solver=solver,
+                             restarts=restarts, **problem_options)
+    except InfeasibleGaitError as err:
+        return GridPoint(float(speed), None, [(n, float(w), d) for n, w, d in err.violations],
+                         time.perf_counter() - t0)
+    except Exception as err:  # reported with its speed, never lost: the other solves go on
+        return GridPoint(float(speed), None, [("error", 0.0, f"{type(err).__name__}: {err}")],
+                         time.perf_counter() - t0)
+    return GridPoint(float(speed), gait, [], time.perf_counter() - t0)
+
+
+def continuation_chain(robot_name: str, step_duration: float, speeds, initial, solver: SolverSettings,
+                       problem_options: dict, restarts: int = 2) -> list:
+    """Solve ``speeds`` in order, each warm-started from the last feasible solution (``initial`` (P) for
+    the first; None: the problem's guess), with ``restarts`` SQP restarts each."""
+    out, start = [], initial
+    for v in speeds:
+        point = solve_speed(robot_name, step_duration, v, start, solver, problem_options, restarts)
+        out.append(point)
+        if point.feasible:
+            start = point.gait.parameters
+    return out
+
+
+class SerialRunner:
+    """Runs tasks one after another in this process (the reference for any parallel runner)."""
+
+    def map(self, fn, argument_lists):
+        return [fn(*args) for args in argument_lists]
+
+
+def _bracket(robot_name, step_duration, v_start, P_start, factor, limit, bisections, solver, options):
+    """From a feasible (v_start, P_start), step the speed by ``factor`` until a solve fails or ``limit``
+    is passed, then bisect between the last feasible and the first infeasible speed. Returns every point
+    solved (the caller keeps them as warm starts) and the extreme feasible speed."""
+    points, v, P = [], v_start, P_start
+    feasible_v, failed_v = v_start, None
+    while True:
+        trial = v * factor
+        if (factor > 1 and trial > limit) or (factor < 1 and trial < limit):
+            trial = limit
+        point = solve_speed(robot_name, step_duration, trial, P, solver, options, restarts=1)
+        points.append(point)
+        if not point.feasible:
+            failed_v = trial
+            break
+        v, P, feasible_v = trial, point.gait.parameters, trial
+        if trial == limit:
+            break
+    for _ in range(bisections if failed_v is not None else 0):
+        trial = 0.5 * (feasible_v + failed_v)
+        point = solve_speed(robot_name, step_duration, trial, P, solver, options, restarts=1)
+        points.append(point)
+        if point.feasible:
+            feasible_v, P = trial, point.gait.parameters
+        else:
+            failed_v = trial
+    return points, feasible_v
+
+
+class GaitLibrary:
+    """Optimal cyclic gaits of one robot at one Ts over a grid of imposed speeds.
+
+    Attributes:
+        robot, step_duration (Ts [s]), settings (the ProblemSettings shared by every speed, ``speed``
+        aside), solver (SolverSettings), points (the GridPoints in grid order).
+    """
+
+    def __init__(self, robot, settings: ProblemSettings, solver: SolverSettings, points):
+        self.robot = resolve_robot(robot)
+        self.settings = replace(settings, speed=None)
+        self.step_duration = settings.step_duration
+        self.solver = solver
+        self.points = sorted(points, key=lambda p: p.speed)
+
+    # ------------------------------------------------------------------ contents
+    @property
+    def speeds(self) -> np.ndarray:
+        """The grid [m/s], ascending."""
+        return np.array([p.speed for p in self.points])
+
+    @property
+    def feasible(self) -> list:
+        """The grid points with a gait, ascending speed."""
+        return [p for p in self.points if p.feasible]
+
+    @property
+    def infeasible(self) -> dict:
+        """{speed [m/s]: its violations} for the grid speeds without a gait."""
+        return {p.speed: p.violations for p in self.points if not p.feasible}
+
+    @property
+    def gaits(self) -> list:
+        """The feasible gaits, ascending speed."""
+        return [p.gait for p in self.feasible]
+
+    def nearest(self, speed: float) -> OptimalGait:
+        """The feasible gait whose imposed speed is nearest ``speed`` [m/s]."""
+        if not np.isfinite(speed):
+            raise ValueError(f"speed must be a finite number of m/s, got {speed!r}")
+        points = self.feasible
+        if not points:
+            raise ValueError(f"the {self.robot.name} library has no feasible gait")
+        return min(points, key=lambda p: abs(p.speed - speed)).gait
+
+    def cyclic_residual(self, gait: OptimalGait) -> float:
+        """max |end state through the impact and the leg exchange - initial state| [rad, rad/s]: the
+        spline's own end (q, qd at Ts-) mapped by eqs 23-24, against q0, qd0."""
+        from ..dynamics import impact
+
+        q_end, qd_end, _ = gait.half_step(np.array([gait.settings.step_duration]))
+        after = impact(self.robot, q_end[0], qd_end[0], friction_coefficient=gait.problem.mu)
+        return float(max(np.abs(after.q_plus - gait.q0).max(), np.abs(after.qd_plus - gait.qd0).max()))
+
+    def check(self) -> list:
+        """Every gait's failures of the library's promises: cyclic to :data:`CYCLIC_TOLERANCE` and every
+        constraint within the solver's check tolerance on the dense grid. Returns [(speed, what)]."""
+        out = []
+        for p in self.feasible:
+            residual = self.cyclic_residual(p.gait)
+            if residual > CYCLIC_TOLERANCE:
+                out.append((p.speed, f"not cyclic: residual {residual:.3g}"))
+            bad = {k: m for k, m in p.gait.constraint_margins.items() if m < -self.solver.check_tolerance}
+            if bad:
+                out.append((p.speed, f"violates {bad} on the dense grid"))
+        return out
+
+    def __repr__(self) -> str:
+        return (f"GaitLibrary({self.robot.name}, Ts = {self.step_duration} s, {len(self.points)} speeds "
+                f"{self.speeds.min():.3f}..{self.speeds.max():.3f} m/s, {len(self.infeasible)} infeasible)")
+
+    # ------------------------------------------------------------------ persistence
+    def save(self, path) -> None:
+        """One ``.npz``: the feasible gaits' parameters (rows in grid order) and the metadata."""
+        meta = {"version": LIBRARY_VERSION, "kind": "gait_library", "robot": self.robot.name,
+                "robot_parameters": _jsonable(asdict(self.robot.parameters)),
+                "problem_settings": asdict(self.settings), "solver_settings": asdict(self.solver),
+                "grid": [p.speed for p in self.points],
+                "points": [{"speed": p.speed, "feasible": p.feasible, "seconds": p.seconds,
+                            "cost": p.cost if p.feasible else None,
+                            "report": asdict(p.gait.report) if p.feasible and p.gait.report else None,
+                            "violations": [list(v) for v in p.violations]} for p in self.points]}
+        parameters = np.array([p.gait.parameters for p in self.feasible]) if self.feasible else np.zeros((0, 0))
+        with open(Path(path), "wb") as fh:
+            np.savez(fh, parameters=parameters, meta=np.array(json.dumps(_jsonable(meta))))
+
+    @classmethod
+    def load(cls, path) -> "GaitLibrary":
+        """Read a library written by :meth:`save`, rebuild every gait and re-check it (raises ValueError
+        naming the speed where a gait is not cyclic, has another J_r than saved, or violates a constraint)."""
+        with np.load(Path(path), allow_pickle=False) as data:
+            meta = json.loads(str(data["meta"]))
+            parameters = np.array(data["parameters"])
+        if meta.get("version") != LIBRARY_VERSION or meta.get("kind") != "gait_library":
+            raise ValueError(f"{path}: not a gait-library file of version {LIBRARY_VERSION} "
+                             f"(version {meta.get('version')!r}, kind {meta.get('kind')!r})")
+        robot = get_robot(meta["robot"])
+        if _jsonable(asdict(robot.parameters)) != meta["robot_parameters"]:
+            raise ValueError(f"{path}: the library was made for another description of {robot.name}; "
+                             f"its parameters differ from reference.robots")
+        base = ProblemSettings(**meta["problem_settings"])
+        saved = {**LEGACY_SOLVER_SETTINGS, **meta["solver_settings"]}
+        solver = SolverSettings(**{f.name: saved[f.name] for f in fields(SolverSettings) if f.name in saved})
+        points, row = [], 0
+        for entry in meta["points"]:
+            if entry["feasible"]:
+                report = SolveReport(**entry["report"]) if entry["report"] else None
+                gait = OptimalGait(robot, replace(base, speed=entry["speed"]), parameters[row], solver, report)
+                row += 1
+                if not np.isclose(gait.cost, entry["cost"], rtol=1e-9, atol=0.0):
+                    raise ValueError(f"{path}: at {entry['speed']} m/s J_r recomputed as {gait.cost!r}, saved "
+                                     f"{entry['cost']!r}")
+                points.append(GridPoint(entry["speed"], gait, [], entry["seconds"]))
+            else:
+                points.append(GridPoint(entry["speed"], None, [tuple(v) for v in entry["violations"]],
+                                        entry["seconds"]))
+        library = cls(robot, base, solver, points)
+        failures = library.check()
+        if failures:
+            raise ValueError(f"{path}: the re-check failed: {failures}")
+        return library
+
+
+def build_library(robot, step_duration: float | None = None, speeds=None, count: int = 10,
+                  solver: SolverSettings | None = None, runner=None, bisections: int = 3, initial=None,
+                  verbose: bool = True, **problem_options) -> GaitLibrary:
+    """Solve the optimal gaits of ``robot`` over a speed grid by continuation.
+
+    Args:
+        robot: a Robot or a robot name.
+        step_duration: Ts [s]; None takes :data:`DEFAULT_STEP_DURATION`.
+        speeds: the grid [m/s]; None: ``count`` speeds evenly from the slowest to the fastest feasible
+            one, each bracketed from the free optimum and refined by ``bisections`` halvings.
+        count: grid size when ``speeds`` is None (>= 8).
+        solver: SQP settings (default: quiet, exact derivatives).
+        runner: runs the solves (``map(fn, argument_lists)``): :class:`SerialRunner` (default) or
+            :class:`~reference.optimal.parallel.RayRunner`.
+        initial: the free optimum's starting point (an OptimalGait or P; default the problem's guess).
+        **problem_options: other ProblemSettings fields, shared by every speed.
+    """
+    robot = resolve_robot(robot)
+    Ts = DEFAULT_STEP_DURATION[robot.name] if step_duration is None else float(step_duration)
+    solver = solver or SolverSettings(verbose=False)
+    runner = runner or SerialRunner()
+    if speeds is None and count < 8:
+        raise ValueError(f"count must be >= 8 (the grid of the issue), got {count}")
+    say = print if verbose else (lambda *a, **k: None)
+    t0 = time.perf_counter()
+    free = optimize_gait(robot, Ts, solver=solver, initial=initial, **problem_options)
+    say(f"{robot.name}: free optimum v = {free.speed:.4f} m/s, J_r = {free.cost:.5g} "
+        f"({time.perf_counter() - t0:.1f} s)", flush=True)
+    solved = [GridPoint(free.speed, free)]
+    if speeds is None:
+        floor = 1.05 * free.settings.min_step_length / Ts  # the shortest forward half step
+        up, down = runner.map(_bracket, [
+            (robot.name, Ts, free.speed, free.parameters, 1.15, 10.0 * free.speed, bisections, solver, problem_options),
+            (robot.name, Ts, free.speed, free.parameters, 1 / 1.4, floor, bisections, solver, problem_options)])
+        (up_points, v_max), (down_points, v_min) = up, down
+        solved += [p for p in up_points + down_points if p.feasible]
+        speeds = np.linspace(v_min, v_max, count)
+        say(f"  feasible speeds {v_min:.4f} .. {v_max:.4f} m/s ({time.perf_counter() - t0:.1f} s)", flush=True)
+    speeds = np.sort(np.asarray(speeds, dtype=float))
+    if speeds.ndim != 1 or len(speeds) == 0 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
+        raise ValueError(f"speeds must be positive finite numbers of m/s, got {speeds!r}")
+    # two continuation chains outward from the free optimum, each started from the solved speed nearest
+    # its first grid speed (the bracketing's solves included)
+    below, above = speeds[speeds <= free.speed][::-1], speeds[speeds > free.speed]
+
+    def nearest_start(v):
+        return min(solved, key=lambda p: abs(p.speed - v)).gait.parameters
+
+    tasks = [(robot.name, Ts, chain, nearest_start(chain[0]), solver, problem_options)
+             for chain in (below, above) if len(chain)]
+    points = [p for chain in runner.map(continuation_chain, tasks) for p in chain]
+    for p in sorted(points, key=lambda p: p.speed):
+        say(f"  v = {p.speed:.4f} m/s: " + (f"J_r = {p.cost:.5g} ({p.seconds:.1f} s)" if p.feasible else
+                                            "infeasible: " + ", ".join(v[0] for v in p.violations)), flush=True)
+    settings = replace(free.settings, speed=None)
+    library = GaitLibrary(robot, settings, solver, points)
+    say(f"  {library!r} in {time.perf_counter() - t0:.1f} s", flush=True)
+    return library
+
+
+# ---------------------------------------------------------------------- command line
+def cost_against_speed_figure(library: GaitLibrary, path) -> None:
+    """J_r against the imposed speed over the grid, infeasible speeds marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    feasible = library.feasible
+    ax.plot([p.speed for p in feasible], [p.cost for p in feasible], "o-", label="optimal gait")
+    bad = list(library.infeasible)
+    if bad:
+        ax.plot(bad, np.full(len(bad), min((p.cost for p in feasible), default=1.0)), "rx", label="infeasible")
+    ax.set_xlabel("imposed speed v [m/s]")
+    ax.set_ylabel("J_r [N² m s]")
+    ax.set_title(f"{library.robot.name}: optimal gaits, Ts = {library.step_duration} s")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None) -> None:
+    import argparse
+
+    from ..robots import ROBOT_NAMES
+
+    parser = argparse.ArgumentParser(prog="python -m reference.optimal.library",
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument("--robot", default="spejbl", choices=ROBOT_NAMES)
+    parser.add_argument("--step-duration", type=float, default=None, help="Ts [s] (default: the robot's)")
+    parser.add_argument("--speeds", type=int, default=10, help="grid size (>= 8), slowest to fastest feasible")
+    parser.add_argument("--address", default=None,
+                        help="join this Ray cluster ('auto', 'ray://host:port'); default: a local Ray")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="CPUs of the local Ray (default: all); 1 runs serially without Ray")
+    parser.add_argument("--out", type=Path, default=None, help="directory (default runs/library_<robot>)")
+    args = parser.parse_args(argv)
+    if args.speeds < 8:
+        parser.error(f"--speeds must be >= 8, got {args.speeds}")
+    if args.workers is not None and args.workers < 1:
+        parser.error(f"--workers must be >= 1, got {args.workers}")
+    out = args.out or Path("runs") / f"library_{args.robot}"
+    out.mkdir(parents=True, exist_ok=True)
+    if args.workers == 1 and args.address is None:
+        runner = SerialRunner()
+    else:
+        from .parallel import RayRunner
+
+        runner = RayRunner(address=args.address, num_cpus=args.workers)
+    t0 = time.perf_counter()
+    library = build_library(args.robot, args.step_duration, count=args.speeds, runner=runner)
+    seconds = time.perf_counter() - t0
+    library.save(out / "library.npz")
+    cost_against_speed_figure(library, out / "cost_vs_speed.png")
+    lines = [f"# Gait library: {args.robot}, Ts = {library.step_duration} s", "",
+             f"Built in {seconds:.0f} s ({type(runner).__name__}). `python -m reference.optimal.library "
+             f"--robot {args.robot}` regenerates it.", "",
+             "| v [m/s] | feasible | J_r [N² m s] | d [m] | solve [s] | violated |", "|---|---|---|---|---|---|"]
+    for p in library.points:
+        lines.append(f"| {p.speed:.4f} | {p.feasible} | {p.cost:.5g} | "
+                     f"{p.gait.step_length if p.feasible else float('nan'):.4f} | {p.seconds:.1f} | "
+                     + ", ".join(v[0] for v in p.violations) + " |")
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    print(f"wrote {out / 'library.npz'}, {out / 'cost_vs_speed.png'}, {out / 'summary.md'}")
+
+
+if __name__ == "__main__":  # run under the module's own name, so that Ray pickles its tasks by reference
+    from reference.optimal.library import main as _main
+
+    _main()
