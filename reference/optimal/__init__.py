@@ -13,7 +13,7 @@ from ..validation import resolve_robot
 from .constraints import CONSTRAINT_DOCS, ConstraintLayout
 from .gait import OptimalGait
 from .problem import HalfStepProblem, ProblemSettings
-from .solver import SolverSettings, check_dense, format_violations, solve
+from .solver import DYNAMIC, NO_MARGIN, SolverSettings, check_dense, format_violations, solve
 
 __all__ = ["optimize_gait", "DEFAULT_STEP_DURATION", "OptimalGait", "ProblemSettings", "SolverSettings",
            "InfeasibleGaitError", "CONSTRAINT_DOCS", "ConstraintLayout", "HalfStepProblem"]
@@ -63,6 +63,7 @@ def optimize_gait(robot, step_duration: float | None = None, speed: float | None
     report, violations, iterations = None, [], 0
     rng = np.random.default_rng(0)  # deterministic restarts
     start = initial_P = P
+    margins = {}
     boxed_restart = solver.first_step_box is not None and solver.box_iterations > 0
     for attempt in range(restarts + 1):
         if attempt == 1 and boxed_restart:
@@ -72,9 +73,13 @@ def optimize_gait(robot, step_duration: float | None = None, speed: float | None
             start, first = solve(problem, initial_P, solver, step_box=solver.first_step_box,
                                  max_iterations=solver.box_iterations, iteration_offset=iterations)
             iterations += first.iterations
-        P_new, report_new = solve(problem, start, solver, iteration_offset=iterations)
+        P_new, report_new = solve(problem, start, solver, margins_by_group=margins, iteration_offset=iterations)
         iterations += report_new.iterations
         _, violations_new = check_dense(problem, P_new, solver)
+        for name, _, _ in violations_new:  # violated between the grid's samples: a larger margin next time
+            if name not in NO_MARGIN:
+                margins[name] = MARGIN_GROWTH * margins.get(name, solver.dynamic_margin if name in DYNAMIC
+                                                            else solver.margin)
         if report is None or _rank(report_new, violations_new) < _rank(report, violations):
             P, report, violations = P_new, report_new, violations_new
         if report.success and not violations:
@@ -110,6 +115,10 @@ def _rank(report, violations):
     """Order of preference of solver results: feasible first, then the less violated, then the cheaper."""
     return (bool(violations), _total_violation(violations), report.cost)
 
+
+MARGIN_GROWTH = 3.0
+"""A constraint group that the dense re-check finds violated gets this many times its margin on the
+optimisation grid in the next restart."""
 
 DEFAULT_STEP_DURATION = {"spejbl": 0.58, "planar7": 0.58, "dany_walker": 0.58}
 """Ts [s] when none is given: section 6 of Tlalolini et al. for every robot. (For planar7, Al-Shuka et

@@ -72,39 +72,10 @@ def evaluate_with_gradients(problem: HalfStepProblem, P, evaluation: Evaluation 
         raise DerivativeUnavailable(f"the double-support inverse kinematics did not close (residual "
                                     f"{ev.closure_residual[0]:.3g} > {CLOSED}): no derivative of q0")
     n, m, n_P, Ts = problem.n, s.segments, problem.n_params, s.step_duration
-    q_int, qd_T, p = problem.split(P[None])
-    q0 = ev.q0[0]
-    rates_block = slice((m - 1) * n, m * n)  # qd_Ts in P
-    geometry_block = slice(m * n, n_P)  # p in P
-
-    # q0(p) and qd_Ts: the two inputs of the double supports
-    d_q0 = np.zeros((n, n_P))
-    d_q0[:, geometry_block] = configuration_rates(robot, q0, p[0])
-    d_qd_T = np.zeros((n, n_P))
-    d_qd_T[:, rates_block] = np.eye(n)
-    # the double supports by complex step, along the directions that move them: qd_Ts's with q0 real
-    # (one configuration: one inertia matrix), then p's (with qd_Ts real)
-    h = COMPLEX_STEP
-    by_rates = problem.boundary(q0[None], qd_T + 1j * h * np.eye(n))
-    by_geometry = problem.boundary(q0[None] + 1j * h * d_q0[:, geometry_block].T, qd_T)
-    bd = by_geometry  # (the real parts are the evaluation's)
-
-    def tangent(get):  # the derivative (n_P, ...) of a boundary output get(boundary) (directions, ...)
-        rates, geometry = get(by_rates), get(by_geometry)
-        out = np.zeros((n_P,) + np.broadcast_shapes(rates.shape[1:], geometry.shape[1:]))
-        out[rates_block] = rates.imag / h
-        out[geometry_block] = geometry.imag / h
-        return out
-
-    # the spline nodes [q0, q_int..., q_Ts, qd0, qd_Ts] and their tangents (m + 3, n, n_P)
-    nodes = np.concatenate([q0[None], q_int[0], ev.q_T, ev.qd0, qd_T], axis=0)
-    d_nodes = np.zeros((m + 3, n, n_P))
-    d_nodes[0] = d_q0
-    for k in range(m - 1):
-        d_nodes[1 + k][:, k * n:(k + 1) * n] = np.eye(n)
-    d_nodes[m] = problem.E @ d_q0
-    d_nodes[m + 1] = tangent(lambda b: b.qd0).T
-    d_nodes[m + 2] = d_qd_T
+    if not problem.moves_double_supports:  # a transition (reference.optimal.transition)
+        nodes, d_nodes, boundary_tangents, d_step = _fixed_double_supports(problem, P, ev)
+    else:
+        nodes, d_nodes, boundary_tangents, d_step = _double_support_tangents(problem, P, ev)
 
     # Newton-Euler on the grid, then the chain rule through the (linear) spline samples
     times = ev.times
@@ -115,7 +86,6 @@ def evaluate_with_gradients(problem: HalfStepProblem, P, evaluation: Evaluation 
     d_tau, d_wrench = d_out[:, :n], d_out[:, n:]
 
     # the cost (eq 44): trapezoidal integral of |tau|^2 over max(d, d_min)
-    d_step = tangent(lambda b: b.step_length)
     power = np.sum(tau ** 2, axis=-1)
     d_power = 2.0 * np.einsum("tj,tjd->td", tau, d_tau)
     dt = np.diff(times)[:, None]
@@ -140,8 +110,8 @@ def evaluate_with_gradients(problem: HalfStepProblem, P, evaluation: Evaluation 
     put("joint_velocity", np.stack([-d_qd_k / vmax, d_qd_k / vmax], axis=-2))
     span = robot.upper_limits - robot.lower_limits
     put("joint_limits", np.stack([d_q_k / span, -d_q_k / span], axis=-2))
-    for name in bd.groups:
-        put(name, tangent(lambda b: b.groups[name]))
+    for name, values in boundary_tangents.items():
+        put(name, values)
 
     # the swing sole's corners through the half step
     L, W = robot.foot_length, robot.foot_width
@@ -172,9 +142,61 @@ def evaluate_with_gradients(problem: HalfStepProblem, P, evaluation: Evaluation 
     if not robot.planar:
         cop += [W / 2 * dF[:, 0] + dM[:, 2], W / 2 * dF[:, 0] - dM[:, 2]]
     put("cop", np.moveaxis(np.stack(cop, axis=-1), 1, 0) / (mg * L))
-    # the inverse kinematics closed: its residual stays at zero around P
-    put("double_support_closure", np.zeros((n_P,)))
+    if "double_support_closure" in lay:  # the inverse kinematics closed: its residual stays at zero around P
+        put("double_support_closure", np.zeros((n_P,)))
     missing = [g.name for g in lay if g.name not in written]
     if missing:
         raise RuntimeError(f"no derivative written for the constraint groups {missing}")
     return Gradients(ev, cost_gradient, jac.T)
+
+
+def _fixed_double_supports(problem, P, ev):
+    """A transition's nodes: only q_int moves (its double supports are its two gaits')."""
+    n, m, n_P = problem.n, problem.settings.segments, problem.n_params
+    nodes = np.concatenate([ev.q0, P.reshape(m - 1, n), ev.q_T, ev.qd0, ev.qd_T], axis=0)
+    d_nodes = np.zeros((m + 3, n, n_P))
+    for k in range(m - 1):
+        d_nodes[1 + k][:, k * n:(k + 1) * n] = np.eye(n)
+    return nodes, d_nodes, {}, np.zeros(n_P)
+
+
+def _double_support_tangents(problem, P, ev):
+    """The spline nodes (m + 3, n), their tangents (m + 3, n, n_P), the double supports' constraint groups'
+    tangents {name: (n_P, ...)} and the step length's (n_P,): q0(p) by the implicit-function theorem, the
+    rest by complex steps of :meth:`HalfStepProblem.boundary`."""
+    robot = problem.robot
+    n, m, n_P = problem.n, problem.settings.segments, problem.n_params
+    q_int, qd_T, p = problem.split(P[None])
+    q0 = ev.q0[0]
+    rates_block = slice((m - 1) * n, m * n)  # qd_Ts in P
+    geometry_block = slice(m * n, n_P)  # p in P
+
+    # q0(p) and qd_Ts: the two inputs of the double supports
+    d_q0 = np.zeros((n, n_P))
+    d_q0[:, geometry_block] = configuration_rates(robot, q0, p[0])
+    d_qd_T = np.zeros((n, n_P))
+    d_qd_T[:, rates_block] = np.eye(n)
+    # the double supports by complex step, along the directions that move them: qd_Ts's with q0 real
+    # (one configuration: one inertia matrix), then p's (with qd_Ts real)
+    h = COMPLEX_STEP
+    by_rates = problem.boundary(q0[None], qd_T + 1j * h * np.eye(n))
+    by_geometry = problem.boundary(q0[None] + 1j * h * d_q0[:, geometry_block].T, qd_T)
+
+    def tangent(get):  # the derivative (n_P, ...) of a boundary output get(boundary) (directions, ...)
+        rates, geometry = get(by_rates), get(by_geometry)
+        out = np.zeros((n_P,) + np.broadcast_shapes(rates.shape[1:], geometry.shape[1:]))
+        out[rates_block] = rates.imag / h
+        out[geometry_block] = geometry.imag / h
+        return out
+
+    # the spline nodes [q0, q_int..., q_Ts, qd0, qd_Ts] and their tangents
+    nodes = np.concatenate([q0[None], q_int[0], ev.q_T, ev.qd0, qd_T], axis=0)
+    d_nodes = np.zeros((m + 3, n, n_P))
+    d_nodes[0] = d_q0
+    for k in range(m - 1):
+        d_nodes[1 + k][:, k * n:(k + 1) * n] = np.eye(n)
+    d_nodes[m] = problem.E @ d_q0
+    d_nodes[m + 1] = tangent(lambda b: b.qd0).T
+    d_nodes[m + 2] = d_qd_T
+    groups = {name: tangent(lambda b, name=name: b.groups[name]) for name in by_geometry.groups}
+    return nodes, d_nodes, groups, tangent(lambda b: b.step_length)

@@ -98,6 +98,38 @@ def continuation_chain(robot_name: str, step_duration: float, speeds, initial, s
     return out
 
 
+@dataclass
+class TransitionPoint:
+    """The outcome of one transition solve between two grid speeds."""
+
+    start_speed: float
+    end_speed: float
+    """[m/s] the gaits it joins, from and to."""
+    transition: object = field(default=None, repr=False)
+    """The :class:`~reference.optimal.transition.Transition`, or None where none was found."""
+    violations: list = field(default_factory=list)
+    seconds: float = 0.0
+
+    @property
+    def feasible(self) -> bool:
+        return self.transition is not None
+
+
+def solve_transition(start: OptimalGait, end: OptimalGait, solver: SolverSettings) -> TransitionPoint:
+    """One transition solve, as a task (an infeasible one keeps its violations, an error its message)."""
+    from .transition import optimize_transition
+
+    t0 = time.perf_counter()
+    a, b = float(start.settings.speed), float(end.settings.speed)
+    try:
+        transition = optimize_transition(start, end, solver)
+    except InfeasibleGaitError as err:
+        return TransitionPoint(a, b, None, [(n, float(w), d) for n, w, d in err.violations], time.perf_counter() - t0)
+    except Exception as err:  # reported, never lost
+        return TransitionPoint(a, b, None, [("error", 0.0, f"{type(err).__name__}: {err}")], time.perf_counter() - t0)
+    return TransitionPoint(a, b, transition, [], time.perf_counter() - t0)
+
+
 class SerialRunner:
     """Runs tasks one after another in this process (the reference for any parallel runner)."""
 
@@ -105,33 +137,25 @@ class SerialRunner:
         return [fn(*args) for args in argument_lists]
 
 
-def _bracket(robot_name, step_duration, v_start, P_start, factor, limit, bisections, solver, options):
-    """From a feasible (v_start, P_start), step the speed by ``factor`` until a solve fails or ``limit``
-    is passed, then bisect between the last feasible and the first infeasible speed. Returns every point
-    solved (the caller keeps them as warm starts) and the extreme feasible speed."""
+def _bracket(robot_name, step_duration, v_start, P_start, factor, limit, resolution, solver, options):
+    """From a feasible (v_start, P_start), continue the speed by ``factor`` per solve towards ``limit``;
+    where a solve fails, go on from the last feasible speed with the square root of the factor, until it
+    is within ``resolution`` (relative) of 1. Returns every point solved (the caller keeps the feasible
+    ones as warm starts) and the extreme feasible speed reached."""
     points, v, P = [], v_start, P_start
-    feasible_v, failed_v = v_start, None
-    while True:
+    while abs(factor - 1.0) > resolution:
         trial = v * factor
-        if (factor > 1 and trial > limit) or (factor < 1 and trial < limit):
+        if (factor > 1 and trial >= limit) or (factor < 1 and trial <= limit):
             trial = limit
         point = solve_speed(robot_name, step_duration, trial, P, solver, options, restarts=1)
         points.append(point)
-        if not point.feasible:
-            failed_v = trial
-            break
-        v, P, feasible_v = trial, point.gait.parameters, trial
-        if trial == limit:
-            break
-    for _ in range(bisections if failed_v is not None else 0):
-        trial = 0.5 * (feasible_v + failed_v)
-        point = solve_speed(robot_name, step_duration, trial, P, solver, options, restarts=1)
-        points.append(point)
         if point.feasible:
-            feasible_v, P = trial, point.gait.parameters
+            v, P = trial, point.gait.parameters
+            if trial == limit:
+                break
         else:
-            failed_v = trial
-    return points, feasible_v
+            factor = factor ** 0.5
+    return points, v
 
 
 class GaitLibrary:
@@ -142,12 +166,14 @@ class GaitLibrary:
         aside), solver (SolverSettings), points (the GridPoints in grid order).
     """
 
-    def __init__(self, robot, settings: ProblemSettings, solver: SolverSettings, points):
+    def __init__(self, robot, settings: ProblemSettings, solver: SolverSettings, points, transitions=()):
         self.robot = resolve_robot(robot)
         self.settings = replace(settings, speed=None)
         self.step_duration = settings.step_duration
         self.solver = solver
         self.points = sorted(points, key=lambda p: p.speed)
+        self.transitions = {(t.start_speed, t.end_speed): t for t in transitions}
+        """{(from speed, to speed) [m/s]: TransitionPoint} between neighbouring feasible grid speeds."""
 
     # ------------------------------------------------------------------ contents
     @property
@@ -169,6 +195,20 @@ class GaitLibrary:
     def gaits(self) -> list:
         """The feasible gaits, ascending speed."""
         return [p.gait for p in self.feasible]
+
+    def neighbour_pairs(self) -> list:
+        """(from, to) speed pairs of neighbouring feasible gaits, both directions, ascending."""
+        v = [p.speed for p in self.feasible]
+        return [pair for a, b in zip(v[:-1], v[1:]) for pair in ((a, b), (b, a))]
+
+    def transition(self, start_speed: float, end_speed: float):
+        """The Transition from the grid speed ``start_speed`` to its neighbour ``end_speed`` [m/s]."""
+        point = self.transitions.get((start_speed, end_speed))
+        if point is None or not point.feasible:
+            why = "not solved" if point is None else "infeasible: " + ", ".join(v[0] for v in point.violations)
+            raise ValueError(f"no transition from {start_speed} to {end_speed} m/s in the {self.robot.name} "
+                             f"library ({why}); its pairs: {self.neighbour_pairs()}")
+        return point.transition
 
     def nearest(self, speed: float) -> OptimalGait:
         """The feasible gait whose imposed speed is nearest ``speed`` [m/s]."""
@@ -199,11 +239,22 @@ class GaitLibrary:
             bad = {k: m for k, m in p.gait.constraint_margins.items() if m < -self.solver.check_tolerance}
             if bad:
                 out.append((p.speed, f"violates {bad} on the dense grid"))
+        for key, t in self.transitions.items():
+            if not t.feasible:
+                continue
+            residual = t.transition.landing_residual()
+            if residual > CYCLIC_TOLERANCE:
+                out.append((key, f"transition does not join its gaits: residual {residual:.3g}"))
+            bad = {k: m for k, m in t.transition.constraint_margins.items() if m < -self.solver.check_tolerance}
+            if bad:
+                out.append((key, f"transition violates {bad} on the dense grid"))
         return out
 
     def __repr__(self) -> str:
+        bad = sum(not t.feasible for t in self.transitions.values())
         return (f"GaitLibrary({self.robot.name}, Ts = {self.step_duration} s, {len(self.points)} speeds "
-                f"{self.speeds.min():.3f}..{self.speeds.max():.3f} m/s, {len(self.infeasible)} infeasible)")
+                f"{self.speeds.min():.3f}..{self.speeds.max():.3f} m/s, {len(self.infeasible)} infeasible; "
+                f"{len(self.transitions)} transitions, {bad} infeasible)")
 
     # ------------------------------------------------------------------ persistence
     def save(self, path) -> None:
@@ -215,10 +266,17 @@ class GaitLibrary:
                 "points": [{"speed": p.speed, "feasible": p.feasible, "seconds": p.seconds,
                             "cost": p.cost if p.feasible else None,
                             "report": asdict(p.gait.report) if p.feasible and p.gait.report else None,
-                            "violations": [list(v) for v in p.violations]} for p in self.points]}
+                            "violations": [list(v) for v in p.violations]} for p in self.points],
+                "transitions": [{"from": t.start_speed, "to": t.end_speed, "feasible": t.feasible,
+                                 "seconds": t.seconds, "cost": t.transition.cost if t.feasible else None,
+                                 "report": asdict(t.transition.report) if t.feasible and t.transition.report else None,
+                                 "violations": [list(v) for v in t.violations]} for t in self.transitions.values()]}
         parameters = np.array([p.gait.parameters for p in self.feasible]) if self.feasible else np.zeros((0, 0))
+        feasible = [t for t in self.transitions.values() if t.feasible]
+        transition_parameters = np.array([t.transition.parameters for t in feasible]) if feasible else np.zeros((0, 0))
         with open(Path(path), "wb") as fh:
-            np.savez(fh, parameters=parameters, meta=np.array(json.dumps(_jsonable(meta))))
+            np.savez(fh, parameters=parameters, transition_parameters=transition_parameters,
+                     meta=np.array(json.dumps(_jsonable(meta))))
 
     @classmethod
     def load(cls, path) -> "GaitLibrary":
@@ -227,6 +285,8 @@ class GaitLibrary:
         with np.load(Path(path), allow_pickle=False) as data:
             meta = json.loads(str(data["meta"]))
             parameters = np.array(data["parameters"])
+            transition_parameters = np.array(data["transition_parameters"]) if "transition_parameters" in data \
+                else np.zeros((0, 0))
         if meta.get("version") != LIBRARY_VERSION or meta.get("kind") != "gait_library":
             raise ValueError(f"{path}: not a gait-library file of version {LIBRARY_VERSION} "
                              f"(version {meta.get('version')!r}, kind {meta.get('kind')!r})")
@@ -250,7 +310,24 @@ class GaitLibrary:
             else:
                 points.append(GridPoint(entry["speed"], None, [tuple(v) for v in entry["violations"]],
                                         entry["seconds"]))
-        library = cls(robot, base, solver, points)
+        from .transition import Transition
+
+        gaits = {p.speed: p.gait for p in points if p.feasible}
+        transitions, row = [], 0
+        for entry in meta.get("transitions", []):
+            a, b = entry["from"], entry["to"]
+            if entry["feasible"]:
+                report = SolveReport(**entry["report"]) if entry["report"] else None
+                transition = Transition(gaits[a], gaits[b], transition_parameters[row], report)
+                row += 1
+                if not np.isclose(transition.cost, entry["cost"], rtol=1e-9, atol=0.0):
+                    raise ValueError(f"{path}: the transition {a} -> {b} m/s has J_r {transition.cost!r}, saved "
+                                     f"{entry['cost']!r}")
+                transitions.append(TransitionPoint(a, b, transition, [], entry["seconds"]))
+            else:
+                transitions.append(TransitionPoint(a, b, None, [tuple(v) for v in entry["violations"]],
+                                                   entry["seconds"]))
+        library = cls(robot, base, solver, points, transitions)
         failures = library.check()
         if failures:
             raise ValueError(f"{path}: the re-check failed: {failures}")
@@ -258,20 +335,22 @@ class GaitLibrary:
 
 
 def build_library(robot, step_duration: float | None = None, speeds=None, count: int = 10,
-                  solver: SolverSettings | None = None, runner=None, bisections: int = 3, initial=None,
-                  verbose: bool = True, **problem_options) -> GaitLibrary:
+                  solver: SolverSettings | None = None, runner=None, resolution: float = 0.02, initial=None,
+                  transitions: bool = True, verbose: bool = True, **problem_options) -> GaitLibrary:
     """Solve the optimal gaits of ``robot`` over a speed grid by continuation.
 
     Args:
         robot: a Robot or a robot name.
         step_duration: Ts [s]; None takes :data:`DEFAULT_STEP_DURATION`.
         speeds: the grid [m/s]; None: ``count`` speeds evenly from the slowest to the fastest feasible
-            one, each bracketed from the free optimum and refined by ``bisections`` halvings.
+            one, each reached by continuation from the free optimum (steps of 15 % up, 30 % down,
+            shortened where a solve fails, to ``resolution`` relative).
         count: grid size when ``speeds`` is None (>= 8).
         solver: SQP settings (default: quiet, exact derivatives).
         runner: runs the solves (``map(fn, argument_lists)``): :class:`SerialRunner` (default) or
             :class:`~reference.optimal.parallel.RayRunner`.
         initial: the free optimum's starting point (an OptimalGait or P; default the problem's guess).
+        transitions: also solve the optimal transitions between neighbouring feasible speeds, both ways.
         **problem_options: other ProblemSettings fields, shared by every speed.
     """
     robot = resolve_robot(robot)
@@ -289,8 +368,8 @@ def build_library(robot, step_duration: float | None = None, speeds=None, count:
     if speeds is None:
         floor = 1.05 * free.settings.min_step_length / Ts  # the shortest forward half step
         up, down = runner.map(_bracket, [
-            (robot.name, Ts, free.speed, free.parameters, 1.15, 10.0 * free.speed, bisections, solver, problem_options),
-            (robot.name, Ts, free.speed, free.parameters, 1 / 1.4, floor, bisections, solver, problem_options)])
+            (robot.name, Ts, free.speed, free.parameters, 1.15, 10.0 * free.speed, resolution, solver, problem_options),
+            (robot.name, Ts, free.speed, free.parameters, 1 / 1.3, floor, resolution, solver, problem_options)])
         (up_points, v_max), (down_points, v_min) = up, down
         solved += [p for p in up_points + down_points if p.feasible]
         speeds = np.linspace(v_min, v_max, count)
@@ -313,6 +392,16 @@ def build_library(robot, step_duration: float | None = None, speeds=None, count:
                                             "infeasible: " + ", ".join(v[0] for v in p.violations)), flush=True)
     settings = replace(free.settings, speed=None)
     library = GaitLibrary(robot, settings, solver, points)
+    if transitions:
+        pairs = library.neighbour_pairs()
+        gaits = {p.speed: p.gait for p in library.feasible}
+        say(f"  {len(pairs)} transitions between neighbouring speeds:", flush=True)
+        results = runner.map(solve_transition, [(gaits[a], gaits[b], solver) for a, b in pairs])
+        for t in results:
+            say(f"  {t.start_speed:.4f} -> {t.end_speed:.4f} m/s: " + (
+                f"J_r = {t.transition.cost:.5g} ({t.seconds:.1f} s)" if t.feasible else
+                "infeasible: " + ", ".join(v[0] for v in t.violations)), flush=True)
+        library = GaitLibrary(robot, settings, solver, points, results)
     say(f"  {library!r} in {time.perf_counter() - t0:.1f} s", flush=True)
     return library
 
@@ -382,6 +471,14 @@ def main(argv=None) -> None:
         lines.append(f"| {p.speed:.4f} | {p.feasible} | {p.cost:.5g} | "
                      f"{p.gait.step_length if p.feasible else float('nan'):.4f} | {p.seconds:.1f} | "
                      + ", ".join(v[0] for v in p.violations) + " |")
+    if library.transitions:
+        lines += ["", "Transitions (from one gait's initial state to its neighbour's pre-impact state):", "",
+                  "| from v [m/s] | to v [m/s] | feasible | J_r [N² m s] | solve [s] | violated |",
+                  "|---|---|---|---|---|---|"]
+        for (a, b), t in sorted(library.transitions.items()):
+            lines.append(f"| {a:.4f} | {b:.4f} | {t.feasible} | "
+                         f"{t.transition.cost if t.feasible else float('nan'):.5g} | {t.seconds:.1f} | "
+                         + ", ".join(v[0] for v in t.violations) + " |")
     (out / "summary.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     print(f"wrote {out / 'library.npz'}, {out / 'cost_vs_speed.png'}, {out / 'summary.md'}")

@@ -109,6 +109,9 @@ class Boundary:
 class HalfStepProblem:
     """Cost and constraints of the optimal cyclic half step as functions of P (batched)."""
 
+    moves_double_supports = True
+    """P sets the double supports (q0 by inverse kinematics, qd0 by the impact); a transition's are fixed."""
+
     def __init__(self, robot, settings: ProblemSettings):
         if settings.samples < 2:
             raise ValueError(f"samples must be >= 2, got {settings.samples}")
@@ -125,6 +128,7 @@ class HalfStepProblem:
         self.mu = robot.friction_coefficient if settings.friction_coefficient is None else settings.friction_coefficient
         self.a = (robot.foot_width / 2 + 0.005) if settings.lateral_clearance is None else settings.lateral_clearance
         self.E = np.asarray(robot.leg_exchange)
+        self.fixed_groups = ()  # constraint groups the parameters cannot move (a transition's double supports)
         self._q_guess = None
         self._layouts = {}  # constraint layouts by their sizes: every SQP evaluation has the same
         self.ik_fallback = False
@@ -224,6 +228,7 @@ class HalfStepProblem:
                        ("step_length", ())]
             if self.settings.speed is not None:
                 groups.append(("speed", (), True))
+            groups = [g for g in groups if g[0] not in self.fixed_groups]
             cache[key] = ConstraintLayout.of(groups)
         return cache[key]
 
@@ -234,11 +239,22 @@ class HalfStepProblem:
         ``check=True`` evaluates every constraint on ``times`` itself (the dense re-check) and asks half
         the swing-foot clearance envelope.
         """
-        robot, s = self.robot, self.settings
+        s = self.settings
         P = np.atleast_2d(np.asarray(P, dtype=float))
-        K, n = P.shape[0], self.n
-        q_int, qd_T, p = self.split(P)
+        K = P.shape[0]
         times = np.linspace(0.0, s.step_duration, s.samples) if times is None else np.asarray(times, dtype=float)
+        q_int, q0, closure, qd_T, bd = self.double_supports(P)
+        q_T, qd0 = bd.q_T, bd.qd0
+        # Step 4: splines (eqs 38-42)
+        nodes = np.concatenate([q0[None], np.moveaxis(q_int, 1, 0), q_T[None], qd0[None], qd_T[None]], axis=0)
+        return self._evaluate_nodes(K, nodes, q_int, q0, closure, qd_T, bd, times, check)
+
+    def double_supports(self, P):
+        """Steps 2-3 for P (K, n_P): (q_int (K, m - 1, n), q0 (K, n), the IK residual (K,), qd_Ts (K, n),
+        the :class:`Boundary`)."""
+        robot = self.robot
+        K = P.shape[0]
+        q_int, qd_T, p = self.split(P)
         # Step 2: q0 by inverse kinematics, q_Ts = E q0 (eq 23)
         guess = self._q_guess if self._q_guess is not None else self.initial_configuration_guess()
         q0, closure = double_support_configuration(robot, p, guess)
@@ -252,10 +268,12 @@ class HalfStepProblem:
         if K == 1 and closure[0] < 1e-10:
             self._q_guess = q0[0].copy()
         # Step 3: q_Ts = E q0 (eq 23), the impact at Ts and the leg exchange (eqs 15-19, 24): qd0 = E qd+
-        bd = self.boundary(q0, qd_T, full_impact=True)
+        return q_int, q0, closure, qd_T, self.boundary(q0, qd_T, full_impact=True)
+
+    def _evaluate_nodes(self, K, nodes, q_int, q0, closure, qd_T, bd, times, check) -> Evaluation:
+        """Steps 4-6 from the spline nodes (m + 3, K, n) and the double supports."""
+        robot, s, n = self.robot, self.settings, self.n
         q_T, qd0, imp = bd.q_T, bd.qd0, bd.impact
-        # Step 4: splines (eqs 38-42)
-        nodes = np.concatenate([q0[None], np.moveaxis(q_int, 1, 0), q_T[None], qd0[None], qd_T[None]], axis=0)
         basis = SplineBasis(s.step_duration, s.segments, times)
         q, qd, qdd = basis.evaluate(nodes)  # (N, K, n)
         N = len(times)
@@ -317,7 +335,8 @@ class HalfStepProblem:
         lay.put(values, "cop", np.moveaxis(np.stack(cop, axis=-1), 0, 1) / (mg * L))
         # the IK residual, in units of a millimetre per 0.24 m of leg: smooth enough for the solver to
         # steer back from an unreachable target, strict enough for the dense check (1e-6 -> ~1e-9 m)
-        lay.put(values, "double_support_closure", (1e-10 - closure) / (1e-3 * self.leg_reach / 0.24))
+        if "double_support_closure" in lay:
+            lay.put(values, "double_support_closure", (1e-10 - closure) / (1e-3 * self.leg_reach / 0.24))
         return Evaluation(cost=cost, layout=lay, values=values, constraints=lay.split(values), q0=q0, qd0=qd0,
                           q_T=q_T, qd_T=qd_T, step_length=d, times=times, q=q, qd=qd, qdd=qdd, tau=tau, wrench=wrench,
                           impact=imp, closure_residual=closure, foot_times=foot_times, air_times=foot_times[in_air])
