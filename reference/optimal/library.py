@@ -86,15 +86,17 @@ def solve_speed(robot_name: str, step_duration: float, speed: float, initial, so
 
 
 def continuation_chain(robot_name: str, step_duration: float, speeds, initial, solver: SolverSettings,
-                       problem_options: dict, restarts: int = 2) -> list:
-    """Solve ``speeds`` in order, each warm-started from the last feasible solution (``initial`` (P) for
-    the first; None: the problem's guess), with ``restarts`` SQP restarts each."""
-    out, start = [], initial
+                       problem_options: dict, restarts: int = 2, warm_starts=()) -> list:
+    """Solve ``speeds`` in order, each warm-started from the nearest speed solved so far — in this chain or
+    among ``warm_starts`` [(speed, P)] — or from ``initial`` (P; None: the problem's guess) when there is
+    none, with ``restarts`` SQP restarts each."""
+    out, known = [], [(float(v), np.asarray(P)) for v, P in warm_starts]
     for v in speeds:
+        start = min(known, key=lambda k: abs(k[0] - v))[1] if known else initial
         point = solve_speed(robot_name, step_duration, v, start, solver, problem_options, restarts)
         out.append(point)
         if point.feasible:
-            start = point.gait.parameters
+            known.append((float(v), point.gait.parameters))
     return out
 
 
@@ -381,11 +383,8 @@ def build_library(robot, step_duration: float | None = None, speeds=None, count:
     # its first grid speed (the bracketing's solves included)
     below, above = speeds[speeds <= free.speed][::-1], speeds[speeds > free.speed]
 
-    def nearest_start(v):
-        return min(solved, key=lambda p: abs(p.speed - v)).gait.parameters
-
-    tasks = [(robot.name, Ts, chain, nearest_start(chain[0]), solver, problem_options)
-             for chain in (below, above) if len(chain)]
+    warm = [(p.speed, p.gait.parameters) for p in solved]
+    tasks = [(robot.name, Ts, chain, None, solver, problem_options, 2, warm) for chain in (below, above) if len(chain)]
     points = [p for chain in runner.map(continuation_chain, tasks) for p in chain]
     for p in sorted(points, key=lambda p: p.speed):
         say(f"  v = {p.speed:.4f} m/s: " + (f"J_r = {p.cost:.5g} ({p.seconds:.1f} s)" if p.feasible else
@@ -465,7 +464,7 @@ def main(argv=None) -> None:
     cost_against_speed_figure(library, out / "cost_vs_speed.png")
     lines = [f"# Gait library: {args.robot}, Ts = {library.step_duration} s", "",
              f"Built in {seconds:.0f} s ({type(runner).__name__}). `python -m reference.optimal.library "
-             f"--robot {args.robot}` regenerates it.", "",
+             f"--robot {args.robot} --out {out}` regenerates it.", "",
              "| v [m/s] | feasible | J_r [N² m s] | d [m] | solve [s] | violated |", "|---|---|---|---|---|---|"]
     for p in library.points:
         lines.append(f"| {p.speed:.4f} | {p.feasible} | {p.cost:.5g} | "

@@ -86,7 +86,8 @@ def describe_violations(problem: HalfStepProblem, ev, tolerance: float):
         if name in ("torque", "joint_velocity", "joint_limits"):
             k, j = at.get("time"), at["joint"]
             bound_side = group.axis("bound").labels[at["bound"]]
-            when = f"at t = {t[k]:.4g} s" if k is not None else "at an extremum"
+            when = f"at t = {t[k]:.4g} s" if k is not None else \
+                f"at the {group.axis('extremum').labels[at['extremum']]}"
             if name == "torque":
                 value, bound = ev.tau[k, 0, j], robot.torque_limits[j]
                 detail = f"Gamma[{robot.joint_names[j]}] = {value:.4g} N m, bound +-{bound:.4g} N m {when}"

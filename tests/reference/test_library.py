@@ -85,3 +85,13 @@ def test_the_ray_runner_gives_the_serial_result_bit_for_bit(library):
         assert points[0][0].violations[0][0] == "error" and points[1][0].feasible
     finally:
         runner.shutdown()
+
+
+def test_reference_imports_and_builds_without_ray():
+    """Floor 1 never needs Ray: importing the library and the runners' module does not import it."""
+    import subprocess
+    import sys
+
+    code = ("import sys, reference.optimal.library, reference.optimal.parallel; "
+            "assert 'ray' not in sys.modules, 'ray was imported'")
+    subprocess.run([sys.executable, "-c", code], check=True)
