@@ -132,6 +132,10 @@ def solve_transition(start: OptimalGait, end: OptimalGait, solver: SolverSetting
     return TransitionPoint(a, b, transition, [], time.perf_counter() - t0)
 
 
+def _free_optimum(robot_name, step_duration, initial, solver, problem_options) -> OptimalGait:
+    return optimize_gait(robot_name, step_duration, solver=solver, initial=initial, **problem_options)
+
+
 class SerialRunner:
     """Runs tasks one after another in this process (the reference for any parallel runner)."""
 
@@ -363,7 +367,9 @@ def build_library(robot, step_duration: float | None = None, speeds=None, count:
         raise ValueError(f"count must be >= 8 (the grid of the issue), got {count}")
     say = print if verbose else (lambda *a, **k: None)
     t0 = time.perf_counter()
-    free = optimize_gait(robot, Ts, solver=solver, initial=initial, **problem_options)
+    initial = initial.parameters if isinstance(initial, OptimalGait) else initial
+    # every solve is a runner task, the free optimum too: the same threads, the same bits
+    free = runner.map(_free_optimum, [(robot.name, Ts, initial, solver, problem_options)])[0]
     say(f"{robot.name}: free optimum v = {free.speed:.4f} m/s, J_r = {free.cost:.5g} "
         f"({time.perf_counter() - t0:.1f} s)", flush=True)
     solved = [GridPoint(free.speed, free)]

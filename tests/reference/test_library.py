@@ -68,20 +68,35 @@ def test_a_short_grid_is_refused_by_name():
         build_library("spejbl", count=5, runner=SerialRunner(), verbose=False)
 
 
-def test_the_ray_runner_gives_the_serial_result_bit_for_bit(library):
-    """The same library from a local Ray of 2 CPUs: the same parameters, bit for bit."""
+def test_the_ray_runner_gives_the_serial_result_bit_for_bit(tmp_path):
+    """The same library from a local Ray of 2 CPUs and from a serial run: the same parameters, bit for
+    bit. (Both with one BLAS thread, as the Ray workers are given: a multi-threaded BLAS may sum in
+    another order. The serial run is a subprocess for that.)"""
+    import os
+    import subprocess
+    import sys
+
     pytest.importorskip("ray")
     from reference.optimal.parallel import RayRunner
 
+    serial_path = tmp_path / "serial.npz"
+    code = ("from reference.optimal import OptimalGait, SolverSettings; "
+            "from reference.optimal.library import build_library; "
+            f"build_library('spejbl', speeds={SPEEDS}, initial=OptimalGait.load({str(SHIPPED)!r}), "
+            f"solver=SolverSettings(verbose=False), verbose=False).save({str(serial_path)!r})")
+    subprocess.run([sys.executable, "-c", code], check=True, env={**os.environ, "OMP_NUM_THREADS": "1",
+                                                                     "OPENBLAS_NUM_THREADS": "1"})
+    serial = GaitLibrary.load(serial_path)
     runner = RayRunner(num_cpus=2, verbose=False)
     try:
         parallel = build_library("spejbl", speeds=SPEEDS, initial=OptimalGait.load(SHIPPED), solver=QUIET,
-                                 runner=runner, verbose=False)
-        for a, b in zip(parallel.gaits, library.gaits):
+                                 runner=runner, verbose=False, transitions=False)
+        assert len(parallel.gaits) == len(serial.gaits) == 2
+        for a, b in zip(parallel.gaits, serial.gaits):
             assert np.array_equal(a.parameters, b.parameters)
         # a task that fails is reported with its speed, and the others come back
         points = runner.map(continuation_chain, [("spejbl", 0.58, [-0.1], None, QUIET, {}),
-                                                 ("spejbl", 0.58, [0.27], library.gaits[1].parameters, QUIET, {})])
+                                                 ("spejbl", 0.58, [0.27], serial.gaits[1].parameters, QUIET, {})])
         assert points[0][0].violations[0][0] == "error" and points[1][0].feasible
     finally:
         runner.shutdown()
