@@ -30,7 +30,7 @@ from ..dynamics.tangents import inverse_dynamics_jacobians
 from ..kinematics import forward_kinematics
 from .geometry import configuration_rates
 from .problem import Evaluation, HalfStepProblem
-from .spline import SplineBasis, extreme_value_tangents
+from .spline import extreme_value_tangents
 
 COMPLEX_STEP = 1e-30
 """h of the complex step: far below any rounding of the real part, so the derivative is exact to rounding."""
@@ -79,7 +79,7 @@ def evaluate_with_gradients(problem: HalfStepProblem, P, evaluation: Evaluation 
 
     # Newton-Euler on the grid, then the chain rule through the (linear) spline samples
     times = ev.times
-    basis = SplineBasis(Ts, m, times)
+    basis = problem.spline_basis(times)
     samples = [np.tensordot(M, d_nodes, axes=(1, 0)) for M in (basis.position, basis.velocity, basis.acceleration)]
     tau, wrench, J = inverse_dynamics_jacobians(robot, ev.q[:, 0], ev.qd[:, 0], ev.qdd[:, 0])
     d_out = J @ np.concatenate(samples, axis=1)  # (N, n + 6, n_P)
@@ -116,7 +116,7 @@ def evaluate_with_gradients(problem: HalfStepProblem, P, evaluation: Evaluation 
     # the swing sole's corners through the half step
     L, W = robot.foot_length, robot.foot_width
     foot_times, in_air = problem._foot_times(times, False)
-    foot_basis = SplineBasis(Ts, m, foot_times)
+    foot_basis = problem.spline_basis(foot_times)
     frames = forward_kinematics(robot, foot_basis.position @ nodes)  # (Nf, N, 4, 4)
     foot = frames[:, -1] @ robot.swing_foot_frame
     corners = np.einsum("fab,cb->fca", foot[:, :3, :3], robot.sole_corners()) + foot[:, None, :3, 3]

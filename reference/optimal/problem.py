@@ -131,6 +131,7 @@ class HalfStepProblem:
         self.fixed_groups = ()  # constraint groups the parameters cannot move (a transition's double supports)
         self._q_guess = None
         self._layouts = {}  # constraint layouts by their sizes: every SQP evaluation has the same
+        self._bases = {}  # spline bases by their time grids (the solver's grids repeat every call)
         self.ik_fallback = False
         # stretched hip-to-ankle distance, for eq 28
         frames0 = forward_kinematics(robot, np.zeros(n))
@@ -189,6 +190,17 @@ class HalfStepProblem:
         fine = np.linspace(0.0, Ts, s.kinematic_factor * (len(times) - 1) + 1) if not check else times
         foot_times = np.unique(np.concatenate([fine, ends, Ts - ends]))  # includes both double supports
         return foot_times, (foot_times > 0) & (foot_times < Ts)
+
+    def spline_basis(self, times) -> SplineBasis:
+        """The spline's linear maps at ``times`` [s] (cached: the solver asks for the same grids)."""
+        times = np.asarray(times, dtype=float)
+        key = times.tobytes()
+        basis = self._bases.get(key)
+        if basis is None:
+            if len(self._bases) > 16:  # dense re-checks and one-off grids: keep the cache small
+                self._bases.clear()
+            basis = self._bases[key] = SplineBasis(self.settings.step_duration, self.settings.segments, times)
+        return basis
 
     def constraint_layout(self, times=None, check: bool = False) -> ConstraintLayout:
         """The layout of the constraints :meth:`evaluate` returns for ``times`` and ``check``."""
@@ -274,7 +286,7 @@ class HalfStepProblem:
         """Steps 4-6 from the spline nodes (m + 3, K, n) and the double supports."""
         robot, s, n = self.robot, self.settings, self.n
         q_T, qd0, imp = bd.q_T, bd.qd0, bd.impact
-        basis = SplineBasis(s.step_duration, s.segments, times)
+        basis = self.spline_basis(times)
         q, qd, qdd = basis.evaluate(nodes)  # (N, K, n)
         N = len(times)
         # Step 5: Newton-Euler on the grid
@@ -283,7 +295,7 @@ class HalfStepProblem:
         # the swing sole during single support
         Ts = s.step_duration
         foot_times, in_air = self._foot_times(times, check)
-        q_foot = SplineBasis(Ts, s.segments, foot_times).evaluate(nodes)[0]
+        q_foot = self.spline_basis(foot_times).evaluate(nodes)[0]
         foot = forward_kinematics(robot, q_foot)[..., -1, :, :] @ robot.swing_foot_frame
         corners = np.einsum("nkab,cb->nkca", foot[..., :3, :3], robot.sole_corners()) + foot[..., None, :3, 3]
         corners_air = corners[in_air]
