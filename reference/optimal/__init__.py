@@ -76,7 +76,9 @@ def optimize_gait(robot, step_duration: float | None = None, speed: float | None
         P_new, report_new = solve(problem, start, solver, margins_by_group=margins, iteration_offset=iterations)
         iterations += report_new.iterations
         _, violations_new = check_dense(problem, P_new, solver)
-        for name, _, _ in violations_new:  # violated between the grid's samples: a larger margin next time
+        # a converged run whose result the dense grid finds violated: violated between the grid's samples,
+        # so those groups get a larger margin next time (an unconverged run's violations are its own)
+        for name, _, _ in (violations_new if report_new.success else []):
             if name not in NO_MARGIN:
                 margins[name] = MARGIN_GROWTH * margins.get(name, solver.dynamic_margin if name in DYNAMIC
                                                             else solver.margin)
@@ -117,8 +119,8 @@ def _rank(report, violations):
 
 
 MARGIN_GROWTH = 3.0
-"""A constraint group that the dense re-check finds violated gets this many times its margin on the
-optimisation grid in the next restart."""
+"""A constraint group that the dense re-check finds violated after a converged run gets this many times
+its margin on the optimisation grid in the next restart."""
 
 DEFAULT_STEP_DURATION = {"spejbl": 0.58, "planar7": 0.58, "dany_walker": 0.58}
 """Ts [s] when none is given: section 6 of Tlalolini et al. for every robot. (For planar7, Al-Shuka et
