@@ -18,21 +18,12 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+from _timing import median_time  # noqa: E402
 
 from reference.optimal import DEFAULT_STEP_DURATION, SolverSettings, optimize_gait  # noqa: E402
 from reference.optimal.derivatives import evaluate_with_gradients  # noqa: E402
 from reference.optimal.problem import HalfStepProblem, ProblemSettings  # noqa: E402
 from reference.robots import ROBOT_NAMES, get_robot  # noqa: E402
-
-
-def _median_time(fn, repeats: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
 
 
 def main(argv=None) -> None:
@@ -48,8 +39,8 @@ def main(argv=None) -> None:
         P = problem.initial_guess()
         h = 1e-6 * problem.scales()
         batch = P + np.vstack([np.zeros(len(P)), np.diag(h), -np.diag(h)])
-        derivative = {"finite-difference": _median_time(lambda: problem.evaluate(batch), args.repeats),
-                      "exact": _median_time(lambda: evaluate_with_gradients(problem, P), args.repeats)}
+        derivative = {"finite-difference": median_time(lambda: problem.evaluate(batch), args.repeats),
+                      "exact": median_time(lambda: evaluate_with_gradients(problem, P), args.repeats)}
         for mode in ("exact", "finite-difference"):
             t0 = time.perf_counter()
             gait = optimize_gait(name, Ts, solver=SolverSettings(verbose=False, derivatives=mode))

@@ -146,24 +146,32 @@ class OptimalGait(ReferenceGait):
     @classmethod
     def load(cls, path) -> "OptimalGait":
         """Read a gait written by :meth:`save`; the robot description must be the one it was made for."""
-        with np.load(Path(path), allow_pickle=False) as data:
-            meta = json.loads(str(data["meta"]))
-            parameters = check_array(data["parameters"], "parameters")
-        if meta.get("version") != FILE_VERSION or meta.get("kind") != "optimal":
-            raise ValueError(f"{path}: not an optimal-gait file of version {FILE_VERSION} "
-                             f"(version {meta.get('version')!r}, kind {meta.get('kind')!r})")
-        robot = get_robot(meta["robot"])
-        if _jsonable(asdict(robot.parameters)) != meta["robot_parameters"]:
-            raise ValueError(f"{path}: the gait was made for another description of {robot.name}; "
-                             f"its parameters differ from reference.robots")
-        settings = ProblemSettings(**meta["problem_settings"])
-        saved = {**LEGACY_SOLVER_SETTINGS, **meta["solver_settings"]}
-        solver = SolverSettings(**{f.name: saved[f.name] for f in fields(SolverSettings) if f.name in saved})
+        meta, arrays, robot, settings, solver = read_file(path, "optimal", FILE_VERSION, "optimal-gait")
+        parameters = check_array(arrays["parameters"], "parameters")
         report = SolveReport(**meta["report"]) if meta.get("report") else None
         gait = cls(robot, settings, parameters, solver, report)
         if not np.isclose(gait.cost, meta["cost"], rtol=1e-9, atol=0.0):
             raise ValueError(f"{path}: J_r recomputed as {gait.cost!r}, saved {meta['cost']!r}")
         return gait
+
+
+def read_file(path, kind: str, version: int, what: str):
+    """Open a gait file written by this package: (its metadata, its arrays {name: array}, the robot, the
+    ProblemSettings, the SolverSettings); ValueError when it is not a ``kind`` file of ``version`` or was
+    made for another description of its robot."""
+    with np.load(Path(path), allow_pickle=False) as data:
+        meta = json.loads(str(data["meta"]))
+        arrays = {name: np.array(data[name]) for name in data.files if name != "meta"}
+    if meta.get("version") != version or meta.get("kind") != kind:
+        raise ValueError(f"{path}: not a{'n' if what[0] in 'aeiou' else ''} {what} file of version {version} "
+                         f"(version {meta.get('version')!r}, kind {meta.get('kind')!r})")
+    robot = get_robot(meta["robot"])
+    if _jsonable(asdict(robot.parameters)) != meta["robot_parameters"]:
+        raise ValueError(f"{path}: the {what} was made for another description of {robot.name}; "
+                         f"its parameters differ from reference.robots")
+    saved = {**LEGACY_SOLVER_SETTINGS, **meta["solver_settings"]}
+    solver = SolverSettings(**{f.name: saved[f.name] for f in fields(SolverSettings) if f.name in saved})
+    return meta, arrays, robot, ProblemSettings(**meta["problem_settings"]), solver
 
 
 LEGACY_SOLVER_SETTINGS = {"derivatives": "finite-difference", "first_step_box": None}

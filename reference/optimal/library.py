@@ -23,16 +23,15 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InfeasibleGaitError
-from ..robots import get_robot
 from ..validation import resolve_robot
 from . import DEFAULT_STEP_DURATION, optimize_gait
-from .gait import LEGACY_SOLVER_SETTINGS, OptimalGait, _jsonable
+from .gait import OptimalGait, _jsonable, read_file
 from .problem import ProblemSettings
 from .solver import SolveReport, SolverSettings
 
@@ -288,21 +287,9 @@ class GaitLibrary:
     def load(cls, path) -> "GaitLibrary":
         """Read a library written by :meth:`save`, rebuild every gait and re-check it (raises ValueError
         naming the speed where a gait is not cyclic, has another J_r than saved, or violates a constraint)."""
-        with np.load(Path(path), allow_pickle=False) as data:
-            meta = json.loads(str(data["meta"]))
-            parameters = np.array(data["parameters"])
-            transition_parameters = np.array(data["transition_parameters"]) if "transition_parameters" in data \
-                else np.zeros((0, 0))
-        if meta.get("version") != LIBRARY_VERSION or meta.get("kind") != "gait_library":
-            raise ValueError(f"{path}: not a gait-library file of version {LIBRARY_VERSION} "
-                             f"(version {meta.get('version')!r}, kind {meta.get('kind')!r})")
-        robot = get_robot(meta["robot"])
-        if _jsonable(asdict(robot.parameters)) != meta["robot_parameters"]:
-            raise ValueError(f"{path}: the library was made for another description of {robot.name}; "
-                             f"its parameters differ from reference.robots")
-        base = ProblemSettings(**meta["problem_settings"])
-        saved = {**LEGACY_SOLVER_SETTINGS, **meta["solver_settings"]}
-        solver = SolverSettings(**{f.name: saved[f.name] for f in fields(SolverSettings) if f.name in saved})
+        meta, arrays, robot, base, solver = read_file(path, "gait_library", LIBRARY_VERSION, "gait-library")
+        parameters = arrays["parameters"]
+        transition_parameters = arrays.get("transition_parameters", np.zeros((0, 0)))
         points, row = [], 0
         for entry in meta["points"]:
             if entry["feasible"]:
