@@ -62,17 +62,16 @@ def optimize_gait(robot, step_duration: float | None = None, speed: float | None
               f"{samples} samples", flush=True)
     report, violations, iterations = None, [], 0
     rng = np.random.default_rng(0)  # deterministic restarts
-    start = initial_P = P
+    start = P
     margins = {}
-    boxed_restart = solver.first_step_box is not None and solver.box_iterations > 0
+    if solver.first_step_box is not None and solver.box_iterations > 0:
+        # SLSQP has no trust region, and its first steps (identity Hessian) can leave the region where the
+        # constraints' linearisation holds (an unreachable double support follows): its first iterations
+        # stay in a box around the start
+        start, first = solve(problem, start, solver, step_box=solver.first_step_box,
+                             max_iterations=solver.box_iterations)
+        iterations += first.iterations
     for attempt in range(restarts + 1):
-        if attempt == 1 and boxed_restart:
-            # the first run failed. SLSQP has no trust region, and its first steps (identity Hessian) can
-            # leave the region where the constraints' linearisation holds (an unreachable double support
-            # follows): start again from the initial point, its first iterations in a box around it
-            start, first = solve(problem, initial_P, solver, step_box=solver.first_step_box,
-                                 max_iterations=solver.box_iterations, iteration_offset=iterations)
-            iterations += first.iterations
         P_new, report_new = solve(problem, start, solver, margins_by_group=margins, iteration_offset=iterations)
         iterations += report_new.iterations
         _, violations_new = check_dense(problem, P_new, solver)
@@ -90,10 +89,8 @@ def optimize_gait(robot, step_duration: float | None = None, speed: float | None
         stuck = np.allclose(P_new, start, rtol=0.0, atol=1e-9)
         start = P_new + (1e-3 * problem.scales() * rng.normal(size=problem.n_params) if stuck else 0.0)
         if attempt < restarts and solver.verbose:
-            where = (f"from the initial point, its first {solver.box_iterations} iterations within "
-                     f"+-{solver.first_step_box} scales" if attempt == 0 and boxed_restart else "from there")
             print(f"  restart {attempt + 1}/{restarts}: solver '{report_new.message}', "
-                  f"{len(violations_new)} violated constraint group(s) on the dense grid; {where}", flush=True)
+                  f"{len(violations_new)} violated constraint group(s) on the dense grid", flush=True)
     report.iterations = iterations
     if violations:
         raise InfeasibleGaitError(

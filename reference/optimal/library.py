@@ -437,6 +437,9 @@ def main(argv=None) -> None:
     parser.add_argument("--workers", type=int, default=None,
                         help="CPUs of the local Ray (default: all); 1 runs serially without Ray")
     parser.add_argument("--out", type=Path, default=None, help="directory (default runs/library_<robot>)")
+    parser.add_argument("--initial", type=Path, default=None,
+                        help="an optimal-gait file (OptimalGait.save) to start the free optimum from (default: "
+                             "the problem's guess; the problem has several local optima)")
     args = parser.parse_args(argv)
     if args.speeds < 8:
         parser.error(f"--speeds must be >= 8, got {args.speeds}")
@@ -451,13 +454,17 @@ def main(argv=None) -> None:
 
         runner = RayRunner(address=args.address, num_cpus=args.workers)
     t0 = time.perf_counter()
-    library = build_library(args.robot, args.step_duration, count=args.speeds, runner=runner)
+    initial = OptimalGait.load(args.initial) if args.initial is not None else None
+    if initial is not None and initial.robot.name != args.robot:
+        parser.error(f"--initial is a gait of {initial.robot.name}, not of {args.robot}")
+    library = build_library(args.robot, args.step_duration, count=args.speeds, runner=runner, initial=initial)
     seconds = time.perf_counter() - t0
     library.save(out / "library.npz")
     cost_against_speed_figure(library, out / "cost_vs_speed.png")
     lines = [f"# Gait library: {args.robot}, Ts = {library.step_duration} s", "",
              f"Built in {seconds:.0f} s ({type(runner).__name__}). `python -m reference.optimal.library "
-             f"--robot {args.robot} --out {out}` regenerates it.", "",
+             f"--robot {args.robot}" + (f" --initial {args.initial}" if args.initial else "")
+             + f" --out {out}` regenerates it.", "",
              "| v [m/s] | feasible | J_r [N² m s] | d [m] | solve [s] | violated |", "|---|---|---|---|---|---|"]
     for p in library.points:
         lines.append(f"| {p.speed:.4f} | {p.feasible} | {p.cost:.5g} | "

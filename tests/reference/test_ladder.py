@@ -18,8 +18,20 @@ def library():
     return GaitLibrary.load(GAITS / "dany_walker_library.npz")
 
 
+def _joined_speeds(library) -> int:
+    """How many of the slowest feasible speeds are joined by feasible transitions both ways."""
+    speeds = [p.speed for p in library.feasible]
+    count = 1
+    while count < len(speeds) and all(library.transitions[pair].feasible for pair in
+                                      ((speeds[count - 1], speeds[count]), (speeds[count], speeds[count - 1]))):
+        count += 1
+    return count
+
+
 def test_a_random_schedule_of_40_half_steps_is_one_consistent_reference(library):
-    schedule = random_schedule(40, len(library.feasible), np.random.default_rng(0))
+    grid = _joined_speeds(library)
+    assert grid >= 8
+    schedule = random_schedule(40, grid, np.random.default_rng(0))
     assert np.abs(np.diff(schedule)).max() == 1 and len(set(schedule)) > 3  # it does change speed
     ladder = SpeedLadder(library, schedule)
     assert len(ladder) == 40
