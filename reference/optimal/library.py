@@ -374,11 +374,15 @@ def build_library(robot, step_duration: float | None = None, speeds=None, count:
         raise ValueError(f"speeds must be positive finite numbers of m/s, got {speeds!r}")
     # two continuation chains outward from the free optimum, each started from the solved speed nearest
     # its first grid speed (the bracketing's solves included)
+    # a grid speed already solved (the bracketed extremes) is kept as it is, not solved again
+    known = {p.speed: p for p in solved if p.feasible and p.gait.settings.speed is not None}
+    reused = [known[v] for v in speeds if v in known]
+    speeds = np.array([v for v in speeds if v not in known])
     below, above = speeds[speeds <= free.speed][::-1], speeds[speeds > free.speed]
 
     warm = [(p.speed, p.gait.parameters) for p in solved]
     tasks = [(robot.name, Ts, chain, None, solver, problem_options, 2, warm) for chain in (below, above) if len(chain)]
-    points = [p for chain in runner.map(continuation_chain, tasks) for p in chain]
+    points = reused + [p for chain in runner.map(continuation_chain, tasks) for p in chain]
     for p in sorted(points, key=lambda p: p.speed):
         say(f"  v = {p.speed:.4f} m/s: " + (f"J_r = {p.cost:.5g} ({p.seconds:.1f} s)" if p.feasible else
                                             "infeasible: " + ", ".join(v[0] for v in p.violations)), flush=True)
