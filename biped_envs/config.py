@@ -223,9 +223,8 @@ class RandomizationConfig(_Validated):
 
     @property
     def enabled(self) -> bool:
-        return any(v not in (None, 0, 0.0) for v in (self.mass_scale, self.com_offset, self.friction_scale,
-                                                      self.motor_strength, self.pd_gain_scale,
-                                                      self.action_latency, self.observation_noise))
+        """Some randomisation is on: a field off its default (every default is off)."""
+        return any(getattr(self, f.name) != f.default for f in fields(self))
 
 
 @dataclass(frozen=True)

@@ -152,14 +152,20 @@ def evaluate_with_gradients(problem: HalfStepProblem, P, evaluation: Evaluation 
     return Gradients(ev, cost_gradient, jac.T)
 
 
+def _interior_tangents(n, m, n_P):
+    """(m + 3, n, n_P) node tangents with the interior configurations q_int (P's first (m - 1) n entries)
+    moving themselves, and every other node zero."""
+    d_nodes = np.zeros((m + 3, n, n_P))
+    for k in range(m - 1):
+        d_nodes[1 + k][:, k * n:(k + 1) * n] = np.eye(n)
+    return d_nodes
+
+
 def _fixed_double_supports(problem, P, ev):
     """A transition's nodes: only q_int moves (its double supports are its two gaits')."""
     n, m, n_P = problem.n, problem.settings.segments, problem.n_params
     nodes = np.concatenate([ev.q0, P.reshape(m - 1, n), ev.q_T, ev.qd0, ev.qd_T], axis=0)
-    d_nodes = np.zeros((m + 3, n, n_P))
-    for k in range(m - 1):
-        d_nodes[1 + k][:, k * n:(k + 1) * n] = np.eye(n)
-    return nodes, d_nodes, {}, np.zeros(n_P)
+    return nodes, _interior_tangents(n, m, n_P), {}, np.zeros(n_P)
 
 
 def _double_support_tangents(problem, P, ev):
@@ -193,10 +199,8 @@ def _double_support_tangents(problem, P, ev):
 
     # the spline nodes [q0, q_int..., q_Ts, qd0, qd_Ts] and their tangents
     nodes = np.concatenate([q0[None], q_int[0], ev.q_T, ev.qd0, qd_T], axis=0)
-    d_nodes = np.zeros((m + 3, n, n_P))
+    d_nodes = _interior_tangents(n, m, n_P)
     d_nodes[0] = d_q0
-    for k in range(m - 1):
-        d_nodes[1 + k][:, k * n:(k + 1) * n] = np.eye(n)
     d_nodes[m] = problem.E @ d_q0
     d_nodes[m + 1] = tangent(lambda b: b.qd0).T
     d_nodes[m + 2] = d_qd_T

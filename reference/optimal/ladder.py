@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..dynamics import impact
+from .transition import impact_gap
 
 
 class SpeedLadder:
@@ -77,15 +77,7 @@ class SpeedLadder:
     def boundary_residual(self) -> float:
         """max over consecutive half steps of |the impact and leg exchange at the end of half step k - the
         start of half step k + 1| [rad, rad/s] (eqs 15-19, 23-24)."""
-        robot, Ts = self.library.robot, self.step_duration
-        mu = self.pieces[0].problem.mu
-        worst = 0.0
-        for before, after in zip(self.pieces[:-1], self.pieces[1:]):
-            q_end, qd_end, _ = before.half_step(np.array([Ts]))
-            q0, qd0, _ = after.half_step(np.array([0.0]))
-            landed = impact(robot, q_end[0], qd_end[0], friction_coefficient=mu)
-            worst = max(worst, float(np.abs(landed.q_plus - q0[0]).max()), float(np.abs(landed.qd_plus - qd0[0]).max()))
-        return worst
+        return max((impact_gap(a, b) for a, b in zip(self.pieces[:-1], self.pieces[1:])), default=0.0)
 
 
 def random_schedule(count: int, grid_size: int, rng, hold=(2, 6), start: int | None = None) -> np.ndarray:

@@ -34,6 +34,7 @@ from . import DEFAULT_STEP_DURATION, optimize_gait
 from .gait import OptimalGait, _jsonable, read_file
 from .problem import ProblemSettings
 from .solver import SolveReport, SolverSettings
+from .transition import Transition, impact_gap, optimize_transition
 
 LIBRARY_VERSION = 1
 """Version of the file :meth:`GaitLibrary.save` writes."""
@@ -67,21 +68,26 @@ class GridPoint:
         return self.gait.cost if self.gait is not None else float("nan")
 
 
-def solve_speed(robot_name: str, step_duration: float, speed: float, initial, solver: SolverSettings,
-                problem_options: dict, restarts: int = 2) -> GridPoint:
-    """One grid solve, as a task: never raises for an infeasible speed (its violations are kept), and a
-    solve that fails otherwise is reported with the error's message."""
+def _reported(solve):
+    """(the result or None, its violations, seconds) of ``solve()``, as a task: an infeasible solve keeps
+    its violated constraints, one that raises anything else ("error", 0, its message) — reported, never
+    lost, and the other tasks go on."""
     t0 = time.perf_counter()
     try:
-        gait = optimize_gait(robot_name, step_duration, speed=float(speed), initial=initial, solver=solver,
-                             restarts=restarts, **problem_options)
+        result = solve()
     except InfeasibleGaitError as err:
-        return GridPoint(float(speed), None, [(n, float(w), d) for n, w, d in err.violations],
-                         time.perf_counter() - t0)
-    except Exception as err:  # reported with its speed, never lost: the other solves go on
-        return GridPoint(float(speed), None, [("error", 0.0, f"{type(err).__name__}: {err}")],
-                         time.perf_counter() - t0)
-    return GridPoint(float(speed), gait, [], time.perf_counter() - t0)
+        return None, [(n, float(w), d) for n, w, d in err.violations], time.perf_counter() - t0
+    except Exception as err:
+        return None, [("error", 0.0, f"{type(err).__name__}: {err}")], time.perf_counter() - t0
+    return result, [], time.perf_counter() - t0
+
+
+def solve_speed(robot_name: str, step_duration: float, speed: float, initial, solver: SolverSettings,
+                problem_options: dict, restarts: int = 2) -> GridPoint:
+    """One grid solve, as a task (see :func:`_reported`)."""
+    return GridPoint(float(speed), *_reported(lambda: optimize_gait(
+        robot_name, step_duration, speed=float(speed), initial=initial, solver=solver, restarts=restarts,
+        **problem_options)))
 
 
 def continuation_chain(robot_name: str, step_duration: float, speeds, initial, solver: SolverSettings,
@@ -117,18 +123,9 @@ class TransitionPoint:
 
 
 def solve_transition(start: OptimalGait, end: OptimalGait, solver: SolverSettings) -> TransitionPoint:
-    """One transition solve, as a task (an infeasible one keeps its violations, an error its message)."""
-    from .transition import optimize_transition
-
-    t0 = time.perf_counter()
-    a, b = float(start.settings.speed), float(end.settings.speed)
-    try:
-        transition = optimize_transition(start, end, solver)
-    except InfeasibleGaitError as err:
-        return TransitionPoint(a, b, None, [(n, float(w), d) for n, w, d in err.violations], time.perf_counter() - t0)
-    except Exception as err:  # reported, never lost
-        return TransitionPoint(a, b, None, [("error", 0.0, f"{type(err).__name__}: {err}")], time.perf_counter() - t0)
-    return TransitionPoint(a, b, transition, [], time.perf_counter() - t0)
+    """One transition solve, as a task (see :func:`_reported`)."""
+    return TransitionPoint(float(start.settings.speed), float(end.settings.speed),
+                           *_reported(lambda: optimize_transition(start, end, solver)))
 
 
 def _free_optimum(robot_name, step_duration, initial, solver, problem_options) -> OptimalGait:
@@ -227,32 +224,22 @@ class GaitLibrary:
     def cyclic_residual(self, gait: OptimalGait) -> float:
         """max |end state through the impact and the leg exchange - initial state| [rad, rad/s]: the
         spline's own end (q, qd at Ts-) mapped by eqs 23-24, against q0, qd0."""
-        from ..dynamics import impact
-
-        q_end, qd_end, _ = gait.half_step(np.array([gait.settings.step_duration]))
-        after = impact(self.robot, q_end[0], qd_end[0], friction_coefficient=gait.problem.mu)
-        return float(max(np.abs(after.q_plus - gait.q0).max(), np.abs(after.qd_plus - gait.qd0).max()))
+        return impact_gap(gait, gait)
 
     def check(self) -> list:
-        """Every gait's failures of the library's promises: cyclic to :data:`CYCLIC_TOLERANCE` and every
-        constraint within the solver's check tolerance on the dense grid. Returns [(speed, what)]."""
+        """Every gait's and transition's failures of the library's promises: cyclic (a transition: joining
+        its gaits) to :data:`CYCLIC_TOLERANCE`, and every constraint within the solver's check tolerance
+        on the dense grid. Returns [(speed or (from, to) speeds, what)]."""
+        entries = [(p.speed, "", p.gait, self.cyclic_residual(p.gait)) for p in self.feasible]
+        entries += [(key, "transition ", t.transition, t.transition.landing_residual())
+                    for key, t in self.transitions.items() if t.feasible]
         out = []
-        for p in self.feasible:
-            residual = self.cyclic_residual(p.gait)
+        for key, what, piece, residual in entries:
             if residual > CYCLIC_TOLERANCE:
-                out.append((p.speed, f"not cyclic: residual {residual:.3g}"))
-            bad = {k: m for k, m in p.gait.constraint_margins.items() if m < -self.solver.check_tolerance}
+                out.append((key, f"{what}does not join its cycle: residual {residual:.3g}"))
+            bad = {k: m for k, m in piece.constraint_margins.items() if m < -self.solver.check_tolerance}
             if bad:
-                out.append((p.speed, f"violates {bad} on the dense grid"))
-        for key, t in self.transitions.items():
-            if not t.feasible:
-                continue
-            residual = t.transition.landing_residual()
-            if residual > CYCLIC_TOLERANCE:
-                out.append((key, f"transition does not join its gaits: residual {residual:.3g}"))
-            bad = {k: m for k, m in t.transition.constraint_margins.items() if m < -self.solver.check_tolerance}
-            if bad:
-                out.append((key, f"transition violates {bad} on the dense grid"))
+                out.append((key, f"{what}violates {bad} on the dense grid"))
         return out
 
     def __repr__(self) -> str:
@@ -303,8 +290,6 @@ class GaitLibrary:
             else:
                 points.append(GridPoint(entry["speed"], None, [tuple(v) for v in entry["violations"]],
                                         entry["seconds"]))
-        from .transition import Transition
-
         gaits = {p.speed: p.gait for p in points if p.feasible}
         transitions, row = [], 0
         for entry in meta.get("transitions", []):
@@ -372,14 +357,13 @@ def build_library(robot, step_duration: float | None = None, speeds=None, count:
     speeds = np.sort(np.asarray(speeds, dtype=float))
     if speeds.ndim != 1 or len(speeds) == 0 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
         raise ValueError(f"speeds must be positive finite numbers of m/s, got {speeds!r}")
-    # two continuation chains outward from the free optimum, each started from the solved speed nearest
-    # its first grid speed (the bracketing's solves included)
     # a grid speed already solved (the bracketed extremes) is kept as it is, not solved again
     known = {p.speed: p for p in solved if p.feasible and p.gait.settings.speed is not None}
     reused = [known[v] for v in speeds if v in known]
     speeds = np.array([v for v in speeds if v not in known])
+    # two continuation chains outward from the free optimum, each speed started from the nearest speed
+    # solved so far (the bracketing's solves included)
     below, above = speeds[speeds <= free.speed][::-1], speeds[speeds > free.speed]
-
     warm = [(p.speed, p.gait.parameters) for p in solved]
     tasks = [(robot.name, Ts, chain, None, solver, problem_options, 2, warm) for chain in (below, above) if len(chain)]
     points = reused + [p for chain in runner.map(continuation_chain, tasks) for p in chain]

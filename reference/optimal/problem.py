@@ -90,6 +90,18 @@ class Evaluation:
     """The single-support ones among them, 0 < t < Ts (the axis "air_time")."""
 
 
+def half_step_length(F_T, F_0):
+    """d [m] (...,): half the stride between the swing-foot tip frames (..., 4, 4) at landing (F_T) and at
+    take-off (F_0), i.e. the forward displacement of a footprint over a cycle, halved. F_T maps the right
+    footprint to the left one at landing; the next right footprint is F_T inv(T(E q_T)) = F_T inv(F_0).
+    (With a swing-foot yaw the two half steps advance the toes by different amounts, their mean is d,
+    and the stride is slightly oblique to z0: the walking direction is the stride's.) Real or complex:
+    sqrt, not hypot."""
+    stride = F_T @ np.linalg.inv(F_0)
+    y, z = stride[..., 1, 3], stride[..., 2, 3]
+    return 0.5 * np.sqrt(y * y + z * z) * np.sign(z.real)
+
+
 @dataclass
 class Boundary:
     """What the double supports fix (:meth:`HalfStepProblem.boundary`), K parameter vectors."""
@@ -377,21 +389,15 @@ class HalfStepProblem:
         twist = (swing_foot_jacobian(robot, q_T)[:, :, 6:] @ qd_T[..., None])[..., 0]
         lever = np.einsum("kab,cb->kca", F_T[:, :3, :3], robot.sole_corners())
         corner_speed = twist[:, None, :3] + np.cross(twist[:, None, 3:], lever)
-        # half-step length d: half the stride, the forward displacement of a footprint over a cycle.
-        # F_T: right -> left footprint at landing; the next right footprint is F_T inv(T(E q_T)) = F_T inv(F_0)
-        # (with a swing-foot yaw the two half steps advance the toes by different amounts; their mean is d;
-        # the yaw also makes the stride slightly oblique to z0: the walking direction is the stride's)
-        stride = F_T @ np.linalg.inv(F_0)
-        y, z = stride[:, 1, 3], stride[:, 2, 3]
-        d = 0.5 * np.sqrt(y * y + z * z) * np.sign(z.real)  # sqrt, not hypot: complex-safe
+        d = half_step_length(F_T, F_0)
         # eq 28 at q0 (and so at q_Ts by symmetry): both legs
         reach = s.leg_extension * self.leg_reach
         gaps = [frames_0[:, h, :3, 3] - frames_0[:, a, :3, 3] for h, a in zip(self.hip_links, self.ankle_links)]
         dist = np.stack([np.sqrt((g * g).sum(axis=-1)) for g in gaps], axis=-1)
         Ix = impulse[:, 0]
         I_t2 = impulse[:, 2] ** 2 + (0.0 if robot.planar else impulse[:, 1] ** 2)
-        momentum = robot.total_mass * max(self.leg_reach / s.step_duration, 1e-9)
         rate = self.leg_reach / s.step_duration
+        momentum = robot.total_mass * max(rate, 1e-9)
         groups = {"hip_foot_distance": (reach - dist) / self.leg_reach,
                   "landing": -corner_speed[..., 0] / rate,
                   "impact_friction": ((self.mu * Ix) ** 2 - I_t2) / momentum ** 2,

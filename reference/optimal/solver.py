@@ -50,12 +50,12 @@ class SolverSettings:
     derivatives: str = "exact"
     """"exact" (:mod:`reference.optimal.derivatives`; central differences only where the double-support
     inverse kinematics did not close, counted in ``SolveReport.fallbacks``) or "finite-difference"."""
+    verbose: bool = True
+    """Print one line per SQP iteration."""
 
     def __post_init__(self):
         if self.derivatives not in DERIVATIVES:
             raise ValueError(f"derivatives must be one of {DERIVATIVES}, got {self.derivatives!r}")
-    verbose: bool = True
-    """Print one line per SQP iteration."""
 
 
 DERIVATIVES = ("exact", "finite-difference")

@@ -14,9 +14,14 @@ The step length of a transition is half the distance between A's rear and B's la
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
-from .problem import Boundary, HalfStepProblem
+from ..dynamics import impact
+from ..errors import InfeasibleGaitError
+from ..kinematics import forward_kinematics
+from .problem import Boundary, HalfStepProblem, half_step_length
 from .solver import SolverSettings, check_dense, format_violations, solve
 from .spline import SplineBasis
 
@@ -46,8 +51,6 @@ class TransitionProblem(HalfStepProblem):
         if start.settings.step_duration != end.settings.step_duration:
             raise ValueError(f"a transition joins gaits of one Ts, got {start.settings.step_duration} and "
                              f"{end.settings.step_duration} s")
-        from dataclasses import replace
-
         segments = start.settings.segments + EXTRA_SEGMENTS if segments is None else int(segments)
         if segments < 2:
             raise ValueError(f"a transition needs segments >= 2 (one free configuration), got {segments}")
@@ -62,14 +65,10 @@ class TransitionProblem(HalfStepProblem):
         self._boundary = self._fixed_boundary()
 
     def _fixed_boundary(self) -> Boundary:
-        from ..kinematics import forward_kinematics
-
         robot = self.robot
         F_T = forward_kinematics(robot, self.q_T)[-1] @ robot.swing_foot_frame  # B's landing footprint
         F_0 = forward_kinematics(robot, self.q0)[-1] @ robot.swing_foot_frame  # A's rear footprint
-        stride = F_T @ np.linalg.inv(F_0)
-        d = 0.5 * np.hypot(stride[1, 3], stride[2, 3]) * np.sign(stride[2, 3])
-        return Boundary(self.q_T[None], self.qd0[None], np.array([d]), {}, None)
+        return Boundary(self.q_T[None], self.qd0[None], np.array([half_step_length(F_T, F_0)]), {}, None)
 
     # ------------------------------------------------------------------ parameters
     def split(self, P):
@@ -130,14 +129,6 @@ class Transition:
         return (Transition, (self.start, self.end, np.array(self.parameters), self.report))
 
     @property
-    def single_support_duration(self) -> float:
-        return self.settings.step_duration
-
-    @property
-    def double_support_duration(self) -> float:
-        return 0.0
-
-    @property
     def step_length(self) -> float:
         return self._step_length
 
@@ -147,20 +138,26 @@ class Transition:
         return basis.evaluate(self._nodes)
 
     def landing_residual(self) -> float:
-        """max |B's impact and leg exchange applied to the transition's end - B's initial state| and
-        |the transition's start - A's initial state| [rad, rad/s] (eqs 23-24)."""
-        from ..dynamics import impact
-
-        Ts = self.settings.step_duration
-        (q0, qd0, _), (qT, qdT, _) = (x[0] for x in self.half_step(np.array([0.0]))), \
-            (x[0] for x in self.half_step(np.array([Ts])))
-        after = impact(self.robot, qT, qdT, friction_coefficient=self.problem.mu)
-        return float(max(np.abs(q0 - self.start.q0).max(), np.abs(qd0 - self.start.qd0).max(),
-                         np.abs(after.q_plus - self.end.q0).max(), np.abs(after.qd_plus - self.end.qd0).max()))
+        """max |the transition's start - A's initial state| and |B's impact and leg exchange applied to the
+        transition's end - B's initial state| [rad, rad/s] (eqs 23-24)."""
+        q0, qd0, _ = self.half_step(np.array([0.0]))
+        start = max(np.abs(q0[0] - self.start.q0).max(), np.abs(qd0[0] - self.start.qd0).max())
+        return float(max(start, impact_gap(self, self.end)))
 
     def __repr__(self) -> str:
         return (f"Transition({self.robot.name}, v {self.start.speed:.4f} -> {self.end.speed:.4f} m/s, "
                 f"d = {self.step_length:.4f} m, J_r = {self.cost:.5g})")
+
+
+def impact_gap(before, after) -> float:
+    """max |the impact and leg exchange (eqs 15-19, 23-24) at the end of half step ``before`` - the start
+    of half step ``after``| [rad, rad/s]; each an OptimalGait or a Transition (``impact_gap(g, g)``: how
+    far from cyclic gait g is)."""
+    Ts = before.settings.step_duration
+    q_end, qd_end, _ = before.half_step(np.array([Ts]))
+    q0, qd0, _ = after.half_step(np.array([0.0]))
+    landed = impact(before.robot, q_end[0], qd_end[0], friction_coefficient=before.problem.mu)
+    return float(max(np.abs(landed.q_plus - q0[0]).max(), np.abs(landed.qd_plus - qd0[0]).max()))
 
 
 def optimize_transition(start, end, solver: SolverSettings | None = None, restarts: int = 2) -> Transition:
@@ -169,8 +166,6 @@ def optimize_transition(start, end, solver: SolverSettings | None = None, restar
     Raises:
         InfeasibleGaitError: none was found; the message names every violated constraint.
     """
-    from ..errors import InfeasibleGaitError
-
     solver = solver or SolverSettings(verbose=False)
     problem = TransitionProblem(start, end)
     P = problem.initial_guess()
