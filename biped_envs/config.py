@@ -2,7 +2,7 @@
 
 Groups: :class:`SimConfig`, :class:`ControlConfig`, :class:`ResetConfig`, :class:`TerminationConfig`,
 :class:`RewardConfig` (weights and kernel scales), :class:`RandomizationConfig`, :class:`PushConfig`,
-:class:`TerrainConfig` and :class:`RenderConfig`, under :class:`EnvConfig`.
+:class:`TerrainConfig`, :class:`CommandConfig` and :class:`RenderConfig`, under :class:`EnvConfig`.
 Every field is also a flat ``gym.make`` keyword (its name, or the one in its metadata):
 
 >>> from biped_envs.config import EnvConfig
@@ -27,7 +27,7 @@ from reference.robots import ROBOT_NAMES, get_robot
 from .observation import OBSERVATION_ENTRIES
 from .registry import ROBOT_ENVS
 
-PLANNER_NAMES = ("optimal", "lipm", "cubic")
+PLANNER_NAMES = ("optimal", "lipm", "cubic", "library")
 CONTROL_MODES = ("torque", "pd", "residual")
 RENDER_MODES = (None, "rgb_array", "human")
 MAX_IMAGE_SIDE = 4096
@@ -57,6 +57,9 @@ def _describe(spec) -> str:
         text = f"one of {spec['choices']}"
     elif kind == "range":
         text = f"a pair (low, high) of finite numbers in {_interval_text(spec)} with low <= high"
+    elif kind == "command":
+        text = ('"random", a speed [m/s] > 0 (a finite number), or a pair (low, high) of speeds with '
+                "0 < low <= high")
     elif kind == "noise":
         text = (f"a mapping of observation entries {spec['choices']} to standard deviations, finite numbers "
                 ">= 0 (in each entry's unit)")
@@ -94,6 +97,21 @@ def _check(keyword: str, value, spec):
         if low > high:
             raise bad
         return (low, high)
+    if kind == "command":
+        if isinstance(value, str):
+            if value != "random":
+                raise bad
+            return value
+        positive = _spec("float", 0.0, low_open=True)
+        if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)):
+            try:
+                return _check(keyword, value, positive)
+            except ValueError:
+                raise bad from None
+        try:
+            return _check(keyword, value, dict(positive, kind="range"))
+        except ValueError:
+            raise bad from None
     if kind == "noise":
         items = value.items() if isinstance(value, dict) else value
         try:
@@ -257,6 +275,30 @@ class TerrainConfig(_Validated):
 
 
 @dataclass(frozen=True)
+class CommandConfig(_Validated):
+    """Speed commands (:mod:`biped_envs.commands`), for an env that walks a gait library
+    (``planner="library"`` or a GaitLibrary); the other envs refuse them."""
+
+    command: object = field(default=None, metadata=_spec("command", optional=True))
+    """``"random"`` (None's meaning): a random schedule over the library's speeds that changes at
+    half-step boundaries; a speed [m/s]: constant; (low, high) [m/s]: one speed drawn per episode."""
+    command_hold: tuple = field(default=(2.0, 6.0), metadata=_spec("range", 1.0))
+    """(low, high) [half steps], whole numbers: how long a random command holds once the reference
+    walks at it."""
+    command_speeds: tuple | None = field(default=None, metadata=_spec("range", 0.0, optional=True))
+    """(low, high) [m/s]: only the library's speeds in it are commanded; None: the robot's registered
+    range (:data:`biped_envs.registry.ROBOT_ENVS`, with its reason: planar7's and Dany Walker's leave
+    out the fast gaits whose experts fall from noisy starts), or every speed where none is registered."""
+    command_half_steps: int = field(default=64, metadata=_spec("int", 1, 100000))
+    """[half steps] the length of the schedule drawn per episode; its last command holds beyond it."""
+
+    def __post_init__(self):
+        super().__post_init__()
+        if any(float(v) != int(v) for v in self.command_hold):
+            raise ValueError(f"command_hold must be whole numbers of half steps, got {self.command_hold!r}")
+
+
+@dataclass(frozen=True)
 class RewardWeights(_Validated):
     """Weights of the named reward terms (each a ``gym.make`` keyword of the same name), >= 0."""
 
@@ -316,7 +358,7 @@ class RenderConfig(_Validated):
 
 GROUPS = {"sim": SimConfig, "control": ControlConfig, "reset": ResetConfig, "termination": TerminationConfig,
           "randomization": RandomizationConfig, "push": PushConfig, "terrain": TerrainConfig,
-          "render": RenderConfig}
+          "command": CommandConfig, "render": RenderConfig}
 """The flat groups of :class:`EnvConfig` (the reward's two are ``reward.weights``, ``reward.scales``)."""
 
 
@@ -327,7 +369,9 @@ class EnvConfig:
     robot: str = "spejbl"
     """Robot name (:data:`reference.robots.ROBOT_NAMES`)."""
     planner: object = "optimal"
-    """``"optimal"``, ``"lipm"``, ``"cubic"`` or a :class:`~reference.gait.ReferenceGait` for the robot."""
+    """``"optimal"``, ``"lipm"``, ``"cubic"``, a :class:`~reference.gait.ReferenceGait` for the robot, or
+    ``"library"`` / a :class:`~reference.optimal.library.GaitLibrary`: speed commands through the
+    robot's gait library (the shipped one for ``"library"``)."""
     step_duration: float | None = None
     """Optimal planner: Ts [s] to solve for at construction (None: the shipped gait)."""
     speed: float | None = None
@@ -340,6 +384,7 @@ class EnvConfig:
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
     push: PushConfig = field(default_factory=PushConfig)
     terrain: TerrainConfig = field(default_factory=TerrainConfig)
+    command: CommandConfig = field(default_factory=CommandConfig)
     render: RenderConfig = field(default_factory=RenderConfig)
 
     def __post_init__(self):
@@ -350,8 +395,18 @@ class EnvConfig:
                 raise ValueError(f"planner gait is for {self.planner.robot.name!r}, not {self.robot!r}")
             if self.step_duration is not None or self.speed is not None:
                 raise ValueError("step_duration and speed are planner parameters: give them with a planner name")
+        elif _is_library(self.planner):
+            if self.planner.robot.name != self.robot:
+                raise ValueError(f"planner library is for {self.planner.robot.name!r}, not {self.robot!r}")
         elif not isinstance(self.planner, str) or self.planner not in PLANNER_NAMES:
-            raise ValueError(f"planner must be one of {PLANNER_NAMES} or a ReferenceGait, got {self.planner!r}")
+            raise ValueError(f"planner must be one of {PLANNER_NAMES}, a ReferenceGait or a GaitLibrary, got "
+                             f"{self.planner!r}")
+        if self.walks_library and (self.step_duration is not None or self.speed is not None):
+            raise ValueError("step_duration and speed are the optimal planner's; a library env takes speed commands "
+                             f"(keyword command), got step_duration={self.step_duration!r}, speed={self.speed!r}")
+        if not self.walks_library and self.command != CommandConfig():
+            raise ValueError(f"command, command_hold, command_speeds and command_half_steps are for a gait library "
+                             f"(planner='library'); planner {self.planner!r} walks one speed")
         for name in ("step_duration", "speed"):
             value = _check(name, getattr(self, name), _spec("float", 0.0, low_open=True, optional=True))
             object.__setattr__(self, name, value)
@@ -365,6 +420,9 @@ class EnvConfig:
         if self.terrain.slope_roll and get_robot(self.robot).planar:
             raise ValueError(f"slope_roll must be 0 for the planar robot {self.robot!r} (its rig holds it in its "
                              f"sagittal plane), got {self.terrain.slope_roll!r}")
+        if self.walks_library and self.command.command_speeds is None:
+            registered = ROBOT_ENVS[self.robot].command_speeds
+            object.__setattr__(self, "command", replace(self.command, command_speeds=registered))
         if self.control.pd_frequency is None:
             object.__setattr__(self, "control", replace(self.control, pd_frequency=ROBOT_ENVS[self.robot].pd_frequency))
         c, dt = self.control, self.sim.timestep
@@ -372,6 +430,11 @@ class EnvConfig:
             raise ValueError(f"pd_frequency x pd_damping too high for sim_timestep {dt} s: 2 zeta w dt = "
                              f"{2 * c.pd_damping * c.pd_frequency * dt:.3g} must stay below 0.5 for a stable "
                              "explicit PD")
+
+    @property
+    def walks_library(self) -> bool:
+        """The env walks a gait library under speed commands."""
+        return self.planner == "library" if isinstance(self.planner, str) else _is_library(self.planner)
 
     @property
     def control_timestep(self) -> float:
@@ -428,3 +491,11 @@ class EnvConfig:
         for key, (path, name) in self.keywords().items():
             out[key] = getattr(self._group(path), name)
         return out
+
+
+def _is_library(planner) -> bool:
+    if isinstance(planner, (str, ReferenceGait)):
+        return False
+    from reference.optimal.library import GaitLibrary  # the optimal package only where a library is given
+
+    return isinstance(planner, GaitLibrary)

@@ -77,9 +77,11 @@ class GainSchedule:
     """The PD gain matrices [Kp | Kd] (n, 2n) over one cycle of a reference gait.
 
     Rows: one per control step of a half step, at its start, for the right stance, then the same for the
-    left stance (physical joint order). In a finite double support (the LIPM and cubic gaits) the gains
-    are blended with those rooted at the rear foot by its planned share of the load: gains that treat a
-    barely loaded front foot as the robot's root drive its light leg unstable.
+    left stance (physical joint order); one such block per distinct half step of the gait (``gait.pieces``:
+    a cyclic gait has one, a speed ladder one per gait and transition of its library). In a finite double
+    support (the LIPM and cubic gaits) the gains are blended with those rooted at the rear foot by its
+    planned share of the load: gains that treat a barely loaded front foot as the robot's root drive its
+    light leg unstable.
 
     Args:
         robot, gait: the robot and its reference gait.
@@ -123,18 +125,27 @@ class GainSchedule:
         return t
 
     def _build_free(self) -> np.ndarray:
-        robot, gait = self.robot, self.gait
+        free = np.concatenate([self._build_free_piece(piece) for piece in self.gait.pieces])
+        free.setflags(write=False)
+        return free
+
+    def _build_free_piece(self, gait) -> np.ndarray:
+        robot = self.robot
         count = self.rows_per_half_step
         q_stance, _, _ = gait.half_step(gait.half_period * np.arange(count) / count)
         E = np.asarray(robot.leg_exchange, dtype=float)
         D = mass_matrix(robot, q_stance)  # floating base at the stance foot (stance convention)
         # the joints' inertia with no foot held: the Schur complement of the base block
         M_free = D[:, 6:, 6:] - D[:, 6:, :6] @ np.linalg.solve(D[:, :6, :6], D[:, :6, 6:])
-        free = np.concatenate([self._table_of(M_free, None), self._table_of(E @ M_free @ E.T, None)])
-        free.setflags(write=False)
-        return free
+        return np.concatenate([self._table_of(M_free, None), self._table_of(E @ M_free @ E.T, None)])
 
     def _build(self, robot, gait, frequency, damping, stance_ankle_gain) -> np.ndarray:
+        table = np.concatenate([self._build_piece(robot, piece) for piece in gait.pieces])
+        table.setflags(write=False)
+        return table
+
+    def _build_piece(self, robot, gait) -> np.ndarray:
+        """The rows (2 K, n, 2n) of one half step ``gait`` (a piece of the schedule's gait)."""
         count = self.rows_per_half_step
         t_step = gait.half_period * np.arange(count) / count  # [s] into the half step
         q_stance, _, _ = gait.half_step(t_step)
@@ -160,16 +171,15 @@ class GainSchedule:
             w = rear[:, None, None]
             right = (1 - w) * right + w * table_of(M_rear, 1)
             left = (1 - w) * left + w * table_of(E @ M_rear @ E.T, 0)
-        table = np.concatenate([right, left])
-        table.setflags(write=False)
-        return table
+        return np.concatenate([right, left])
 
     def rows(self, times) -> np.ndarray:
         """Row of the table in force at each reference time [s]: the latest row of the same half step."""
         k, t_step = self.gait.split(times)
         count = self.rows_per_half_step
         row = np.minimum((t_step / self.gait.half_period * count).astype(np.int64), count - 1)
-        return np.where(k % 2 == 1, count + row, row)
+        row = np.where(k % 2 == 1, count + row, row)
+        return row if self.gait.periodic else row + 2 * count * self.gait.piece_of(k)
 
     def at(self, t) -> np.ndarray:
         """[Kp | Kd] (n, 2n) in force at reference time t [s]."""

@@ -1,9 +1,10 @@
 """Expert policies from the planners: the env action that makes the robot follow the reference.
 
 The expert is a pure function of the observation (it reads the gait phase from it, by name in the
-env's observation layout, so it runs in vectorised envs too) and of what it took from the env when it
-was made: the reference gait and the env's control law (:mod:`biped_envs.control`: its mode and PD
-gain schedule). Per control mode:
+env's observation layout, so it runs in vectorised envs too; in a speed-command env, whose half steps
+differ, it is the residual-control law with feedforward, whose action is 0 whatever the command) and of
+what it took from the env when it was made: the reference gait and the env's control law
+(:mod:`biped_envs.control`: its mode and PD gain schedule). Per control mode:
 
 * ``residual``: 0 when the env adds the planned torques (its PD on the reference plus the
   inverse-dynamics feed-forward is the expert's law, run at every physics step); otherwise the residual
@@ -55,6 +56,11 @@ class PlannerExpert:
         self.residual_scale = law.config.residual_scale
         self.env_feedforward = bool(law.config.feedforward)
         self.schedule = law.schedule
+        if not self.gait.periodic and not (self.control == "residual" and self.env_feedforward):
+            # the observation's phase gives the time within a cycle, not which of the ladder's half steps
+            raise ValueError(f"the expert of a speed-command env (a gait library's) runs in residual control with "
+                             f"feedforward, where its action is 0 and the env's law follows the ladder; got "
+                             f"control={self.control!r}, feedforward={self.env_feedforward}")
         # Kp^-1 per gain row, for the modes that encode the planned torque in the PD's set point
         # (in the air the step's gains are the free-floating ones: solved for then)
         needs_inverse = self.control == "pd" or (self.control == "residual" and not self.env_feedforward)

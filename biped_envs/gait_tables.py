@@ -10,8 +10,9 @@ _TABLES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
 def gait_table(gait, key: tuple, build):
-    """``build()``'s result for (gait, key), computed on first use; dropped with the gait."""
-    tables = _TABLES.setdefault(gait, {})
+    """``build()``'s result for (gait, key), computed on first use; dropped with the gait (with what the
+    gait shares its half steps with: a ladder's library, ``gait.tables_owner``)."""
+    tables = _TABLES.setdefault(gait.tables_owner, {})
     if key not in tables:
         tables[key] = build()
     return tables[key]

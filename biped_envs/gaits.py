@@ -44,6 +44,25 @@ def reference_gait(robot_name: str, planner: str = "optimal") -> ReferenceGait:
     return OptimalGait.load(path)
 
 
+def library_path(robot_name: str) -> Path:
+    return GAIT_DIR / f"{robot_name}_library.npz"
+
+
+@lru_cache(maxsize=None)
+def reference_library(robot_name: str):
+    """The shipped gait library of robot ``robot_name`` (``python -m reference.optimal.library``), loaded
+    and re-checked once per process (1-3 s): the speed-command envs' (``planner="library"``)."""
+    if robot_name not in ROBOT_NAMES:
+        raise ValueError(f"robot must be one of {ROBOT_NAMES}, got {robot_name!r}")
+    from reference.optimal.library import GaitLibrary
+
+    path = library_path(robot_name)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path} is missing: run `python -m reference.optimal.library --robot {robot_name}` "
+                                f"and copy its library.npz there (see the README)")
+    return GaitLibrary.load(path)
+
+
 def write_gaits(directory: Path | None = None) -> list[Path]:
     """Solve and write the default gait of every robot (``python -m biped_envs.assets --gaits``)."""
     from reference.optimal import optimize_gait

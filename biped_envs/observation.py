@@ -72,11 +72,14 @@ class ObservationLayout:
 OBSERVATION_ENTRIES = ("joint_position", "joint_velocity", "torso_quaternion", "torso_angular_velocity", "hip_height",
                        "hip_velocity", "foot_forces", "phase", "reference_joint_position", "reference_joint_velocity")
 """The walking envs' observation entries, in order (:func:`walking_layout`)."""
+COMMAND_ENTRIES = ("command", "reference_speed")
+"""The entries a speed-command env (a gait library's) appends."""
 
 
-def walking_layout(robot) -> ObservationLayout:
-    """The walking envs' observation for ``robot`` (n joints: 4 n + 15 entries). Every bound is finite;
-    joint speeds are bounded at 10x their limits (the divergence threshold)."""
+def walking_layout(robot, commands: bool = False) -> ObservationLayout:
+    """The walking envs' observation for ``robot`` (n joints: 4 n + 15 entries, + 2 with ``commands``:
+    the commanded speed and the reference's own). Every bound is finite; joint speeds are bounded at 10x
+    their limits (the divergence threshold)."""
     n = robot.n_joints
     vmax = 10 * np.asarray(robot.velocity_limits, dtype=float)
 
@@ -98,7 +101,12 @@ def walking_layout(robot) -> ObservationLayout:
         entry("phase", 2, "1", "gait phase at the next control step (sin, cos)", box(2, 1.0)),
         entry("reference_joint_position", n, "rad", "reference q at the next control step", box(n, 2 * np.pi)),
         entry("reference_joint_velocity", n, "rad/s", "reference qd at the next control step", box(n, vmax)),
-    ])
-    if tuple(layout.slices) != OBSERVATION_ENTRIES:
+    ] + ([
+        entry("command", 1, "m/s", "commanded forward speed of the half step at the next control step",
+              box(1, 10.0, 0.0)),
+        entry("reference_speed", 1, "m/s", "the reference half step's own mean speed (d / Ts) at the next "
+              "control step", box(1, 10.0, 0.0)),
+    ] if commands else []))
+    if tuple(layout.slices) != OBSERVATION_ENTRIES + (COMMAND_ENTRIES if commands else ()):
         raise RuntimeError(f"walking_layout's entries {tuple(layout.slices)} differ from OBSERVATION_ENTRIES")
     return layout

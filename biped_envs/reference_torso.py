@@ -28,9 +28,15 @@ class ReferenceTorso:
     def __init__(self, gait, timestep: float, up_in_torso):
         self.gait = gait
         up = tuple(float(v) for v in up_in_torso)
-        self.spacing, self.table = gait_table(gait, ("torso", float(timestep), up),
-                                              lambda: self._build(gait, timestep, up))
-        """(m, 4) rows at times i x spacing, i = 0..m-1, over one period."""
+        if gait.periodic:
+            self.spacing, self.table = gait_table(gait, ("torso", float(timestep), up),
+                                                  lambda: self._build(gait, timestep, up))
+            """(m, 4) rows at times i x spacing, i = 0..m-1, over one period."""
+        else:
+            self.spacing, self.local = gait_table(gait, ("torso on footprint", float(timestep), up),
+                                                  lambda: self._build_local(gait, timestep, up))
+            """(P, 2, m, 6): per piece and stance leg, rows (hip centre (3) [m], upright axis (3)) in the
+            stance footprint's frame at half-step times i x spacing, i = 0..m-1 (m - 1 = Ts / spacing)."""
 
     @staticmethod
     def _build(gait, timestep, up_in_torso):
@@ -45,13 +51,52 @@ class ReferenceTorso:
         table.setflags(write=False)
         return times[1] - times[0], table
 
+    @staticmethod
+    def _build_local(gait, timestep, up_in_torso):
+        """A gait whose cycles differ (a speed ladder): the reference on each piece's footprint, placed
+        at each time by that half step's footprint (:meth:`at`)."""
+        robot, Ts = gait.robot, gait.half_period
+        times = np.linspace(0.0, Ts, int(np.ceil(Ts / timestep)) + 1)
+        E, k = np.asarray(robot.leg_exchange, dtype=float), robot.torso_link
+        tables = []
+        for piece in gait.pieces:
+            q = piece.half_step(np.minimum(times, np.nextafter(Ts, 0)))[0]
+            legs = []
+            for q_physical in (q, q @ E.T):  # right stance, left stance
+                frames = forward_kinematics(robot, q_physical)
+                if q_physical is not q:  # the left foot's tip frame on its footprint: the root moves
+                    tip = frames[:, -1] @ robot.swing_foot_frame
+                    frames = np.linalg.inv(tip)[:, None] @ frames
+                hip = 0.5 * (frames[:, k, :3, 3] + frames[:, k + 1, :3, 3])
+                legs.append(np.concatenate([hip, frames[:, k, :3, :3] @ np.asarray(up_in_torso, dtype=float)], axis=1))
+            tables.append(legs)
+        table = np.array(tables)
+        table.setflags(write=False)
+        return times[1] - times[0], table
+
     def at(self, times) -> np.ndarray:
         """(k, 4) rows (hip height [m], upright axis (3,)) at reference times (k,) [s], linear between
         the table's rows."""
+        if not self.gait.periodic:
+            return self._placed(np.asarray(times, dtype=float))
         x = np.mod(times, self.gait.period) / self.spacing
         i = np.minimum(x.astype(np.int64), len(self.table) - 2)
         a = (x - i)[:, None]
         return (1.0 - a) * self.table[i] + a * self.table[i + 1]
+
+    def _placed(self, times) -> np.ndarray:
+        gait = self.gait
+        k, t_step = gait.split(times)
+        x = t_step / self.spacing
+        i = np.minimum(x.astype(np.int64), self.local.shape[2] - 2)
+        a = (x - i)[:, None]
+        p, leg = gait.piece_of(k), k % 2
+        local = (1.0 - a) * self.local[p, leg, i] + a * self.local[p, leg, i + 1]
+        unique, where = np.unique(k, return_inverse=True)
+        F = np.array([gait.footprint(j) for j in unique])[where]  # each half step's stance footprint
+        height = np.einsum("kj,kj->k", F[:, 2, :3], local[:, :3]) + F[:, 2, 3]
+        up = np.einsum("kij,kj->ki", F[:, :3, :3], local[:, 3:])
+        return np.concatenate([height[:, None], up], axis=1)
 
     def hip_height(self, t) -> float:
         """The reference hip centre's height at time t [s] [m]."""

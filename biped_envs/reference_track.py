@@ -32,8 +32,9 @@ class ReferenceTrack:
         self.extras = dict(extras or {})
         self.with_torques = bool(torques)
         if self.with_torques:
+            # one table per distinct half step (a cyclic gait has one)
             self._grid, self._torque_table = gait_table(gait, ("torques", self.timestep),
-                                                         lambda: _torque_table(gait, self.timestep))
+                                                         lambda: _torque_tables(gait, self.timestep))
         self.start(0.0)
 
     def start(self, t0: float) -> None:
@@ -59,7 +60,12 @@ class ReferenceTrack:
         x = t_step / gait.half_period * (len(self._grid) - 1)
         i = np.minimum(x.astype(np.int64), len(self._grid) - 2)
         a = (x - i)[:, None]
-        stance = (1.0 - a) * self._torque_table[i] + a * self._torque_table[i + 1]
+        table = self._torque_table[0] if gait.periodic else self._torque_table[gait.piece_of(k)]
+        if gait.periodic:
+            stance = (1.0 - a) * table[i] + a * table[i + 1]
+        else:
+            rows = np.arange(len(i))
+            stance = (1.0 - a) * table[rows, i] + a * table[rows, i + 1]
         return gait.to_physical(k % 2, stance)[0]
 
     def extra(self, name: str, tick: int, count: int = 1):
@@ -79,12 +85,14 @@ class ReferenceTrack:
             self._first = tick
 
 
-def _torque_table(gait, timestep):
-    """(grid (m,) [s], planned torques (m, n) [N m]) over a half step, about one sample per physics step."""
+def _torque_tables(gait, timestep):
+    """(grid (m,) [s], planned torques (P, m, n) [N m]) over a half step, about one sample per physics
+    step, for each of the gait's P distinct half steps (``gait.pieces``)."""
     count = max(int(np.ceil(gait.half_period / timestep)), 2)
     grid = gait.half_period * np.arange(count + 1) / count
     # the end point is the half step's last instant, before the impact
-    table = gait.half_step_dynamics(np.minimum(grid, np.nextafter(gait.half_period, 0)))[0]
+    ends = np.minimum(grid, np.nextafter(gait.half_period, 0))
+    table = np.stack([piece.half_step_dynamics(ends)[0] for piece in gait.pieces])
     for a in (grid, table):
         a.setflags(write=False)
     return grid, table

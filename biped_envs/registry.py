@@ -30,6 +30,9 @@ class RobotEnv:
     """Planners whose experts walk it (the expert report runs each)."""
     max_episode_steps: int = 1000
     """Registered time limit [control steps]."""
+    command_speeds: tuple | None = None
+    """(low, high) [m/s]: the library speeds a speed-command env commands (keyword ``command_speeds``;
+    None: all it can move between)."""
     why: str = ""
     """The reason for the robot's values (measured where it says so)."""
 
@@ -38,11 +41,17 @@ ROBOT_ENVS = {row.robot: row for row in (
     RobotEnv("spejbl", "biped_envs/SpejblWalk-v2", "SPEJBL", 40.0,
              why="the 3D robots need 40 rad/s to hold their yaw and roll (expert report, tests/biped_envs/"
                  "test_experts.py)"),
-    RobotEnv("planar7", "biped_envs/Planar7Walk-v2", "planar7", 20.0,
+    RobotEnv("planar7", "biped_envs/Planar7Walk-v2", "planar7", 20.0, command_speeds=(0.0, 0.75),
              why="torque limits of 150-200 N m for 70 kg saturate above about 25 rad/s (measured: expert "
-                 "report)"),
-    RobotEnv("dany_walker", "biped_envs/DanyWalkerWalk-v2", "Dany Walker", 40.0,
-             why="as SPEJBL: a 3D robot holding its yaw and roll"),
+                 "report); its library's gaits above 0.75 m/s are not commanded: from the registered noisy "
+                 "starts at random phases their experts fall in 2, 3, 4 and 10 of 10 seeds (0.816, 0.893, "
+                 "0.970, 1.047 m/s; none of 10 at 0.353-0.739), and the fastest (its CoP 0.7 mm from the "
+                 "toe) falls after 3.4 s even from a clean start"),
+    RobotEnv("dany_walker", "biped_envs/DanyWalkerWalk-v2", "Dany Walker", 40.0, command_speeds=(0.0, 0.25),
+             why="as SPEJBL: a 3D robot holding its yaw and roll; its library's 0.271 m/s gait and the "
+                 "transitions to it keep the CoP 0.3-0.4 mm from the sole's edge, and from the registered "
+                 "noisy starts the transition 0.271 -> 0.239 m/s falls in 3 of 10 seeds, so it is not "
+                 "commanded (0.018-0.239 m/s: 20 of 20 random schedules of 40 half steps walk)"),
 )}
 """Every robot with an env, in :data:`reference.robots.ROBOT_NAMES` order."""
 

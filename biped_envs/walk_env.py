@@ -12,10 +12,11 @@ from gymnasium.error import ResetNeeded
 from reference.kinematics import forward_kinematics
 from reference.robots import get_robot
 
+from .commands import CommandSource
 from .config import EnvConfig
 from .contact import support_polygon_points, zmp_margin
 from .control import ControlLaw
-from .gaits import reference_gait, solved_gait
+from .gaits import reference_gait, reference_library, solved_gait
 from .observation import walking_layout
 from .pushes import Push, PushSchedule
 from .randomization import Randomizer
@@ -77,13 +78,28 @@ class BipedWalkEnv(gym.Env):
     w >= 0 (4), ``torso_angular_velocity`` (world, 3) [rad/s], ``hip_height`` (1) [m], ``hip_velocity``
     (world, 3) [m/s], ``foot_forces`` right, left / (m g) (2), ``phase`` (sin, cos) of the gait phase at
     the next control step (2), ``reference_joint_position`` (n) [rad] and ``reference_joint_velocity``
-    (n) [rad/s] at the next control step. Every bound is finite (joint speeds: 10x their limits); a
-    value beyond them, or a non-finite one, ends the episode as diverged and is clipped into the space.
+    (n) [rad/s] at the next control step; a speed-command env (below) appends ``command`` (1) [m/s], the
+    commanded speed, and ``reference_speed`` (1) [m/s], the reference half step's own mean speed, both
+    at the next control step. Every bound is finite (joint speeds: 10x their limits); a value beyond
+    them, or a non-finite one, ends the episode as diverged and is clipped into the space.
 
     ## Rewards
     The named terms of :mod:`biped_envs.rewards`, each times its weight (a ``gym.make`` keyword of the
     term's name; the tracking kernels' scales are ``<term>_scale``), in ``info["reward_terms"]``; the
-    reward is exactly their sum (costs enter with a minus sign).
+    reward is exactly their sum (costs enter with a minus sign). ``progress`` compares the hip's forward
+    speed with the reference's, or in a speed-command env with the commanded speed.
+
+    ## Speed commands
+    ``planner="library"`` (the robot's shipped gait library) or a
+    :class:`~reference.optimal.library.GaitLibrary`: each episode draws a command plan
+    (:mod:`biped_envs.commands`: ``command`` a random schedule changing at half-step boundaries — the
+    default —, a constant speed, or a (low, high) range drawn per episode; ``reset(options={"command":
+    v or [v per half step]})`` for one episode) and the reference walks towards the commanded grid speed
+    one grid step per half step through the library's optimal transitions
+    (:class:`reference.optimal.ladder.LadderGait`), dynamically consistent throughout;
+    ``info["command"]``: ``speed`` (commanded), ``reference_speed`` (the half step's own), ``grid_speed``
+    (the library speed walked at or towards) [m/s], ``half_step``. The expert (residual control with
+    feedforward) follows any plan.
 
     ## Info (fixed shapes and dtypes, so vector envs stack them)
     ``zmp`` measured ZMP, world (x, y) [m] (NaN when no foot presses); ``support_polygon`` (8, 2) [m]:
@@ -102,17 +118,20 @@ class BipedWalkEnv(gym.Env):
 
     ## Arguments
     Every field of :class:`biped_envs.config.EnvConfig` is a keyword (see its groups for units, ranges
-    and defaults): ``robot``, ``planner`` ("optimal", "lipm", "cubic" or a
-    :class:`~reference.gait.ReferenceGait`), ``step_duration`` [s] and ``speed`` [m/s] (the optimal
-    planner solves at construction, 3-30 s, cached per process); sim ``sim_timestep`` [s],
+    and defaults): ``robot``, ``planner`` ("optimal", "lipm", "cubic", a
+    :class:`~reference.gait.ReferenceGait`, or "library" / a GaitLibrary), ``step_duration`` [s] and
+    ``speed`` [m/s] (the optimal planner solves at construction, 3-30 s, cached per process); sim ``sim_timestep`` [s],
     ``frame_skip``; control ``control``, ``residual_scale`` [rad], ``pd_frequency`` [rad/s]
     (registered per robot, :mod:`biped_envs.registry`), ``pd_damping``, ``stance_ankle_gain``,
     ``feedforward``, ``airborne_gains``, ``turning_foot_gains``; reset ``reset_noise_scale``,
     ``reference_state_init``; termination ``fall_height``, ``fall_tilt`` [rad]; reward weights and
-    scales; ``render_mode`` ("rgb_array", "human"), ``width``, ``height`` [pixels]. A bad value raises
-    ValueError naming the keyword.
+    scales; speed commands ``command``, ``command_hold`` [half steps], ``command_speeds`` [m/s],
+    ``command_half_steps``; ``render_mode`` ("rgb_array", "human"), ``width``, ``height`` [pixels]. A
+    bad value raises ValueError naming the keyword.
 
     ## Version history
+    * v2, revised (the envs of one gait bit-identical): speed commands through a gait library
+      (``planner="library"``).
     * v2: the soles slide on the ground at the robot's friction coefficient mu (0.7 SPEJBL, 0.5
       planar7, Dany Walker's): PyBullet multiplies the two bodies' coefficients, and v1 gave both mu, so
       its robots walked on mu^2 (0.49, 0.25; measured: a box slips at F / m g = mu^2). v1 stays
@@ -140,7 +159,14 @@ class BipedWalkEnv(gym.Env):
         config = EnvConfig.from_kwargs(robot=robot, planner=planner, **overrides)  # every check first
         self.config = config
         self.robot = get_robot(config.robot)
-        if not isinstance(config.planner, str):
+        self.commands = None
+        if config.walks_library:  # speed commands: a ladder through the library, scheduled per episode
+            from reference.optimal.ladder import LadderGait
+
+            library = reference_library(self.robot.name) if config.planner == "library" else config.planner
+            self.commands = CommandSource(library, config.command)
+            self.gait = LadderGait(library)
+        elif not isinstance(config.planner, str):
             self.gait = config.planner
         elif config.step_duration is None and config.speed is None:
             self.gait = reference_gait(self.robot.name, config.planner)
@@ -159,7 +185,7 @@ class BipedWalkEnv(gym.Env):
         self.randomizer = Randomizer(robot, config.randomization)
         self.world = self.randomizer.nominal()
         self.pushes = PushSchedule(config.push, config.sim.timestep)
-        self.observation_layout = walking_layout(robot)
+        self.observation_layout = walking_layout(robot, commands=self.commands is not None)
         self._noise_std = self.randomizer.noise_std(self.observation_layout)
         self._latency = None
         self.observation_structure = self.observation_layout.structure
@@ -172,6 +198,8 @@ class BipedWalkEnv(gym.Env):
         self._reference_speed = max(float(self.gait.speed), 1e-6)  # [m/s], the progress term's target
         self.tick, self._needs_reset, self._nonfinite, self.frame, self._hip_height = 0, True, False, None, 0.0
         self._reference_now = self._reference_next = None
+        self.plan = None
+        """A speed-command env's episode: its CommandPlan (commanded speeds, the reference's schedule)."""
         # last: the one resource to release (every check above raised before it existed)
         varied_ground = self.terrain.sloped or self.terrain.rough
         self.sim = BulletSim(robot, config.sim.timestep, gui=(self.render_mode == "human"),
@@ -191,6 +219,9 @@ class BipedWalkEnv(gym.Env):
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
+        if self.commands is not None:
+            self.plan = self.commands.draw(self.np_random, None if not options else options.get("command"))
+            self.gait.follow(self.plan.schedule)
         t0 = self.reset_sampler.phase(self.np_random)
         self.track.start(t0)
         self.tick = 0
@@ -214,7 +245,10 @@ class BipedWalkEnv(gym.Env):
         self._reference_now, self._reference_next = (q_ref[0], qd_ref[0]), (q_ref[1], qd_ref[1])
         obs = self._observation()
         self._x_prev, self._needs_reset = self.frame.hip[0], False
-        return obs, {"time": self.t, "randomization": self.world.as_info()}
+        info = {"time": self.t, "randomization": self.world.as_info()}
+        if self.commands is not None:
+            info["command"] = self._command_info(self.tick)
+        return obs, info
 
     def step(self, action):
         if self._needs_reset:
@@ -243,6 +277,8 @@ class BipedWalkEnv(gym.Env):
                     torque_square_integral=float(flat @ flat) * self.sim.timestep)
         info["zmp_margin"] = math.nan if info["zmp_margin"] is None else info["zmp_margin"]
         info["push"] = self.pushes.info(forces)
+        if self.commands is not None:
+            info["command"] = self._command_info(self.tick)
         if self.render_mode == "human":
             self.render()
         return obs, reward, terminated, False, info
@@ -280,7 +316,12 @@ class BipedWalkEnv(gym.Env):
         q_ref, qd_ref = self._reference_next
         middle = (*quat, *omega, self._hip_height, *f.hip_velocity, right * scale, left * scale,
                   math.sin(phase), math.cos(phase))
-        obs = np.concatenate([f.q, f.qd, middle, q_ref, qd_ref]).astype(np.float32)
+        if self.commands is None:
+            obs = np.concatenate([f.q, f.qd, middle, q_ref, qd_ref]).astype(np.float32)
+        else:
+            k = int(self.gait.split(np.array([self.track.time(self.tick + self.frame_skip)]))[0][0])
+            tail = (self.plan.command(k), float(self.gait.half_step_speed(k)))
+            obs = np.concatenate([f.q, f.qd, middle, q_ref, qd_ref, tail]).astype(np.float32)
         # a non-finite or out-of-bounds value means the simulation diverged: the episode ends (see
         # _status) and the observation is brought back inside its space (NaN fails both comparisons)
         low, high = self.observation_space.low, self.observation_space.high
@@ -343,11 +384,20 @@ class BipedWalkEnv(gym.Env):
             "tracking_joint_velocity": reward_tracking_joint_velocity(e_qd, scales.tracking_joint_velocity),
             "tracking_torso": reward_tracking_torso(self._hip_height - info["reference_hip_height"], self._leg,
                                                     info["torso_tilt"], scales.tracking_torso),
-            "progress": reward_progress(speed, self._reference_speed),
+            "progress": reward_progress(speed, self._reference_speed if self.commands is None else
+                                        max(self._command_info(self.tick)["speed"], 1e-6)),
             "alive": reward_alive(),
             "zmp_margin": reward_zmp_margin(info["zmp_margin"], self.robot.foot_length),
             "torque": torque_cost})
         return float(sum(terms.values())), terms
+
+    def _command_info(self, tick) -> dict:
+        """``info["command"]`` at a physics tick: the commanded speed [m/s], the reference half step's own
+        mean speed [m/s], the grid speed [m/s] the reference walks at or towards, the half step."""
+        k = int(self.gait.split(np.array([self.track.time(tick)]))[0][0])
+        grid = self.commands.library.feasible[int(self.gait.grid_index(k))].speed
+        return {"speed": self.plan.command(k), "reference_speed": float(self.gait.half_step_speed(k)),
+                "grid_speed": float(grid), "half_step": k}
 
     # ------------------------------------------------------------------ rendering and lifecycle
     def render(self):

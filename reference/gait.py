@@ -99,6 +99,30 @@ class ReferenceGait(ABC):
         K = np.size(t_step)
         return np.zeros((K, 6)), np.zeros(K, bool), np.zeros((K, 6)), np.zeros(K, bool)
 
+    # ----------------------------------------------------------------- the distinct half steps
+    # A cyclic gait repeats one half step; a reference that changes speed (reference.optimal.ladder)
+    # walks several. Tables made per half step (PD gains, planned torques) are made per piece.
+    @property
+    def pieces(self) -> tuple:
+        """The distinct half steps the gait walks, each with ``half_step``, ``half_step_dynamics``,
+        ``rear_foot_share``, ``pivot_twists`` and ``half_period``: a cyclic gait's is itself."""
+        return (self,)
+
+    def piece_of(self, k) -> np.ndarray:
+        """Index into :attr:`pieces` of each half step k (int64, k.shape): 0 for a cyclic gait."""
+        return np.zeros(np.shape(k), np.int64)
+
+    @property
+    def periodic(self) -> bool:
+        """Whether every cycle is the same (t and t + period alike)."""
+        return True
+
+    @property
+    def tables_owner(self):
+        """The object whose lifetime keys tables made of :attr:`pieces` (the envs' gain and torque
+        tables): the gait itself, or what it shares its pieces with."""
+        return self
+
     # ----------------------------------------------------------------- sampling
     def split(self, t):
         """(k, t_step) for cycle times t [s]: the half step k (int64, t.shape; even k: right stance) and

@@ -14,6 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..gait import ReferenceGait
+from ..kinematics import forward_kinematics
+from ..spatial import inverse_transform
 from .transition import impact_gap
 
 
@@ -80,21 +83,200 @@ class SpeedLadder:
         return max((impact_gap(a, b) for a, b in zip(self.pieces[:-1], self.pieces[1:])), default=0.0)
 
 
-def random_schedule(count: int, grid_size: int, rng, hold=(2, 6), start: int | None = None) -> np.ndarray:
-    """A random grid-speed schedule of ``count`` half steps over ``grid_size`` speeds: a target speed is
-    drawn, walked towards one grid step per half step, held for a uniform ``hold`` (low, high) half steps,
-    then the next target is drawn."""
+def approach(targets, start: int) -> np.ndarray:
+    """The grid index of each half step when the reference walks from grid index ``start`` towards
+    ``targets[k]`` (grid indices per half step), one grid step per half step at most: a schedule
+    :class:`SpeedLadder` takes."""
+    out, i = [], int(start)
+    for target in np.asarray(targets, dtype=np.int64):
+        i += int(np.sign(target - i))
+        out.append(i)
+    return np.array(out, dtype=np.int64)
+
+
+def random_commands(count: int, grid_size: int, rng, hold=(2, 6), start: int | None = None):
+    """(targets, schedule) of ``count`` half steps over ``grid_size`` speeds: a target speed is drawn and
+    commanded; the reference walks towards it one grid step per half step (``schedule``); once there the
+    target holds a uniform ``hold`` (low, high) half steps more, then the next target is drawn. Both
+    (count,) grid indices; the first target is the start (drawn unless given)."""
     if count < 1 or grid_size < 1:
         raise ValueError(f"count and grid_size must be >= 1, got {count}, {grid_size}")
-    low, high = hold
+    low, high = (int(h) for h in hold)
     if not 1 <= low <= high:
         raise ValueError(f"hold must be (low, high) half steps with 1 <= low <= high, got {hold!r}")
     i = int(rng.integers(grid_size)) if start is None else int(start)
-    out = []
-    while len(out) < count:
+    if not 0 <= i < grid_size:
+        raise ValueError(f"start must lie in [0, {grid_size - 1}], got {start!r}")
+    targets, schedule = [], []
+    target = i
+    while len(schedule) < count:
+        for _ in range(int(rng.integers(low, high + 1))):
+            targets.append(target)
+            schedule.append(i)
         target = int(rng.integers(grid_size))
-        while i != target and len(out) < count:
+        while i != target:
             i += 1 if target > i else -1
-            out.append(i)
-        out.extend([i] * int(rng.integers(low, high + 1)))
-    return np.array(out[:count])
+            targets.append(target)
+            schedule.append(i)
+    return np.array(targets[:count]), np.array(schedule[:count])
+
+
+def random_schedule(count: int, grid_size: int, rng, hold=(2, 6), start: int | None = None) -> np.ndarray:
+    """The reference's grid index per half step of :func:`random_commands`."""
+    return random_commands(count, grid_size, rng, hold, start)[1]
+
+class LadderGait(ReferenceGait):
+    """The reference-gait interface (:mod:`reference.gait`) of a speed ladder: half step k is the gait or
+    the transition the schedule puts there, placed on the footprints its predecessors leave — the
+    reference of a walk whose speed changes.
+
+    The pieces are every feasible gait of ``library`` then every feasible transition, in a fixed order, so
+    tables made per piece serve every schedule (:meth:`follow` changes the schedule in place, e.g. at
+    an episode's reset). Half steps beyond the schedule's end repeat its last speed's gait. Times t >= 0
+    [s] from the start of half step 0; ``phase`` and ``period`` (2 Ts) keep their meaning of stance
+    legs, but not every cycle is the same (``periodic`` is False).
+
+    Args:
+        library: a :class:`~reference.optimal.library.GaitLibrary`.
+        schedule: grid indices into ``library.feasible`` per half step (:class:`SpeedLadder`); default:
+            the speed of least J_r (the free optimum's neighbour), held.
+    """
+
+    planner = "library"
+
+    def __init__(self, library, schedule=None):
+        self.library, self.robot = library, library.robot
+        feasible = library.feasible
+        self._speeds = [p.speed for p in feasible]
+        transitions = [(key, t.transition) for key, t in sorted(library.transitions.items()) if t.feasible]
+        self._pieces = tuple(p.gait for p in feasible) + tuple(t for _, t in transitions)
+        self._transition_index = {key: len(feasible) + j for j, (key, _) in enumerate(transitions)}
+        self._steps = {}  # piece -> (footprint after a right-stance half step, after a left-stance one)
+        if schedule is None:
+            schedule = [int(np.argmin([p.cost for p in feasible]))]
+        self.follow(schedule)
+
+    # ------------------------------------------------------------------ the schedule
+    def follow(self, schedule) -> None:
+        """Walk ``schedule`` (grid indices per half step, :class:`SpeedLadder`'s rules) from now on."""
+        ladder = SpeedLadder(self.library, schedule)
+        self.ladder, self.schedule = ladder, ladder.schedule
+        index = [int(self.schedule[0])]
+        for a, b in zip(self.schedule[:-1], self.schedule[1:]):
+            index.append(int(b) if a == b else self._transition_index[(self._speeds[a], self._speeds[b])])
+        self._index = np.array(index, dtype=np.int64)
+        self._footprints = [self._pieces[index[0]]._footprint_transforms()[0]]
+
+    def piece_of(self, k) -> np.ndarray:
+        k = np.asarray(k, dtype=np.int64)
+        if np.any(k < 0):
+            raise ValueError(f"a ladder starts at half step 0 (t = 0), got half step {int(k.min())}")
+        last = int(self.schedule[-1])  # beyond the schedule: its last speed's gait
+        return np.where(k < len(self._index), self._index[np.minimum(k, len(self._index) - 1)], last)
+
+    def grid_index(self, k) -> np.ndarray:
+        """The grid speed (index into ``library.feasible``) half step k walks at or towards."""
+        k = np.asarray(k, dtype=np.int64)
+        return self.schedule[np.minimum(k, len(self.schedule) - 1)]
+
+    def half_step_speed(self, k) -> np.ndarray:
+        """[m/s] half step k's own mean speed d / Ts (a transition's lies between its gaits')."""
+        return np.array([self._pieces[p].speed for p in np.ravel(self.piece_of(k))]).reshape(np.shape(k))
+
+    @property
+    def pieces(self) -> tuple:
+        return self._pieces
+
+    @property
+    def periodic(self) -> bool:
+        return False
+
+    @property
+    def tables_owner(self):
+        return self.library
+
+    # ------------------------------------------------------------------ the interface
+    @property
+    def single_support_duration(self) -> float:
+        return self.library.step_duration
+
+    @property
+    def step_length(self) -> float:
+        """The longest half step of the library [m] (its half steps differ; see :meth:`half_step_speed`)."""
+        return max(p.step_length for p in self._pieces)
+
+    def half_step(self, t_step):
+        raise ValueError("a ladder's half steps differ: sample(t) knows which one t is in "
+                         "(or use pieces[piece_of(k)].half_step)")
+
+    def _by_piece(self, t, evaluate):
+        """evaluate(piece, t_step) (tuple of (m, ...) arrays) over the half steps of times t, with k."""
+        t = np.asarray(t, dtype=float)
+        k, t_step = self.split(t)
+        flat_k, flat_t = k.ravel(), t_step.ravel()
+        p = self.piece_of(flat_k)
+        out = None
+        for piece in np.unique(p):
+            rows = p == piece
+            values = evaluate(self._pieces[piece], flat_t[rows])
+            if out is None:
+                out = [np.empty((flat_t.size,) + v.shape[1:]) for v in values]
+            for o, v in zip(out, values):
+                o[rows] = v
+        return k, [o.reshape(t.shape + o.shape[1:]) for o in out]
+
+    def sample(self, t):
+        k, arrays = self._by_piece(t, lambda piece, ts: piece.half_step(ts))
+        return self.to_physical(k % 2, *arrays)
+
+    def half_step_dynamics(self, t_step):
+        raise ValueError("a ladder's half steps differ: use torques(t) / ground_wrench(t)")
+
+    def torques(self, t):
+        k, (tau, _) = self._by_piece(t, lambda piece, ts: piece.half_step_dynamics(ts))
+        return self.to_physical(k % 2, tau)[0]
+
+    def ground_wrench(self, t):
+        return self._by_piece(t, lambda piece, ts: piece.half_step_dynamics(ts))[1][1]
+
+    def end_configuration(self):
+        raise ValueError("a ladder has no one end configuration: see pieces[piece_of(k)].end_configuration()")
+
+    # ------------------------------------------------------------------ placement
+    def _step(self, piece_index: int):
+        """(right -> left, left -> right) footprint transforms of a piece's half step: where the swing
+        foot lands, in the stance footprint's frame (as the cyclic gait's A and B^-1)."""
+        if piece_index not in self._steps:
+            robot, piece = self.robot, self._pieces[piece_index]
+            qT, tip = piece.end_configuration(), robot.swing_foot_frame
+            A = forward_kinematics(robot, qT)[-1] @ tip
+            B = forward_kinematics(robot, np.asarray(robot.leg_exchange) @ qT)[-1] @ tip
+            self._steps[piece_index] = (A, inverse_transform(B))
+        return self._steps[piece_index]
+
+    def footprint(self, k):
+        """World pose (4, 4) of half step k's stance footprint (:meth:`ReferenceGait.footprint`): each
+        half step's landing, composed from the first footprint (placed as the first speed's gait)."""
+        k = int(k)
+        if k < 0:
+            raise ValueError(f"a ladder starts at half step 0, got half step {k}")
+        while len(self._footprints) <= k:
+            j = len(self._footprints) - 1
+            self._footprints.append(self._footprints[j] @ self._step(int(self.piece_of(j)))[j % 2])
+        return self._footprints[k]
+
+    def root_pose(self, t, q=None):
+        k, _ = self.split(t)
+        q = self.sample(t)[0] if q is None else np.asarray(q, dtype=float)
+        flat_k, flat_q = np.ravel(k), q.reshape(-1, self.robot.n_joints)
+        out = np.array([self.footprint(j) for j in flat_k]).reshape(-1, 4, 4)
+        left = flat_k % 2 == 1
+        if np.any(left):
+            # left stance: the root (the right foot) where the left foot's tip frame is on its footprint
+            tips = forward_kinematics(self.robot, flat_q[left])[:, -1] @ self.robot.swing_foot_frame
+            out[left] = out[left] @ inverse_transform(tips)
+        return out.reshape(np.shape(k) + (4, 4))
+
+    def save(self, path) -> None:
+        raise ValueError("a ladder is its library and a schedule: save the library (GaitLibrary.save) and "
+                         "keep the schedule")

@@ -203,6 +203,23 @@ class GaitLibrary:
         v = [p.speed for p in self.feasible]
         return [pair for a, b in zip(v[:-1], v[1:]) for pair in ((a, b), (b, a))]
 
+    def joined(self) -> range:
+        """The indices into :attr:`feasible` of the widest run of neighbouring speeds joined by feasible
+        transitions both ways: the speeds a ladder can move between freely (the first such run of the
+        widest, ascending)."""
+        v = [p.speed for p in self.feasible]
+        if not v:
+            return range(0)
+        both = [all(pair in self.transitions and self.transitions[pair].feasible for pair in ((a, b), (b, a)))
+                for a, b in zip(v[:-1], v[1:])]
+        best, start = range(0, 1), 0
+        for i, ok in enumerate(both + [False]):
+            if not ok:
+                if i + 1 - start > len(best):
+                    best = range(start, i + 1)
+                start = i + 1
+        return best
+
     def transition(self, start_speed: float, end_speed: float):
         """The Transition from the grid speed ``start_speed`` to its neighbour ``end_speed`` [m/s]."""
         point = self.transitions.get((start_speed, end_speed))

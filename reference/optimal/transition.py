@@ -20,7 +20,9 @@ import numpy as np
 
 from ..dynamics import impact
 from ..errors import InfeasibleGaitError
+from ..gait import ReferenceGait
 from ..kinematics import forward_kinematics
+from .gait import OptimalGait
 from .problem import Boundary, HalfStepProblem, half_step_length
 from .solver import SolverSettings, check_dense, format_violations, solve
 from .spline import SplineBasis
@@ -132,10 +134,31 @@ class Transition:
     def step_length(self) -> float:
         return self._step_length
 
+    @property
+    def half_period(self) -> float:
+        """Ts [s] (an instantaneous double support, as its gaits')."""
+        return self.settings.step_duration
+
+    @property
+    def speed(self) -> float:
+        """Its own mean speed d / Ts [m/s]."""
+        return self.step_length / self.half_period
+
     def half_step(self, t_step):
-        """q, qd, qdd (len(t), n) at times t in [0, Ts] [s] of the transition half step."""
-        basis = SplineBasis(self.settings.step_duration, self.settings.segments, np.atleast_1d(t_step))
-        return basis.evaluate(self._nodes)
+        """q, qd, qdd (..., n) at times t_step (...) in [0, Ts] [s] of the transition half step."""
+        t_step = np.asarray(t_step, dtype=float)
+        basis = SplineBasis(self.settings.step_duration, self.settings.segments, np.atleast_1d(t_step).ravel())
+        return tuple(a.reshape(t_step.shape + (self.robot.n_joints,)) for a in basis.evaluate(self._nodes))
+
+    def end_configuration(self):
+        """q at Ts- in the stance convention, both feet flat: B's (its impact lands on B's cycle)."""
+        return self.q_end.copy()
+
+    # a half step of the reference-gait interface (reference.gait), as its gaits' are: the planned torques
+    # and ground wrench of its motion with the stance foot flat, no shared load, no turning foot
+    half_step_dynamics = OptimalGait.half_step_dynamics
+    rear_foot_share = ReferenceGait.rear_foot_share
+    pivot_twists = ReferenceGait.pivot_twists
 
     def landing_residual(self) -> float:
         """max |the transition's start - A's initial state| and |B's impact and leg exchange applied to the

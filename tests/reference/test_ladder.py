@@ -52,3 +52,84 @@ def test_a_jump_of_two_grid_steps_or_a_missing_transition_is_refused(library):
     top = len(spejbl.feasible) - 1  # 0.342 <-> 0.383 m/s has no feasible transition
     with pytest.raises(ValueError, match="no transition"):
         SpeedLadder(spejbl, [top - 1, top])
+
+
+# ---------------------------------------------------------------------- the ladder as a reference gait
+from reference.kinematics import forward_kinematics  # noqa: E402
+from reference.optimal.ladder import LadderGait, approach, random_commands  # noqa: E402
+
+
+@pytest.mark.parametrize("index", [0, 5])
+def test_a_ladder_that_holds_one_speed_is_that_cyclic_gait(library, index):
+    gait = library.feasible[index].gait
+    ladder = LadderGait(library, [index] * 7)
+    t = np.linspace(0.0, 7 * gait.half_period - 1e-6, 901)
+    for a, b in zip(gait.sample(t), ladder.sample(t)):
+        assert np.abs(a - b).max() <= 1e-12
+    assert np.abs(gait.torques(t) - ladder.torques(t)).max() <= 1e-9
+    assert np.abs(gait.ground_wrench(t) - ladder.ground_wrench(t)).max() <= 1e-9
+    assert np.abs(gait.root_pose(t) - ladder.root_pose(t)).max() <= 1e-12
+    assert ladder.half_step_speed(3) == pytest.approx(gait.speed, rel=1e-12)
+
+
+def test_every_link_is_where_the_last_half_step_left_it_when_the_next_begins(library):
+    """The placement: each half step's stance footprint is where the previous one's swing foot landed,
+    so the robot's links (in the world) are continuous across every boundary of a speed-changing walk."""
+    grid = _joined_speeds(library)
+    schedule = random_schedule(24, grid, np.random.default_rng(3))
+    ladder = LadderGait(library, schedule)
+    Ts, robot = ladder.half_period, library.robot
+    for k in range(1, 24):
+        t = np.array([k * Ts - 1e-9, k * Ts])
+        q = ladder.sample(t)[0]
+        links = ladder.root_pose(t, q)[:, None] @ forward_kinematics(robot, q)
+        assert np.abs(links[0, :, :3, 3] - links[1, :, :3, 3]).max() <= 1e-7, k
+    # it walks forward, and where a speed holds (half steps k - 1 and k of one gait) by a stride of twice
+    # that gait's step length, from footprint k - 1 to k + 1, whatever the transitions before
+    lengths = ladder.ladder.step_lengths
+    held = 0
+    for k in range(1, 23):
+        stride = ladder.footprint(k + 1)[:2, 3] - ladder.footprint(k - 1)[:2, 3]
+        assert stride[0] > 0
+        if ladder.piece_of(k - 1) == ladder.piece_of(k):
+            held += 1
+            assert np.hypot(*stride) == pytest.approx(2 * lengths[k], rel=1e-9), k
+    assert held >= 5
+
+
+def test_beyond_its_schedule_a_ladder_walks_its_last_speed(library):
+    ladder = LadderGait(library, [2, 3])
+    assert ladder.pieces[int(ladder.piece_of(7))] is library.feasible[3].gait
+    assert type(ladder.pieces[int(ladder.piece_of(1))]).__name__ == "Transition"
+    with pytest.raises(ValueError, match="half step 0"):
+        ladder.sample(np.array([-0.1]))
+    with pytest.raises(ValueError, match="half steps differ"):
+        ladder.half_step(np.array([0.1]))
+
+
+def test_random_commands_are_walked_towards_one_grid_step_at_a_time_and_held():
+    rng = np.random.default_rng(5)
+    targets, schedule = random_commands(200, 9, rng, hold=(2, 4))
+    assert np.abs(np.diff(schedule)).max() == 1
+    assert np.all(np.abs(schedule - targets)[1:] <= np.abs(schedule - targets)[:-1] + (np.diff(targets) != 0) * 9)
+    # every run at a reached target lasts 2..4 half steps (the last one may be cut by the end)
+    reached = schedule == targets
+    runs, count = [], 0
+    for k in range(200):
+        if reached[k] and (k == 0 or (targets[k] == targets[k - 1] and reached[k - 1])):
+            count += 1
+        else:
+            if count:
+                runs.append(count)
+            count = 1 if reached[k] else 0
+    # the arriving half step, then 2..4 more (a target drawn equal to the last one holds it longer)
+    assert runs and min(runs[1:-1]) >= 3 and runs[0] >= 2
+    assert list(approach([4, 4, 4, 0, 0], 1)) == [2, 3, 4, 3, 2]
+    with pytest.raises(ValueError, match="hold"):
+        random_commands(5, 3, rng, hold=(0, 2))
+
+
+def test_joined_speeds_are_those_transitions_join_both_ways(library):
+    assert library.joined() == range(0, _joined_speeds(library))
+    spejbl = GaitLibrary.load(GAITS / "spejbl_library.npz")
+    assert spejbl.joined() == range(0, len(spejbl.feasible) - 1)  # its fastest speed cannot be left

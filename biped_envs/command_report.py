@@ -1,0 +1,198 @@
+"""The speed ladder walked in physics: a controller follows speed commands, measured per constant stretch.
+
+    python -m biped_envs.command_report --robot spejbl [--half-steps 40] [--seed 0] [--out docs]
+
+Two measurements of a speed-command env (``planner="library"``, :mod:`biped_envs.commands`) with the
+planner's expert (:mod:`biped_envs.experts`), at the registered defaults (reset noise included):
+
+* **a random schedule**: the commands change at half-step boundaries; over each stretch where the
+  command holds and the reference walks at it, after one half step of settling, the measured forward
+  speed of the hip centre against the command (:func:`stretches`);
+* **every grid speed**: a constant command per episode, the same measure over its half steps after the
+  first two.
+
+Writes ``commands_<robot>/`` (under ``runs/`` unless ``--out``): ``table.md``, ``schedule.csv`` (time,
+commanded, reference and measured speed), and ``ladder.png`` (commanded vs measured speed over time).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+from .experts import PlannerExpert
+from .registry import ROBOT_ENVS, robot_env
+
+SETTLING = 1
+"""[half steps] dropped at the start of each constant stretch before its speed is measured."""
+
+
+@dataclass
+class CommandWalk:
+    """One episode of a speed-command env, sampled at every half-step boundary it crossed."""
+
+    robot: str
+    half_period: float
+    """Ts [s]."""
+    boundaries: list = field(default_factory=list)
+    """[(half step k, time [s], hip centre x [m])] at the start of each half step walked."""
+    commands: list = field(default_factory=list)
+    """[m/s] the commanded speed of each half step in ``boundaries``."""
+    grid_speeds: list = field(default_factory=list)
+    """[m/s] the grid speed the reference walked at (or moved to) in each."""
+    trace: list = field(default_factory=list)
+    """[(time [s], commanded, reference's own, measured hip speed over the control step [m/s])]."""
+    fell_at: float | None = None
+    """[s] when the episode ended early (a fall), or None."""
+
+    @property
+    def half_steps(self) -> int:
+        """Whole half steps walked (boundaries crossed after the first)."""
+        return max(len(self.boundaries) - 1, 0)
+
+
+def walk(robot: str, half_steps: int, seed: int = 0, command=None, **env_kwargs) -> CommandWalk:
+    """The expert of ``robot``'s library env for ``half_steps`` half steps from reset(seed); ``command``:
+    ``reset(options={"command": ...})`` (None: the env's source, a random schedule by default)."""
+    env = gym.make(robot_env(robot).env_id, planner="library", max_episode_steps=10 ** 9, **env_kwargs)
+    try:
+        u = env.unwrapped
+        expert = PlannerExpert(env)
+        obs, info = env.reset(seed=seed, options=None if command is None else {"command": command})
+        out = CommandWalk(robot, u.gait.half_period)
+        library = u.commands.library
+
+        def mark(k):
+            out.boundaries.append((k, u.t, float(u.frame.hip[0])))
+            out.commands.append(u.plan.command(k))
+            out.grid_speeds.append(float(library.feasible[int(u.gait.grid_index(k))].speed))
+
+        k_now = info["command"]["half_step"]
+        x_prev = float(u.frame.hip[0])
+        steps = int(math.ceil((half_steps + 1) * u.gait.half_period / u.dt)) + 2
+        for _ in range(steps):
+            obs, _, terminated, truncated, info = env.step(expert.predict(obs)[0])
+            x = float(u.frame.hip[0])
+            c = info["command"]
+            out.trace.append((u.t, c["speed"], c["reference_speed"], (x - x_prev) / u.dt))
+            x_prev = x
+            if terminated or truncated:
+                out.fell_at = u.t if terminated else None
+                break
+            # a boundary is crossed when the reference's half step changes (control steps land on them)
+            if c["half_step"] != k_now:
+                k_now = c["half_step"]
+                mark(k_now)
+                if out.half_steps >= half_steps:
+                    break
+        return out
+    finally:
+        env.close()
+
+
+def stretches(walk: CommandWalk, settling: int = SETTLING) -> list:
+    """[(command [m/s], measured [m/s], half steps measured, start time [s])]: each maximal run of whole
+    half steps with one command that the reference walks at (its grid speed is the command's), less its
+    first ``settling`` half steps; the measured speed is the hip centre's forward travel over the rest
+    of the run divided by its duration."""
+    out, b = [], walk.boundaries
+    i = 0
+    while i < len(b) - 1:
+        j = i
+        at_command = walk.grid_speeds[i] == walk.commands[i] or math.isclose(walk.grid_speeds[i], walk.commands[i])
+        while (j + 1 < len(b) - 1 and walk.commands[j + 1] == walk.commands[i]
+               and walk.grid_speeds[j + 1] == walk.grid_speeds[i]):
+            j += 1
+        start, end = i + settling, j + 1  # boundaries: half steps i..j run from b[i] to b[j + 1]
+        if at_command and end - start >= 1:
+            (_, t0, x0), (_, t1, x1) = b[start], b[end]
+            out.append((walk.commands[i], (x1 - x0) / (t1 - t0), end - start, t0))
+        i = j + 1
+    return out
+
+
+def grid_table(robot: str, half_steps: int = 8, seed: int = 0) -> list:
+    """[(grid speed [m/s], measured [m/s], half steps measured, fell)] with a constant command at every
+    commandable grid speed, measured after the first two half steps."""
+    rows = []
+    probe = gym.make(robot_env(robot).env_id, planner="library")
+    speeds = probe.unwrapped.commands.speeds
+    probe.close()
+    for v in speeds:
+        w = walk(robot, half_steps + 2, seed, command=float(v))
+        (_, t0, x0), (_, t1, x1) = w.boundaries[2], w.boundaries[-1]
+        rows.append((float(v), (x1 - x0) / (t1 - t0), w.half_steps - 2, w.fell_at is not None))
+    return rows
+
+
+def figure(walk: CommandWalk, measured, path) -> None:
+    """Commanded, reference and measured speed over time; the measured stretches as bars."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t, commanded, reference, hip = (np.array(a) for a in zip(*walk.trace))
+    fig, ax = plt.subplots(figsize=(8, 3.6))
+    ax.plot(t, hip, color="0.8", lw=0.8, label="hip speed, each control step")
+    ax.step(t, commanded, where="post", color="k", lw=1.5, label="commanded")
+    ax.step(t, reference, where="post", color="tab:blue", lw=1.0, ls="--", label="reference half step's own")
+    for command, v, count, t0 in measured:
+        ax.plot([t0, t0 + count * walk.half_period], [v, v], color="tab:red", lw=3, solid_capstyle="butt")
+    ax.plot([], [], color="tab:red", lw=3, label="measured over each stretch")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("forward speed [m/s]")
+    top = max(max(commanded), max(v for _, v, _, _ in measured) if measured else 0)
+    ax.set_ylim(-0.1 * top, 1.6 * top)
+    ax.set_title(f"{ROBOT_ENVS[walk.robot].label}: a random speed schedule walked by the expert")
+    ax.legend(loc="upper right", fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--robot", required=True, choices=tuple(ROBOT_ENVS))
+    parser.add_argument("--half-steps", type=int, default=40)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", default="runs", help="parent directory (default runs; docs for the README's)")
+    args = parser.parse_args(argv)
+    out = Path(args.out) / f"commands_{args.robot}"
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"{args.robot}: a random schedule of {args.half_steps} half steps, seed {args.seed}", flush=True)
+    w = walk(args.robot, args.half_steps, args.seed)
+    measured = stretches(w)
+    worst = max((abs(v / c - 1) for c, v, _, _ in measured), default=float("nan"))
+    print(f"  walked {w.half_steps} half steps, " + ("no fall" if w.fell_at is None else f"FELL at {w.fell_at:.2f} s")
+          + f"; {len(measured)} constant stretches, worst |measured / commanded - 1| = {worst:.3f}", flush=True)
+    print("  every grid speed, constant command:", flush=True)
+    rows = grid_table(args.robot, seed=args.seed)
+    for v, m, n, fell in rows:
+        print(f"    {v:.4f} m/s: measured {m:.4f} ({m / v - 1:+.1%}) over {n} half steps" + (" FELL" if fell else ""),
+              flush=True)
+    with open(out / "schedule.csv", "w") as fh:
+        fh.write("time_s,commanded_m_per_s,reference_m_per_s,hip_m_per_s\n")
+        fh.writelines(",".join(f"{x:.6g}" for x in row) + "\n" for row in w.trace)
+    figure(w, measured, out / "ladder.png")
+    lines = [f"# {ROBOT_ENVS[args.robot].label}: speed commands walked by the expert", "",
+             f"`python -m biped_envs.command_report --robot {args.robot} --half-steps {args.half_steps} "
+             f"--seed {args.seed} --out {args.out}` regenerates it (registered defaults, reset noise included).", "",
+             f"Random schedule: {w.half_steps} half steps walked, "
+             + ("no fall" if w.fell_at is None else f"fell at {w.fell_at:.2f} s")
+             + f"; each constant stretch measured after {SETTLING} half step of settling:", "",
+             "| start [s] | commanded [m/s] | measured [m/s] | error | half steps |", "|---|---|---|---|---|"]
+    lines += [f"| {t0:.2f} | {c:.4f} | {v:.4f} | {v / c - 1:+.1%} | {n} |" for c, v, n, t0 in measured]
+    lines += ["", "Every commandable grid speed, a constant command (measured after the first 2 half steps):", "",
+              "| grid speed [m/s] | measured [m/s] | error | half steps | fell |", "|---|---|---|---|---|"]
+    lines += [f"| {v:.4f} | {m:.4f} | {m / v - 1:+.1%} | {n} | {'yes' if fell else 'no'} |" for v, m, n, fell in rows]
+    (out / "table.md").write_text("\n".join(lines) + "\n")
+    print(f"wrote {out / 'table.md'}, {out / 'schedule.csv'}, {out / 'ladder.png'}")
+
+
+if __name__ == "__main__":
+    main()
