@@ -1,15 +1,17 @@
 """The speed ladder walked in physics: a controller follows speed commands, measured per constant stretch.
 
-    python -m biped_envs.command_report --robot spejbl [--half-steps 40] [--seed 0] [--out docs]
+    python -m biped_envs.command_report --robot spejbl [--half-steps 40] [--seeds 20] [--out docs]
 
 Two measurements of a speed-command env (``planner="library"``, :mod:`biped_envs.commands`) with the
 planner's expert (:mod:`biped_envs.experts`), at the registered defaults (reset noise included):
 
-* **a random schedule**: the commands change at half-step boundaries; over each stretch where the
+* **random schedules**: the commands change at half-step boundaries; over each stretch where the
   command holds and the reference walks at it, after one half step of settling, the measured forward
-  speed of the hip centre against the command (:func:`stretches`);
-* **every grid speed**: a constant command per episode, the same measure over its half steps after the
-  first two.
+  speed of the hip centre against the command (:func:`stretches`); the figure's schedule is seed 0,
+  then ``--seeds`` schedules (seeds 0..N-1) are counted: walked without a fall, worst stretch;
+* **every grid speed** of the library: a constant command per episode, the same measure over its half
+  steps after the first two; a speed the env does not command (not joined both ways by transitions,
+  or outside the robot's registered ``command_speeds``) is measured on its one-gait env, and marked.
 
 Writes ``commands_<robot>/`` (under ``runs/`` unless ``--out``): ``table.md``, ``schedule.csv`` (time,
 commanded, reference and measured speed), and ``ladder.png`` (commanded vs measured speed over time).
@@ -115,22 +117,58 @@ def stretches(walk: CommandWalk, settling: int = SETTLING) -> list:
     return out
 
 
+def one_gait_walk(robot: str, gait, half_steps: int, seed: int = 0) -> CommandWalk:
+    """The expert of the one-gait env of ``gait`` (a library speed the env does not command), recorded as
+    a :class:`CommandWalk` of constant command ``gait.speed``."""
+    env = gym.make(robot_env(robot).env_id, planner=gait, max_episode_steps=10 ** 9)
+    try:
+        u = env.unwrapped
+        expert = PlannerExpert(env)
+        obs, _ = env.reset(seed=seed)
+        out = CommandWalk(robot, gait.half_period)
+        k_now = int(gait.split(np.array([u.t]))[0][0])
+        for _ in range(int(math.ceil((half_steps + 1) * gait.half_period / u.dt)) + 2):
+            obs, _, terminated, _, _ = env.step(expert.predict(obs)[0])
+            if terminated:
+                out.fell_at = u.t
+                break
+            k = int(gait.split(np.array([u.t]))[0][0])
+            if k != k_now:
+                k_now = k
+                out.boundaries.append((k, u.t, float(u.frame.hip[0])))
+                out.commands.append(gait.speed)
+                out.grid_speeds.append(gait.speed)
+                if out.half_steps >= half_steps:
+                    break
+        return out
+    finally:
+        env.close()
+
+
 def grid_table(robot: str, half_steps: int = 8, seed: int = 0) -> list:
-    """[(grid speed [m/s], measured [m/s], half steps measured, fell)] with a constant command at every
-    commandable grid speed, measured after the first two half steps."""
+    """[(grid speed [m/s], measured [m/s] (NaN after a fall), half steps measured, fell, commanded)]: a
+    constant command at every feasible grid speed of the library, measured after the first two half
+    steps; ``commanded`` False where the env does not command the speed (its one-gait env measured)."""
     rows = []
     probe = gym.make(robot_env(robot).env_id, planner="library")
-    speeds = probe.unwrapped.commands.speeds
+    commands = probe.unwrapped.commands
     probe.close()
-    for v in speeds:
-        w = walk(robot, half_steps + 2, seed, command=float(v))
-        (_, t0, x0), (_, t1, x1) = w.boundaries[2], w.boundaries[-1]
-        rows.append((float(v), (x1 - x0) / (t1 - t0), w.half_steps - 2, w.fell_at is not None))
+    for i, point in enumerate(commands.library.feasible):
+        commanded = i in commands.grid
+        w = (walk(robot, half_steps + 2, seed, command=float(point.speed)) if commanded
+             else one_gait_walk(robot, point.gait, half_steps + 2, seed))
+        if w.fell_at is None and len(w.boundaries) > 3:
+            (_, t0, x0), (_, t1, x1) = w.boundaries[2], w.boundaries[-1]
+            measured = (x1 - x0) / (t1 - t0)
+        else:
+            measured = float("nan")
+        rows.append((float(point.speed), measured, max(w.half_steps - 2, 0), w.fell_at is not None, commanded))
     return rows
 
 
 def figure(walk: CommandWalk, measured, path) -> None:
-    """Commanded, reference and measured speed over time; the measured stretches as bars."""
+    """Commanded, reference and measured speed over time: the hip's per control step and per half step,
+    and the measured stretches as bars."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -141,6 +179,10 @@ def figure(walk: CommandWalk, measured, path) -> None:
     ax.plot(t, hip, color="0.8", lw=0.8, label="hip speed, each control step")
     ax.step(t, commanded, where="post", color="k", lw=1.5, label="commanded")
     ax.step(t, reference, where="post", color="tab:blue", lw=1.0, ls="--", label="reference half step's own")
+    b = walk.boundaries  # the hip's mean speed over each half step walked
+    ax.plot([0.5 * (p[1] + q[1]) for p, q in zip(b[:-1], b[1:])],
+            [(q[2] - p[2]) / (q[1] - p[1]) for p, q in zip(b[:-1], b[1:])], "o", color="tab:orange", ms=3, zorder=3,
+            label="hip, mean over each half step")
     for command, v, count, t0 in measured:
         ax.plot([t0, t0 + count * walk.half_period], [v, v], color="tab:red", lw=3, solid_capstyle="butt")
     ax.plot([], [], color="tab:red", lw=3, label="measured over each stretch")
@@ -159,37 +201,55 @@ def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--robot", required=True, choices=tuple(ROBOT_ENVS))
     parser.add_argument("--half-steps", type=int, default=40)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seeds", type=int, default=20, help="random schedules counted (seeds 0..N-1)")
     parser.add_argument("--out", default="runs", help="parent directory (default runs; docs for the README's)")
     args = parser.parse_args(argv)
     out = Path(args.out) / f"commands_{args.robot}"
     out.mkdir(parents=True, exist_ok=True)
-    print(f"{args.robot}: a random schedule of {args.half_steps} half steps, seed {args.seed}", flush=True)
-    w = walk(args.robot, args.half_steps, args.seed)
-    measured = stretches(w)
-    worst = max((abs(v / c - 1) for c, v, _, _ in measured), default=float("nan"))
-    print(f"  walked {w.half_steps} half steps, " + ("no fall" if w.fell_at is None else f"FELL at {w.fell_at:.2f} s")
-          + f"; {len(measured)} constant stretches, worst |measured / commanded - 1| = {worst:.3f}", flush=True)
+    print(f"{args.robot}: {args.seeds} random schedules of {args.half_steps} half steps (seeds 0..{args.seeds - 1})",
+          flush=True)
+    walks = []
+    for seed in range(max(args.seeds, 1)):
+        one = walk(args.robot, args.half_steps, seed)
+        measured = stretches(one)
+        worst = max((abs(v / c - 1) for c, v, _, _ in measured), default=float("nan"))
+        walks.append((seed, one, measured, worst))
+        print(f"  seed {seed}: walked {one.half_steps} half steps, "
+              + ("no fall" if one.fell_at is None else f"FELL at {one.fell_at:.2f} s")
+              + f"; {len(measured)} constant stretches at {len({round(c, 6) for c, _, _, _ in measured})} speeds, "
+              f"worst |measured / commanded - 1| = {worst:.3f}", flush=True)
+    _, w, measured, _ = walks[0]
+    kept = [x for x in walks if x[1].fell_at is None]
+    worst_all = max((x[3] for x in kept), default=float("nan"))
+    falls = [f"seed {seed} at {one.fell_at:.2f} s" for seed, one, _, _ in walks if one.fell_at is not None]
     print("  every grid speed, constant command:", flush=True)
-    rows = grid_table(args.robot, seed=args.seed)
-    for v, m, n, fell in rows:
-        print(f"    {v:.4f} m/s: measured {m:.4f} ({m / v - 1:+.1%}) over {n} half steps" + (" FELL" if fell else ""),
-              flush=True)
+    rows = grid_table(args.robot)
+    for v, m, n, fell, commanded in rows:
+        print(f"    {v:.4f} m/s: measured {m:.4f} ({m / v - 1:+.1%}) over {n} half steps" + (" FELL" if fell else "")
+              + ("" if commanded else " (not commanded: its one-gait env)"), flush=True)
     with open(out / "schedule.csv", "w") as fh:
         fh.write("time_s,commanded_m_per_s,reference_m_per_s,hip_m_per_s\n")
         fh.writelines(",".join(f"{x:.6g}" for x in row) + "\n" for row in w.trace)
     figure(w, measured, out / "ladder.png")
     lines = [f"# {ROBOT_ENVS[args.robot].label}: speed commands walked by the expert", "",
              f"`python -m biped_envs.command_report --robot {args.robot} --half-steps {args.half_steps} "
-             f"--seed {args.seed} --out {args.out}` regenerates it (registered defaults, reset noise included).", "",
-             f"Random schedule: {w.half_steps} half steps walked, "
+             f"--seeds {args.seeds} --out {args.out}` regenerates it (registered defaults: reset noise "
+             "0.01, random phase).", "",
+             f"Random schedules of {args.half_steps} half steps: {len(kept)} of {len(walks)} walked without a fall"
+             + (f" (fell: {', '.join(falls)})" if falls else "")
+             + f"; the worst constant stretch of those walked: {worst_all:+.1%} off its command.", "",
+             f"Seed 0 (the figure): {w.half_steps} half steps walked, "
              + ("no fall" if w.fell_at is None else f"fell at {w.fell_at:.2f} s")
              + f"; each constant stretch measured after {SETTLING} half step of settling:", "",
              "| start [s] | commanded [m/s] | measured [m/s] | error | half steps |", "|---|---|---|---|---|"]
     lines += [f"| {t0:.2f} | {c:.4f} | {v:.4f} | {v / c - 1:+.1%} | {n} |" for c, v, n, t0 in measured]
-    lines += ["", "Every commandable grid speed, a constant command (measured after the first 2 half steps):", "",
-              "| grid speed [m/s] | measured [m/s] | error | half steps | fell |", "|---|---|---|---|---|"]
-    lines += [f"| {v:.4f} | {m:.4f} | {m / v - 1:+.1%} | {n} | {'yes' if fell else 'no'} |" for v, m, n, fell in rows]
+    lines += ["", "Every grid speed of the library, a constant command (measured after the first 2 half steps; "
+              "a speed the env does not command on its one-gait env):", "",
+              "| grid speed [m/s] | commanded by the env | measured [m/s] | error | half steps | fell |",
+              "|---|---|---|---|---|---|"]
+    yes = {True: "yes", False: "no"}
+    lines += [f"| {v:.4f} | {yes[commanded]} | {m:.4f} | {m / v - 1:+.1%} | {n} | {yes[fell]} |"
+              for v, m, n, fell, commanded in rows]
     (out / "table.md").write_text("\n".join(lines) + "\n")
     print(f"wrote {out / 'table.md'}, {out / 'schedule.csv'}, {out / 'ladder.png'}")
 

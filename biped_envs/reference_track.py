@@ -60,12 +60,12 @@ class ReferenceTrack:
         x = t_step / gait.half_period * (len(self._grid) - 1)
         i = np.minimum(x.astype(np.int64), len(self._grid) - 2)
         a = (x - i)[:, None]
-        table = self._torque_table[0] if gait.periodic else self._torque_table[gait.piece_of(k)]
         if gait.periodic:
+            table = self._torque_table[0]
             stance = (1.0 - a) * table[i] + a * table[i + 1]
         else:
-            rows = np.arange(len(i))
-            stance = (1.0 - a) * table[rows, i] + a * table[rows, i + 1]
+            p = gait.piece_of(k)
+            stance = (1.0 - a) * self._torque_table[p, i] + a * self._torque_table[p, i + 1]
         return gait.to_physical(k % 2, stance)[0]
 
     def extra(self, name: str, tick: int, count: int = 1):

@@ -198,7 +198,7 @@ class BipedWalkEnv(gym.Env):
         self._reference_speed = max(float(self.gait.speed), 1e-6)  # [m/s], the progress term's target
         self.tick, self._needs_reset, self._nonfinite, self.frame, self._hip_height = 0, True, False, None, 0.0
         self._reference_now = self._reference_next = None
-        self.plan = None
+        self.plan, self._commands_by_half_step = None, {}
         """A speed-command env's episode: its CommandPlan (commanded speeds, the reference's schedule)."""
         # last: the one resource to release (every check above raised before it existed)
         varied_ground = self.terrain.sloped or self.terrain.rough
@@ -222,6 +222,7 @@ class BipedWalkEnv(gym.Env):
         if self.commands is not None:
             self.plan = self.commands.draw(self.np_random, None if not options else options.get("command"))
             self.gait.follow(self.plan.schedule)
+            self._commands_by_half_step = {}
         t0 = self.reset_sampler.phase(self.np_random)
         self.track.start(t0)
         self.tick = 0
@@ -247,7 +248,7 @@ class BipedWalkEnv(gym.Env):
         self._x_prev, self._needs_reset = self.frame.hip[0], False
         info = {"time": self.t, "randomization": self.world.as_info()}
         if self.commands is not None:
-            info["command"] = self._command_info(self.tick)
+            info["command"] = dict(self._command_info(self.tick))
         return obs, info
 
     def step(self, action):
@@ -278,7 +279,7 @@ class BipedWalkEnv(gym.Env):
         info["zmp_margin"] = math.nan if info["zmp_margin"] is None else info["zmp_margin"]
         info["push"] = self.pushes.info(forces)
         if self.commands is not None:
-            info["command"] = self._command_info(self.tick)
+            info["command"] = dict(self._command_info(self.tick))
         if self.render_mode == "human":
             self.render()
         return obs, reward, terminated, False, info
@@ -319,8 +320,8 @@ class BipedWalkEnv(gym.Env):
         if self.commands is None:
             obs = np.concatenate([f.q, f.qd, middle, q_ref, qd_ref]).astype(np.float32)
         else:
-            k = int(self.gait.split(np.array([self.track.time(self.tick + self.frame_skip)]))[0][0])
-            tail = (self.plan.command(k), float(self.gait.half_step_speed(k)))
+            command = self._command_info(self.tick + self.frame_skip)
+            tail = (command["speed"], command["reference_speed"])
             obs = np.concatenate([f.q, f.qd, middle, q_ref, qd_ref, tail]).astype(np.float32)
         # a non-finite or out-of-bounds value means the simulation diverged: the episode ends (see
         # _status) and the observation is brought back inside its space (NaN fails both comparisons)
@@ -385,7 +386,7 @@ class BipedWalkEnv(gym.Env):
             "tracking_torso": reward_tracking_torso(self._hip_height - info["reference_hip_height"], self._leg,
                                                     info["torso_tilt"], scales.tracking_torso),
             "progress": reward_progress(speed, self._reference_speed if self.commands is None else
-                                        max(self._command_info(self.tick)["speed"], 1e-6)),
+                                        self._command_info(self.tick)["speed"]),
             "alive": reward_alive(),
             "zmp_margin": reward_zmp_margin(info["zmp_margin"], self.robot.foot_length),
             "torque": torque_cost})
@@ -393,11 +394,18 @@ class BipedWalkEnv(gym.Env):
 
     def _command_info(self, tick) -> dict:
         """``info["command"]`` at a physics tick: the commanded speed [m/s], the reference half step's own
-        mean speed [m/s], the grid speed [m/s] the reference walks at or towards, the half step."""
-        k = int(self.gait.split(np.array([self.track.time(tick)]))[0][0])
-        grid = self.commands.library.feasible[int(self.gait.grid_index(k))].speed
-        return {"speed": self.plan.command(k), "reference_speed": float(self.gait.half_step_speed(k)),
-                "grid_speed": float(grid), "half_step": k}
+        mean speed [m/s], the grid speed [m/s] the reference walks at or towards, the half step (made once
+        per half step of the episode: read by the observation, the reward and the info)."""
+        # the half step of the tick's time, as ReferenceGait.split says (in scalar arithmetic: per step)
+        t, Ts = self.track.time(tick), self.gait.half_period
+        k = math.floor(t / Ts)
+        k += t - k * Ts >= Ts - 1e-9
+        if self._commands_by_half_step.get(k) is None:
+            grid = self.commands.library.feasible[int(self.gait.grid_index(k))].speed
+            self._commands_by_half_step[k] = {"speed": self.plan.command(k), "half_step": k,
+                                              "reference_speed": float(self.gait.half_step_speed(k)),
+                                              "grid_speed": float(grid)}
+        return self._commands_by_half_step[k]
 
     # ------------------------------------------------------------------ rendering and lifecycle
     def render(self):

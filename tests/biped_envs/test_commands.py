@@ -55,6 +55,7 @@ def test_command_observation_and_info_agree_and_the_progress_term_tracks_the_com
         assert float(layout.get(obs, "command")[0]) == pytest.approx(0.15, rel=1e-6)
         assert float(layout.get(obs, "reference_speed")[0]) == pytest.approx(info["command"]["reference_speed"],
                                                                               rel=1e-6)
+        assert info["command"]["half_step"] == int(u.gait.split(np.array([u.t]))[0][0])
         speed = (u.frame.hip[0] - x_prev) / u.dt
         x_prev = u.frame.hip[0]
         assert info["reward_terms"]["reward_progress"] == pytest.approx(
