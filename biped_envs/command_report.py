@@ -73,7 +73,7 @@ def walk(robot: str, half_steps: int, seed: int = 0, command=None, **env_kwargs)
             out.commands.append(u.plan.command(k))
             out.grid_speeds.append(float(library.feasible[int(u.gait.grid_index(k))].speed))
 
-        k_now = info["command"]["half_step"]
+        k_now = u.gait.half_step_index(u.t)
         x_prev = float(u.frame.hip[0])
         steps = int(math.ceil((half_steps + 1) * u.gait.half_period / u.dt)) + 2
         for _ in range(steps):
@@ -86,8 +86,8 @@ def walk(robot: str, half_steps: int, seed: int = 0, command=None, **env_kwargs)
                 out.fell_at = u.t if terminated else None
                 break
             # a boundary is crossed when the reference's half step changes (control steps land on them)
-            if c["half_step"] != k_now:
-                k_now = c["half_step"]
+            if u.gait.half_step_index(u.t) != k_now:
+                k_now = u.gait.half_step_index(u.t)
                 mark(k_now)
                 if out.half_steps >= half_steps:
                     break
@@ -126,13 +126,13 @@ def one_gait_walk(robot: str, gait, half_steps: int, seed: int = 0) -> CommandWa
         expert = PlannerExpert(env)
         obs, _ = env.reset(seed=seed)
         out = CommandWalk(robot, gait.half_period)
-        k_now = int(gait.split(np.array([u.t]))[0][0])
+        k_now = gait.half_step_index(u.t)
         for _ in range(int(math.ceil((half_steps + 1) * gait.half_period / u.dt)) + 2):
             obs, _, terminated, _, _ = env.step(expert.predict(obs)[0])
             if terminated:
                 out.fell_at = u.t
                 break
-            k = int(gait.split(np.array([u.t]))[0][0])
+            k = gait.half_step_index(u.t)
             if k != k_now:
                 k_now = k
                 out.boundaries.append((k, u.t, float(u.frame.hip[0])))

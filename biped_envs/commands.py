@@ -17,11 +17,15 @@ Sources (keyword ``command``, :class:`~biped_envs.config.CommandConfig`):
 * a speed v [m/s]: v every half step; the reference starts at the grid speed nearest v;
 * (low, high) [m/s]: one speed drawn uniformly per episode, then as a constant.
 
+A command further than half a grid step beyond the commandable speeds is refused by name
+(:attr:`CommandSource.limits`): the reference could not come near it.
+
 ``reset(options={"command": c})`` overrides the source for one episode: a speed, or a sequence of speeds
 per half step (an evaluation's schedule); the last one holds beyond it.
 """
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,6 +68,24 @@ class CommandSource:
             raise ValueError(f"the {library.robot.name} library has fewer than two speeds joined by transitions both "
                              f"ways within command_speeds={config.command_speeds!r}: nothing to command (its speeds "
                              f"{[round(p.speed, 4) for p in library.feasible]} m/s)")
+        if config.command is not None and config.command != "random":
+            self.check(np.atleast_1d(config.command), "command")
+
+    @property
+    def limits(self) -> tuple:
+        """(low, high) [m/s]: the speeds a command may ask, the commandable grid widened by half its first
+        and last spacing (beyond, the reference could not come near it)."""
+        v = self.speeds
+        return float(v[0] - 0.5 * (v[1] - v[0])), float(v[-1] + 0.5 * (v[-1] - v[-2]))
+
+    def check(self, speeds, name: str) -> None:
+        """ValueError naming ``name`` if a commanded speed [m/s] lies outside :attr:`limits`."""
+        low, high = self.limits
+        bad = [float(v) for v in np.ravel(speeds) if not low <= v <= high]
+        if bad:
+            raise ValueError(f"{name} must ask speeds in [{low:.4f}, {high:.4f}] m/s (the {self.library.robot.name} "
+                             f"library's commandable speeds {self.speeds.round(4).tolist()}, half a grid step "
+                             f"either side), got {bad}")
 
     def nearest(self, speeds) -> np.ndarray:
         """The commandable grid index (into ``library.feasible``) nearest each speed [m/s]."""
@@ -76,10 +98,16 @@ class CommandSource:
         ``rng``."""
         config, count = self.config, self.config.command_half_steps
         if override is not None:
-            speeds = np.atleast_1d(np.asarray(override, dtype=float))
-            if speeds.ndim != 1 or len(speeds) == 0 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
-                raise ValueError(f'options["command"] must be a speed [m/s] > 0 or a non-empty sequence of them, '
-                                 f"got {override!r}")
+            bad = ValueError(f'options["command"] must be a speed [m/s] > 0 or a non-empty sequence of them, got '
+                             f"{override!r}")
+            values = np.atleast_1d(np.asarray(override, dtype=object))
+            if values.ndim != 1 or len(values) == 0 or any(
+                    isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) for v in values):
+                raise bad
+            speeds = values.astype(float)
+            if not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
+                raise bad
+            self.check(speeds, 'options["command"]')
             targets = self.nearest(speeds)
             return CommandPlan(speeds, approach(targets, targets[0]))
         command = "random" if config.command is None else config.command

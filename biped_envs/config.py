@@ -393,6 +393,9 @@ class EnvConfig:
         if isinstance(self.planner, ReferenceGait):
             if self.planner.robot.name != self.robot:
                 raise ValueError(f"planner gait is for {self.planner.robot.name!r}, not {self.robot!r}")
+            if not self.planner.periodic:
+                raise ValueError(f"planner {self.planner!r} is a speed ladder: give its GaitLibrary (or "
+                                 "planner='library'), and the env schedules it from its speed commands")
             if self.step_duration is not None or self.speed is not None:
                 raise ValueError("step_duration and speed are planner parameters: give them with a planner name")
         elif _is_library(self.planner):

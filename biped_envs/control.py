@@ -176,10 +176,13 @@ class GainSchedule:
     def rows(self, times) -> np.ndarray:
         """Row of the table in force at each reference time [s]: the latest row of the same half step."""
         k, t_step = self.gait.split(times)
+        return self.row_of(self.gait.piece_of(k), k % 2, t_step)
+
+    def row_of(self, piece, leg, t_step) -> np.ndarray:
+        """The row of ``gait.pieces[piece]`` with stance ``leg`` (0 right, 1 left) at half-step time t_step [s]."""
         count = self.rows_per_half_step
-        row = np.minimum((t_step / self.gait.half_period * count).astype(np.int64), count - 1)
-        row = np.where(k % 2 == 1, count + row, row)
-        return row if self.gait.periodic else row + 2 * count * self.gait.piece_of(k)
+        row = np.minimum((np.asarray(t_step) / self.gait.half_period * count).astype(np.int64), count - 1)
+        return 2 * count * np.asarray(piece) + np.where(np.asarray(leg) == 1, count + row, row)
 
     def at(self, t) -> np.ndarray:
         """[Kp | Kd] (n, 2n) in force at reference time t [s]."""

@@ -1,10 +1,11 @@
 """Expert policies from the planners: the env action that makes the robot follow the reference.
 
 The expert is a pure function of the observation (it reads the gait phase from it, by name in the
-env's observation layout, so it runs in vectorised envs too; in a speed-command env, whose half steps
-differ, it is the residual-control law with feedforward, whose action is 0 whatever the command) and of
-what it took from the env when it was made: the reference gait and the env's control law
-(:mod:`biped_envs.control`: its mode and PD gain schedule). Per control mode:
+env's observation layout, so it runs in vectorised envs too) and of what it took from the env when it
+was made: the reference gait and the env's control law (:mod:`biped_envs.control`: its mode and PD
+gain schedule). In a speed-command env, whose half steps differ, the phase does not say which half step
+of the ladder the robot is in: that expert reads it from its env, to which it is bound (it predicts
+that env's latest observation, one at a time). Per control mode:
 
 * ``residual``: 0 when the env adds the planned torques (its PD on the reference plus the
   inverse-dynamics feed-forward is the expert's law, run at every physics step); otherwise the residual
@@ -56,11 +57,9 @@ class PlannerExpert:
         self.residual_scale = law.config.residual_scale
         self.env_feedforward = bool(law.config.feedforward)
         self.schedule = law.schedule
-        if not self.gait.periodic and not (self.control == "residual" and self.env_feedforward):
-            # the observation's phase gives the time within a cycle, not which of the ladder's half steps
-            raise ValueError(f"the expert of a speed-command env (a gait library's) runs in residual control with "
-                             f"feedforward, where its action is 0 and the env's law follows the ladder; got "
-                             f"control={self.control!r}, feedforward={self.env_feedforward}")
+        # a speed ladder's half steps differ, and the observation's phase says where in a cycle, not which
+        # half step: that expert reads the env's own episode (bound to it)
+        self._ladder_env = None if self.gait.periodic else env
         # Kp^-1 per gain row, for the modes that encode the planned torque in the PD's set point
         # (in the air the step's gains are the free-floating ones: solved for then)
         needs_inverse = self.control == "pd" or (self.control == "residual" and not self.env_feedforward)
@@ -73,9 +72,10 @@ class PlannerExpert:
         # the planned torques at every physics step of the cycle, read from the same half-step table as
         # the env's feed-forward, then looked up by index (predict runs every control step)
         timestep = env.config.sim.timestep
-        count = int(np.ceil(self.gait.period / timestep))
-        self._tau_table = ReferenceTrack(self.gait, timestep, torques=True).torques(
-            self.gait.period * np.arange(count) / count)
+        self._track = ReferenceTrack(self.gait, timestep, torques=True)
+        if self.gait.periodic:
+            count = int(np.ceil(self.gait.period / timestep))
+            self._tau_table = self._track.torques(self.gait.period * np.arange(count) / count)
         self.clipped_fraction = 0.0
         self._calls = 0
 
@@ -102,6 +102,9 @@ class PlannerExpert:
             raise ValueError(f"obs must have shape {shape} or (k, {shape[0]}), got {obs.shape}")
         if not np.all(np.isfinite(obs)):
             raise ValueError("obs must be finite")
+        if self._ladder_env is not None and obs.ndim == 2 and len(obs) != 1:
+            raise ValueError(f"the expert of a speed-command env reads its env's episode: one observation at a "
+                             f"time, got a batch of {len(obs)}")
         if obs.ndim == 2:
             return np.stack([self._act(o) for o in obs]).astype(np.float32), None
         return self._act(obs).astype(np.float32), None
@@ -111,9 +114,16 @@ class PlannerExpert:
         if self.control == "residual" and self.env_feedforward:
             raw = np.zeros(n)  # the env's own law: PD on the reference plus the planned torques
         else:
-            t = self.reference_time(obs)
-            tau_ff = self._feedforward(t)
-            row = int(self.schedule.rows(np.array([t]))[0])
+            if self._ladder_env is None:
+                t = self.reference_time(obs)
+                tau_ff = self._feedforward(t)
+                row = int(self.schedule.rows(np.array([t]))[0])
+            else:  # the env's half step now: its piece of the ladder
+                t = self._ladder_env.t
+                k, t_step = self.gait.split(np.array([t]))
+                piece, leg = self.gait.piece_of(k), k % 2
+                tau_ff = self.gait.to_physical(leg, self._track.stance_torques(piece, t_step))[0][0]
+                row = int(self.schedule.row_of(piece, leg, t_step)[0])
             loads = self.layout.get(obs, "foot_forces")
             G = self.law.gains(np.array([row]), loads)  # the env's gains this step, from the loads it observed
             airborne = self.law.airborne(loads)

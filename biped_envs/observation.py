@@ -102,10 +102,9 @@ def walking_layout(robot, commands: bool = False) -> ObservationLayout:
         entry("reference_joint_position", n, "rad", "reference q at the next control step", box(n, 2 * np.pi)),
         entry("reference_joint_velocity", n, "rad/s", "reference qd at the next control step", box(n, vmax)),
     ] + ([
-        entry("command", 1, "m/s", "commanded forward speed of the half step at the next control step",
+        entry("command", 1, "m/s", "commanded forward speed of the current half step", box(1, 10.0, 0.0)),
+        entry("reference_speed", 1, "m/s", "the current reference half step's own mean speed (d / Ts)",
               box(1, 10.0, 0.0)),
-        entry("reference_speed", 1, "m/s", "the reference half step's own mean speed (d / Ts) at the next "
-              "control step", box(1, 10.0, 0.0)),
     ] if commands else []))
     if tuple(layout.slices) != OBSERVATION_ENTRIES + (COMMAND_ENTRIES if commands else ()):
         raise RuntimeError(f"walking_layout's entries {tuple(layout.slices)} differ from OBSERVATION_ENTRIES")

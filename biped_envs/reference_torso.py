@@ -3,7 +3,9 @@
 The fall check and the torso tracking term compare the robot with them at every control step; the
 planner's gait gives joint motion only, so they come from the forward kinematics of the placed
 reference, computed once for the whole cycle (one vectorised call, a few milliseconds) on a uniform
-grid about every physics step and read linearly between rows.
+grid about every physics step and read linearly between rows. A gait whose cycles differ (a speed
+ladder) is tabulated per half step it may walk, on its stance footprint, and placed on each half
+step's footprint when read.
 """
 from __future__ import annotations
 
@@ -20,7 +22,7 @@ class ReferenceTorso:
     """Rows (hip height [m], upright axis (3,)) of the reference, world frame.
 
     Args:
-        gait: any :class:`~reference.gait.ReferenceGait` (periodic).
+        gait: any :class:`~reference.gait.ReferenceGait` (a cyclic one, or a ladder's: ``periodic`` False).
         timestep: the table's approximate spacing [s] (the physics step).
         up_in_torso: the torso's upright axis in its own link frame (3,).
     """

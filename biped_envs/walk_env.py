@@ -80,14 +80,15 @@ class BipedWalkEnv(gym.Env):
     the next control step (2), ``reference_joint_position`` (n) [rad] and ``reference_joint_velocity``
     (n) [rad/s] at the next control step; a speed-command env (below) appends ``command`` (1) [m/s], the
     commanded speed, and ``reference_speed`` (1) [m/s], the reference half step's own mean speed, both
-    at the next control step. Every bound is finite (joint speeds: 10x their limits); a value beyond
+    of the half step the robot is in. Every bound is finite (joint speeds: 10x their limits); a value beyond
     them, or a non-finite one, ends the episode as diverged and is clipped into the space.
 
     ## Rewards
     The named terms of :mod:`biped_envs.rewards`, each times its weight (a ``gym.make`` keyword of the
     term's name; the tracking kernels' scales are ``<term>_scale``), in ``info["reward_terms"]``; the
     reward is exactly their sum (costs enter with a minus sign). ``progress`` compares the hip's forward
-    speed with the reference's, or in a speed-command env with the commanded speed.
+    speed over the step with the reference's, or in a speed-command env with the command the step was
+    taken under (the one in the observation before it).
 
     ## Speed commands
     ``planner="library"`` (the robot's shipped gait library) or a
@@ -97,9 +98,9 @@ class BipedWalkEnv(gym.Env):
     v or [v per half step]})`` for one episode) and the reference walks towards the commanded grid speed
     one grid step per half step through the library's optimal transitions
     (:class:`reference.optimal.ladder.LadderGait`), dynamically consistent throughout;
-    ``info["command"]``: ``speed`` (commanded), ``reference_speed`` (the half step's own), ``grid_speed``
-    (the library speed walked at or towards) [m/s], ``half_step``. The expert (residual control with
-    feedforward) follows any plan.
+    ``info["command"]``, of the half step the robot is now in (as the observation's entries):
+    ``speed`` (commanded), ``reference_speed`` (the half step's own), ``grid_speed`` (the library speed
+    walked at or towards) [m/s], ``half_step``. The expert follows any plan in every control mode.
 
     ## Info (fixed shapes and dtypes, so vector envs stack them)
     ``zmp`` measured ZMP, world (x, y) [m] (NaN when no foot presses); ``support_polygon`` (8, 2) [m]:
@@ -219,6 +220,9 @@ class BipedWalkEnv(gym.Env):
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
+        if options and "command" in options and self.commands is None:
+            raise ValueError(f'options["command"] is for a speed-command env (planner="library"); this env walks '
+                             f"one gait at {self.gait.speed:.4f} m/s")
         if self.commands is not None:
             self.plan = self.commands.draw(self.np_random, None if not options else options.get("command"))
             self.gait.follow(self.plan.schedule)
@@ -320,7 +324,7 @@ class BipedWalkEnv(gym.Env):
         if self.commands is None:
             obs = np.concatenate([f.q, f.qd, middle, q_ref, qd_ref]).astype(np.float32)
         else:
-            command = self._command_info(self.tick + self.frame_skip)
+            command = self._command_info(self.tick)  # now: the step the action is for
             tail = (command["speed"], command["reference_speed"])
             obs = np.concatenate([f.q, f.qd, middle, q_ref, qd_ref, tail]).astype(np.float32)
         # a non-finite or out-of-bounds value means the simulation diverged: the episode ends (see
@@ -385,8 +389,9 @@ class BipedWalkEnv(gym.Env):
             "tracking_joint_velocity": reward_tracking_joint_velocity(e_qd, scales.tracking_joint_velocity),
             "tracking_torso": reward_tracking_torso(self._hip_height - info["reference_hip_height"], self._leg,
                                                     info["torso_tilt"], scales.tracking_torso),
+            # the command the step was taken under (the observation's before it), not the next one
             "progress": reward_progress(speed, self._reference_speed if self.commands is None else
-                                        self._command_info(self.tick)["speed"]),
+                                        self._command_info(self.tick - self.frame_skip)["speed"]),
             "alive": reward_alive(),
             "zmp_margin": reward_zmp_margin(info["zmp_margin"], self.robot.foot_length),
             "torque": torque_cost})
@@ -396,10 +401,7 @@ class BipedWalkEnv(gym.Env):
         """``info["command"]`` at a physics tick: the commanded speed [m/s], the reference half step's own
         mean speed [m/s], the grid speed [m/s] the reference walks at or towards, the half step (made once
         per half step of the episode: read by the observation, the reward and the info)."""
-        # the half step of the tick's time, as ReferenceGait.split says (in scalar arithmetic: per step)
-        t, Ts = self.track.time(tick), self.gait.half_period
-        k = math.floor(t / Ts)
-        k += t - k * Ts >= Ts - 1e-9
+        k = self.gait.half_step_index(self.track.time(tick))
         if self._commands_by_half_step.get(k) is None:
             grid = self.commands.library.feasible[int(self.gait.grid_index(k))].speed
             self._commands_by_half_step[k] = {"speed": self.plan.command(k), "half_step": k,

@@ -15,6 +15,7 @@ right footprint's toe at the origin.
 """
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 
 import numpy as np
@@ -26,6 +27,9 @@ from .validation import check_array
 
 RIGHT, LEFT = 0, 1
 """Stance-leg codes returned by :meth:`ReferenceGait.stance_leg`."""
+SWITCH_TOLERANCE = 1e-9
+"""[s] a time this close below the end of a half step is the next half step's start (t0 + i dt rarely
+lands on a switch exactly)."""
 
 
 class ReferenceGait(ABC):
@@ -105,7 +109,8 @@ class ReferenceGait(ABC):
     @property
     def pieces(self) -> tuple:
         """The distinct half steps the gait walks, each with ``half_step``, ``half_step_dynamics``,
-        ``rear_foot_share``, ``pivot_twists`` and ``half_period``: a cyclic gait's is itself."""
+        ``rear_foot_share``, ``pivot_twists``, ``end_configuration``, ``half_period``, ``step_length`` and
+        ``speed``: a cyclic gait's is itself."""
         return (self,)
 
     def piece_of(self, k) -> np.ndarray:
@@ -132,10 +137,16 @@ class ReferenceGait(ABC):
         t_step = t - k * self.half_period
         # rounding can put t_step at (or a hair below) half_period: that instant belongs to the next half
         # step — times within 1 ns of a switch are the switch (t0 + i dt rarely lands on it exactly)
-        wrap = t_step >= self.half_period - 1e-9
+        wrap = t_step >= self.half_period - SWITCH_TOLERANCE
         k = np.where(wrap, k + 1, k)
         t_step = np.where(wrap, 0.0, t_step)
         return k.astype(np.int64), t_step
+
+    def half_step_index(self, t: float) -> int:
+        """:meth:`split`'s half step k of one time t [s], in scalar arithmetic (an env's every step)."""
+        Ts = self.half_period
+        k = math.floor(t / Ts)
+        return k + 1 if t - k * Ts >= Ts - SWITCH_TOLERANCE else k
 
     def stance_leg(self, t) -> np.ndarray:
         """RIGHT (0) or LEFT (1) for each time."""
@@ -205,9 +216,7 @@ class ReferenceGait(ABC):
         W = np.eye(4)
         W[:3, :3] = robot.world_from_base
         qT = self.end_configuration() if qT is None else np.asarray(qT, dtype=float)
-        tip = robot.swing_foot_frame
-        A = forward_kinematics(robot, qT)[-1] @ tip  # left toe frame in the right R0 at the first landing
-        B = forward_kinematics(robot, np.asarray(robot.leg_exchange) @ qT)[-1] @ tip
+        A, B = landing_transforms(robot, qT)
         G = A @ inverse_transform(B)
         # the world x axis is the walking direction: the direction of the stride G (a swing-foot yaw
         # makes it slightly oblique to the first foot's z0)
@@ -252,3 +261,14 @@ class ReferenceGait(ABC):
     @abstractmethod
     def save(self, path) -> None:
         """Write the gait with its robot and planner settings to ``path``."""
+
+
+def landing_transforms(robot, qT):
+    """(A, B) (4, 4): the swing foot's tip frame in the stance foot's R0 when a half step ends in ``qT``
+    (stance convention, both feet flat), in the configuration of a right-stance half step (A: where the
+    left foot lands from the right one) and of a left-stance one, E qT (B: the left foot's in the right
+    R0 as the right foot lands: the next right footprint is the left one's times B^-1)."""
+    tip = robot.swing_foot_frame
+    A = forward_kinematics(robot, qT)[-1] @ tip
+    B = forward_kinematics(robot, np.asarray(robot.leg_exchange) @ qT)[-1] @ tip
+    return A, B

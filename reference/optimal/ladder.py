@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..gait import ReferenceGait
+from ..gait import ReferenceGait, landing_transforms
 from ..kinematics import forward_kinematics
 from ..spatial import inverse_transform
 from .transition import impact_gap
@@ -101,6 +101,8 @@ def random_commands(count: int, grid_size: int, rng, hold=(2, 6), start: int | N
     (count,) grid indices; the first target is the start (drawn unless given)."""
     if count < 1 or grid_size < 1:
         raise ValueError(f"count and grid_size must be >= 1, got {count}, {grid_size}")
+    if np.ndim(hold) != 1 or len(hold) != 2:
+        raise ValueError(f"hold must be (low, high) half steps with 1 <= low <= high, got {hold!r}")
     low, high = (int(h) for h in hold)
     if not 1 <= low <= high:
         raise ValueError(f"hold must be (low, high) half steps with 1 <= low <= high, got {hold!r}")
@@ -110,7 +112,7 @@ def random_commands(count: int, grid_size: int, rng, hold=(2, 6), start: int | N
     targets, schedule = [], []
     target = i
     while len(schedule) < count:
-        for _ in range(int(rng.integers(low, high + 1))):
+        for _ in range(min(int(rng.integers(low, high + 1)), count - len(schedule))):
             targets.append(target)
             schedule.append(i)
         target = int(rng.integers(grid_size))
@@ -147,10 +149,9 @@ class LadderGait(ReferenceGait):
     def __init__(self, library, schedule=None):
         self.library, self.robot = library, library.robot
         feasible = library.feasible
-        self._speeds = [p.speed for p in feasible]
-        transitions = [(key, t.transition) for key, t in sorted(library.transitions.items()) if t.feasible]
-        self._pieces = tuple(p.gait for p in feasible) + tuple(t for _, t in transitions)
-        self._transition_index = {key: len(feasible) + j for j, (key, _) in enumerate(transitions)}
+        transitions = [t.transition for _, t in sorted(library.transitions.items()) if t.feasible]
+        self._pieces = tuple(p.gait for p in feasible) + tuple(transitions)
+        self._index_of = {id(piece): i for i, piece in enumerate(self._pieces)}
         self._steps = {}  # piece -> (footprint after a right-stance half step, after a left-stance one)
         if schedule is None:
             schedule = [int(np.argmin([p.cost for p in feasible]))]
@@ -161,11 +162,8 @@ class LadderGait(ReferenceGait):
         """Walk ``schedule`` (grid indices per half step, :class:`SpeedLadder`'s rules) from now on."""
         ladder = SpeedLadder(self.library, schedule)
         self.ladder, self.schedule = ladder, ladder.schedule
-        index = [int(self.schedule[0])]
-        for a, b in zip(self.schedule[:-1], self.schedule[1:]):
-            index.append(int(b) if a == b else self._transition_index[(self._speeds[a], self._speeds[b])])
-        self._index = np.array(index, dtype=np.int64)
-        self._footprints = [self._pieces[index[0]]._footprint_transforms()[0]]
+        self._index = np.array([self._index_of[id(piece)] for piece in ladder.pieces], dtype=np.int64)
+        self._footprints = [ladder.pieces[0]._footprint_transforms()[0]]
 
     def piece_of(self, k) -> np.ndarray:
         k = np.asarray(k, dtype=np.int64)
@@ -177,6 +175,8 @@ class LadderGait(ReferenceGait):
     def grid_index(self, k) -> np.ndarray:
         """The grid speed (index into ``library.feasible``) half step k walks at or towards."""
         k = np.asarray(k, dtype=np.int64)
+        if np.any(k < 0):
+            raise ValueError(f"a ladder starts at half step 0 (t = 0), got half step {int(k.min())}")
         return self.schedule[np.minimum(k, len(self.schedule) - 1)]
 
     def half_step_speed(self, k) -> np.ndarray:
@@ -205,6 +205,11 @@ class LadderGait(ReferenceGait):
         """The longest half step of the library [m] (its half steps differ; see :meth:`half_step_speed`)."""
         return max(p.step_length for p in self._pieces)
 
+    @property
+    def speed(self) -> float:
+        """[m/s] the fastest half step's, step_length / Ts (each half step's own: :meth:`half_step_speed`)."""
+        return self.step_length / self.half_period
+
     def half_step(self, t_step):
         raise ValueError("a ladder's half steps differ: sample(t) knows which one t is in "
                          "(or use pieces[piece_of(k)].half_step)")
@@ -212,6 +217,8 @@ class LadderGait(ReferenceGait):
     def _by_piece(self, t, evaluate):
         """evaluate(piece, t_step) (tuple of (m, ...) arrays) over the half steps of times t, with k."""
         t = np.asarray(t, dtype=float)
+        if t.size == 0:
+            raise ValueError("t must hold at least one time [s]")
         k, t_step = self.split(t)
         flat_k, flat_t = k.ravel(), t_step.ravel()
         p = self.piece_of(flat_k)
@@ -247,10 +254,7 @@ class LadderGait(ReferenceGait):
         """(right -> left, left -> right) footprint transforms of a piece's half step: where the swing
         foot lands, in the stance footprint's frame (as the cyclic gait's A and B^-1)."""
         if piece_index not in self._steps:
-            robot, piece = self.robot, self._pieces[piece_index]
-            qT, tip = piece.end_configuration(), robot.swing_foot_frame
-            A = forward_kinematics(robot, qT)[-1] @ tip
-            B = forward_kinematics(robot, np.asarray(robot.leg_exchange) @ qT)[-1] @ tip
+            A, B = landing_transforms(self.robot, self._pieces[piece_index].end_configuration())
             self._steps[piece_index] = (A, inverse_transform(B))
         return self._steps[piece_index]
 

@@ -63,6 +63,32 @@ def test_command_observation_and_info_agree_and_the_progress_term_tracks_the_com
     env.close()
 
 
+def test_observation_info_and_reward_read_the_command_at_the_right_step_across_a_change():
+    """The observation and info: the half step the robot is now in; the progress term: the command the
+    step was taken under (the observation's before it)."""
+    env = make(progress=1.0, max_episode_steps=10 ** 6)
+    u = env.unwrapped
+    grid = u.commands.speeds
+    obs, info = env.reset(seed=0, options={"command": [grid[1]] * 2 + [grid[2]] * 4})
+    layout = u.observation_layout
+    seen = []
+    while u.t < 3.2 * u.gait.half_period:
+        command_before = float(layout.get(obs, "command")[0])
+        x_prev = u.frame.hip[0]
+        obs, _, _, _, info = env.step(np.zeros(env.action_space.shape))
+        k = int(u.gait.split(np.array([u.t]))[0][0])
+        assert info["command"]["half_step"] == k
+        assert float(layout.get(obs, "command")[0]) == pytest.approx(u.plan.command(k), rel=1e-6)
+        assert info["command"]["speed"] == u.plan.command(k)
+        speed = (u.frame.hip[0] - x_prev) / u.dt
+        assert info["reward_terms"]["reward_progress"] == pytest.approx(reward_progress(speed, command_before),
+                                                                         rel=1e-6)
+        seen.append((command_before, info["command"]["speed"]))
+    # the command changed under the walk (at the start of half step 2), the observation first
+    assert (pytest.approx(grid[1], rel=1e-6), grid[2]) in seen
+    env.close()
+
+
 def test_a_schedule_given_at_reset_is_walked_one_grid_step_per_half_step():
     env = make()
     u = env.unwrapped
@@ -74,9 +100,14 @@ def test_a_schedule_given_at_reset_is_walked_one_grid_step_per_half_step():
     # a commanded speed off the grid is walked at the nearest grid speed
     env.reset(seed=0, options={"command": 0.5 * (grid[2] + grid[3]) + 1e-4})
     assert set(u.plan.schedule) == {3}
-    with pytest.raises(ValueError, match="command"):
-        env.reset(seed=0, options={"command": [0.1, -0.1]})
+    for bad in ([0.1, -0.1], "fast", [0.1, True], [], 5.0):
+        with pytest.raises(ValueError, match="command"):
+            env.reset(seed=0, options={"command": bad})
     env.close()
+    one_gait = gym.make(ENV_IDS["dany_walker"])
+    with pytest.raises(ValueError, match="speed-command env"):
+        one_gait.reset(seed=0, options={"command": 0.1})
+    one_gait.close()
 
 
 def test_a_range_draws_one_speed_per_episode_and_seeded_episodes_repeat_bit_for_bit():
@@ -116,18 +147,64 @@ def test_the_speed_command_env_passes_the_checkers():
     ({"command_hold": (1.5, 3.0)}, "command_hold"),
     ({"command_speeds": (2.0, 3.0)}, "nothing to command"),
     ({"speed": 0.2}, "speed commands"),
+    ({"command": 2.0}, "must ask speeds in"),
+    ({"command": (0.05, 1.0)}, "must ask speeds in"),
 ])
 def test_bad_commands_are_refused_by_name(kwargs, match):
     with pytest.raises(ValueError, match=match):
         make(**kwargs)
 
 
-def test_commands_need_a_library_and_a_library_env_refuses_experts_it_cannot_be():
+def test_commands_need_a_library_and_a_ladder_is_no_one_gait_planner():
     with pytest.raises(ValueError, match="gait library"):
         gym.make(ENV_IDS["dany_walker"], command=0.2)
-    env = make(control="pd")
-    with pytest.raises(ValueError, match="residual control with feedforward"):
-        PlannerExpert(env)
+    from reference.optimal.ladder import LadderGait
+
+    with pytest.raises(ValueError, match="speed ladder"):
+        gym.make(ENV_IDS["dany_walker"], planner=LadderGait(reference_library("dany_walker")))
+
+
+@pytest.mark.parametrize("control", ["pd", "torque", "residual"])
+def test_the_expert_of_a_ladder_that_holds_a_speed_is_that_gaits_expert(control):
+    """Every control mode's expert on a ladder (reading its env's half step) against the one-gait env's
+    expert (reading the phase), on the same observations at the same times along a seeded walk."""
+    library = reference_library("dany_walker")
+    gait = library.feasible[3].gait
+    kwargs = {"control": control, "frame_skip": 1 if control == "torque" else 10,
+              "feedforward": control != "residual"}
+    ladder, single = make(**kwargs), gym.make(ENV_IDS["dany_walker"], planner=gait, **kwargs)
+    experts = PlannerExpert(ladder), PlannerExpert(single)
+    obs_l, _ = ladder.reset(seed=4, options={"command": gait.speed})
+    obs_s, _ = single.reset(seed=4)
+    n = single.observation_space.shape[0]
+    steps = 1200 if control == "torque" else 120  # 2 half steps of Ts = 0.6 s, over a boundary
+    for _ in range(steps):
+        assert np.abs(obs_l[:n] - obs_s).max() <= 1e-2  # the two walks stay together (contacts amplify 1e-12)
+        a_s = experts[1].predict(obs_s)[0]
+        same = np.concatenate([obs_s, obs_l[n:]])  # the one-gait env's state, seen by the ladder's expert
+        # (1e-3: the one-gait expert snaps the phase's time to the control grid, 0.91 where the env has
+        # 0.9099999..., and can take the neighbouring gain row at a row's boundary: 1.5e-4 measured; the
+        # neighbouring speed's piece instead: 6.6e-2 in pd control, 0.57 in torque control)
+        assert np.abs(experts[0].predict(same)[0] - a_s).max() <= 1e-3
+        obs_l, _, term_l, _, _ = ladder.step(experts[0].predict(obs_l)[0])
+        obs_s, _, term_s, _, _ = single.step(a_s)
+        assert not term_l and not term_s
+    assert ladder.unwrapped.t > 2 * gait.half_period
+    ladder.close()
+    single.close()
+
+
+def test_the_pd_expert_follows_a_random_schedule():
+    env = make("spejbl", control="pd", max_episode_steps=10 ** 6)
+    expert = PlannerExpert(env)
+    obs, _ = env.reset(seed=3)
+    u = env.unwrapped
+    assert len(set(u.plan.schedule[:16])) >= 3
+    while u.t < 16 * u.gait.half_period:
+        obs, _, terminated, _, _ = env.step(expert.predict(obs)[0])
+        assert not terminated
+    with pytest.raises(ValueError, match="one observation at a time"):
+        expert.predict(np.stack([obs, obs]))
     env.close()
 
 

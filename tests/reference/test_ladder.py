@@ -111,7 +111,9 @@ def test_random_commands_are_walked_towards_one_grid_step_at_a_time_and_held():
     rng = np.random.default_rng(5)
     targets, schedule = random_commands(200, 9, rng, hold=(2, 4))
     assert np.abs(np.diff(schedule)).max() == 1
-    assert np.all(np.abs(schedule - targets)[1:] <= np.abs(schedule - targets)[:-1] + (np.diff(targets) != 0) * 9)
+    # every half step that starts off its target moves one grid step towards it
+    off = schedule[:-1] != targets[1:]
+    assert np.all(np.abs(schedule[1:] - targets[1:])[off] == np.abs(schedule[:-1] - targets[1:])[off] - 1)
     # every run at a reached target lasts 2..4 half steps (the last one may be cut by the end)
     reached = schedule == targets
     runs, count = [], 0
@@ -127,6 +129,21 @@ def test_random_commands_are_walked_towards_one_grid_step_at_a_time_and_held():
     assert list(approach([4, 4, 4, 0, 0], 1)) == [2, 3, 4, 3, 2]
     with pytest.raises(ValueError, match="hold"):
         random_commands(5, 3, rng, hold=(0, 2))
+    with pytest.raises(ValueError, match="hold"):
+        random_commands(5, 3, rng, hold=(2,))
+    assert len(random_commands(7, 3, rng, hold=(10 ** 9, 10 ** 9))[0]) == 7  # a long hold is cut at the end
+
+
+def test_a_ladder_that_follows_a_new_schedule_is_a_new_ladder(library):
+    """An env's ladder follows each episode's schedule in place: nothing of the last one stays."""
+    a, b = random_schedule(12, 6, np.random.default_rng(1)), random_schedule(12, 6, np.random.default_rng(2))
+    reused = LadderGait(library, a)
+    t = np.linspace(0.0, 12 * reused.half_period - 1e-6, 257)
+    reused.root_pose(t)  # placed on a's footprints first
+    reused.follow(b)
+    fresh = LadderGait(library, b)
+    assert np.array_equal(reused.root_pose(t), fresh.root_pose(t))
+    assert all(np.array_equal(reused.footprint(k), fresh.footprint(k)) for k in range(14))
 
 
 def test_joined_speeds_are_those_transitions_join_both_ways(library):
