@@ -185,6 +185,14 @@ class ControlConfig(_Validated):
     free-floating ones; ``stance`` — the planned stance foot's (the v1 envs); None: ``free`` in
     residual control, ``stance`` in pd and torque control (where an action is a joint target or a
     torque, whose meaning a switch in the air would change). :mod:`biped_envs.control`."""
+    pd_center: str = field(default="mid_range", metadata=_spec("choice", choices=("mid_range", "nominal")))
+    """``pd`` control's action centre: ``mid_range`` — q_des = mid-range + a x half-range of the joint
+    limits (the v1/v2 default); ``nominal`` — q_des = q_nominal + pd_scale x a, q_nominal the reference's
+    mean configuration over its cycle (a ladder's: its slowest gait's), the legged-locomotion convention
+    (the middle of the joint ranges is a crouch no robot stands in)."""
+    pd_scale: float = field(default=1.0, metadata=_spec("float", 0.0, 3.2, low_open=True))
+    """[rad] per unit of action about q_nominal (``pd_center="nominal"``): 1 rad, where the pd experts'
+    actions fit in [-1, 1] on every robot (0.5 rad clipped 5-18 % of their entries; measured)."""
     turning_foot_gains: str = field(default="pivot", metadata=_spec("choice", choices=("pivot", "held")))
     """The PD gains while a loaded foot turns about its heel or toe (walking patterns 2 and 3):
     ``pivot`` — rooted at that edge, the foot's turn a free coordinate; ``held`` — the foot held flat

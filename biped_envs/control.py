@@ -204,6 +204,11 @@ class ControlLaw:
                                      config.stance_ankle_gain, control_timestep,
                                      pivoting=config.turning_foot_gains == "pivot")
         self.torque_limits = np.asarray(robot.torque_limits, dtype=float)
+        if config.pd_center == "nominal":
+            self.pd_center, self.pd_half_range = nominal_pose(gait), np.full(robot.n_joints, config.pd_scale)
+        else:
+            self.pd_center = 0.5 * (robot.upper_limits + robot.lower_limits)
+            self.pd_half_range = 0.5 * (robot.upper_limits - robot.lower_limits)
         self.uses_feedforward = self.mode == "residual" and config.feedforward
         """The law adds the planned torques (the reference track must serve them)."""
         airborne = config.airborne_gains or ("free" if self.mode == "residual" else "stance")
@@ -258,18 +263,25 @@ class ControlLaw:
         return not float(foot_loads[0]) + float(foot_loads[1]) >= AIRBORNE
 
     def pd_target(self, action) -> np.ndarray:
-        """``pd`` mode: the joint target [rad] of an action, mid-range + a * half-range."""
-        mid = 0.5 * (self.robot.upper_limits + self.robot.lower_limits)
-        half = 0.5 * (self.robot.upper_limits - self.robot.lower_limits)
-        return mid + action * half
+        """``pd`` mode: the joint target [rad] of an action, centre + a * half-range (``pd_center``:
+        mid-range and half the joint range, or the nominal pose and ``pd_scale``)."""
+        return self.pd_center + action * self.pd_half_range
 
     # ------------------------------------------------------------------ inverse: what an action must be
     def pd_action(self, q_des) -> np.ndarray:
         """``pd`` mode: the (unclipped) action whose joint target is q_des [rad]."""
-        mid = 0.5 * (self.robot.upper_limits + self.robot.lower_limits)
-        half = 0.5 * (self.robot.upper_limits - self.robot.lower_limits)
-        return (q_des - mid) / half
+        return (q_des - self.pd_center) / self.pd_half_range
 
     def torque_action(self, tau) -> np.ndarray:
         """``torque`` mode: the (unclipped) action of joint torques tau [N m]."""
         return tau / self.robot.torque_limits
+
+
+def nominal_pose(gait) -> np.ndarray:
+    """q_nominal (n,) [rad]: the reference's mean configuration over its cycle, physical joint order —
+    both legs' mean of the half step and its mirror (a speed ladder's: its first, slowest, piece's)."""
+    piece = gait.pieces[0]
+    t_step = piece.half_period * (np.arange(200) + 0.5) / 200
+    q = piece.half_step(t_step)[0]
+    E = np.asarray(gait.robot.leg_exchange, dtype=float)
+    return 0.5 * (q.mean(axis=0) + E @ q.mean(axis=0))

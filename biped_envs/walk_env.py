@@ -64,7 +64,8 @@ class BipedWalkEnv(gym.Env):
     ## Action
     ``Box(-1, 1, (n,))``, one entry per joint in ``robot.joint_names`` order, as ``control`` says
     (:mod:`biped_envs.control`): ``torque`` a * tau_max; ``pd`` PD towards mid-range + a * half-range of
-    the joint limits; ``residual`` PD towards the reference q_ref(t) + a * ``residual_scale`` [rad], with
+    the joint limits (``pd_center="nominal"``: the reference's mean pose + a * ``pd_scale`` [rad], the
+    legged-locomotion convention); ``residual`` PD towards the reference q_ref(t) + a * ``residual_scale`` [rad], with
     qd_ref, plus the planned torques when ``feedforward`` (default; the planner's inverse dynamics). The
     PD runs at every physics substep with inertia-matrix gains Kp = w^2 M, Kd = 2 zeta w M switched with
     the stance leg (and blended with the rear foot's in a finite double support), the loaded ankle kept
@@ -118,17 +119,16 @@ class BipedWalkEnv(gym.Env):
     ``info["fall"]``, ``info["ground_contact"]``, ``info["diverged"]``. Truncation by ``TimeLimit``.
 
     ## Arguments
-    Every field of :class:`biped_envs.config.EnvConfig` is a keyword (see its groups for units, ranges
-    and defaults): ``robot``, ``planner`` ("optimal", "lipm", "cubic", a
-    :class:`~reference.gait.ReferenceGait`, or "library" / a GaitLibrary), ``step_duration`` [s] and
-    ``speed`` [m/s] (the optimal planner solves at construction, 3-30 s, cached per process); sim ``sim_timestep`` [s],
-    ``frame_skip``; control ``control``, ``residual_scale`` [rad], ``pd_frequency`` [rad/s]
-    (registered per robot, :mod:`biped_envs.registry`), ``pd_damping``, ``stance_ankle_gain``,
-    ``feedforward``, ``airborne_gains``, ``turning_foot_gains``; reset ``reset_noise_scale``,
-    ``reference_state_init``; termination ``fall_height``, ``fall_tilt`` [rad]; reward weights and
-    scales; speed commands ``command``, ``command_hold`` [half steps], ``command_speeds`` [m/s],
-    ``command_half_steps``; ``render_mode`` ("rgb_array", "human"), ``width``, ``height`` [pixels]. A
-    bad value raises ValueError naming the keyword.
+    Every field of :class:`biped_envs.config.EnvConfig` is a keyword (see its groups for units, ranges and
+    defaults): ``robot``, ``planner`` ("optimal", "lipm", "cubic", a :class:`~reference.gait.ReferenceGait`, or
+    "library" / a GaitLibrary), ``step_duration`` [s] and ``speed`` [m/s] (the optimal planner solves at
+    construction, 3-30 s, cached per process); sim ``sim_timestep`` [s], ``frame_skip``; control ``control``,
+    ``residual_scale`` [rad], ``pd_frequency`` [rad/s] (registered per robot, :mod:`biped_envs.registry`),
+    ``pd_damping``, ``stance_ankle_gain``, ``pd_center``, ``pd_scale`` [rad], ``feedforward``,
+    ``airborne_gains``, ``turning_foot_gains``; reset ``reset_noise_scale``, ``reference_state_init``;
+    termination ``fall_height``, ``fall_tilt`` [rad]; reward weights and scales; speed commands ``command``,
+    ``command_hold`` [half steps], ``command_speeds`` [m/s], ``command_half_steps``; ``render_mode``
+    ("rgb_array", "human"), ``width``, ``height`` [pixels]. A bad value raises ValueError naming the keyword.
 
     ## Version history
     * v2, revised (the envs of one gait bit-identical): speed commands through a gait library

@@ -65,6 +65,11 @@ class TrainConfig:
     policy updates use a value function fitted to the cloned policy instead of a random one."""
     critic_warmup_learning_rate: float = 3e-4
     """Adam step during the critic warm-up (the fine-tuning's own is too small to fit a fresh critic)."""
+    progress_bar: bool = False
+    """SB3's progress bar (tqdm, rich) on the PPO stages, beside the progress lines."""
+    tensorboard: bool = True
+    """TensorBoard event files under ``<run>/tensorboard``: SB3's PPO scalars with the per-term rewards,
+    the imitation fits' losses, the evaluations (``tensorboard --logdir <run>/tensorboard``)."""
     eval_episodes: int = 3
     """Evaluation episodes per policy (deterministic actions, random reference phases)."""
     eval_steps: int = 1200

@@ -35,8 +35,10 @@ def make_vec_env(config, normalizer, n_envs: int | None = None):
     return SubprocVecEnv(factories, start_method="spawn") if n > 1 else DummyVecEnv(factories)
 
 
-def new_model(config, vec_env, learning_rate: float | None = None, seed: int | None = None) -> PPO:
-    """The PPO model whose ``policy`` is the student."""
+def new_model(config, vec_env, learning_rate: float | None = None, seed: int | None = None,
+              tensorboard_log=None) -> PPO:
+    """The PPO model whose ``policy`` is the student; ``tensorboard_log``: the directory of SB3's
+    TensorBoard runs (None: no TensorBoard)."""
     torch.manual_seed(config.seed if seed is None else seed)
     arch = list(config.net_arch)
     return PPO("MlpPolicy", vec_env,
@@ -45,13 +47,16 @@ def new_model(config, vec_env, learning_rate: float | None = None, seed: int | N
                clip_range=config.ppo_clip_range, target_kl=config.ppo_target_kl,
                seed=config.seed if seed is None else seed,
                policy_kwargs={"net_arch": {"pi": arch, "vf": arch}, "activation_fn": torch.nn.Tanh},
+               tensorboard_log=None if tensorboard_log is None else str(tensorboard_log),
                device="cpu", verbose=0)
 
 
 def behaviour_cloning(policy, obs, actions, epochs: int, batch_size: int, learning_rate: float, seed: int,
-                      log=print) -> list:
+                      log=print, logger=None, first_step: int = 0) -> list:
     """Fit the policy's actor (mean and log std) to (normalised obs, expert action) pairs by maximum
-    likelihood; returns the mean loss per epoch. Deterministic for a seed (one thread)."""
+    likelihood; returns the mean loss per epoch. Deterministic for a seed (one thread). ``logger``: an SB3
+    logger (:func:`imitation_logger`) given ``imitation/nll`` and ``imitation/action_mse`` per epoch, at
+    steps ``first_step`` + epoch."""
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     obs_t = torch.as_tensor(obs, dtype=torch.float32)
@@ -74,9 +79,16 @@ def behaviour_cloning(policy, obs, actions, epochs: int, batch_size: int, learni
             optimizer.step()
             total += float(loss.detach()) * len(idx)
         history.append(total / len(order))
-        if epoch % max(1, epochs // 5) == 0 or epoch == epochs - 1:
+        report = epoch % max(1, epochs // 5) == 0 or epoch == epochs - 1
+        if report or logger is not None:
             with torch.no_grad():
                 mse = float(((policy.get_distribution(obs_t).distribution.mean - act_t) ** 2).mean())
+        if logger is not None:
+            logger.record("imitation/nll", history[-1])
+            logger.record("imitation/action_mse", mse)
+            logger.record("imitation/samples", len(obs_t))
+            logger.dump(first_step + epoch)
+        if report:
             log(f"  BC epoch {epoch + 1}/{epochs}: NLL {history[-1]:.3f}, action MSE {mse:.2e} "
                 f"({time.perf_counter() - started:.1f} s)")
     policy.set_training_mode(False)
@@ -117,6 +129,44 @@ class LearningCurve(BaseCallback):
                  f"length {length:.0f} ({fps:.0f} steps/s)")
 
 
+class RewardTerms(BaseCallback):
+    """The env's named reward terms (``info["reward_terms"]``) averaged over each rollout's steps, logged
+    as ``reward_terms/<name>`` beside SB3's own ``rollout/`` and ``train/`` scalars."""
+
+    def _on_rollout_start(self) -> None:
+        self._sums, self._count = {}, 0
+
+    def _on_step(self) -> bool:
+        for info in self.locals.get("infos", ()):
+            terms = info.get("reward_terms")
+            if terms:
+                for name, value in terms.items():
+                    self._sums[name] = self._sums.get(name, 0.0) + float(value)
+                self._count += 1
+        return True
+
+    def _on_rollout_end(self) -> None:
+        for name, total in self._sums.items():
+            self.logger.record(f"reward_terms/{name}", total / max(self._count, 1))
+
+
+def imitation_logger(directory):
+    """An SB3 logger writing TensorBoard events to ``directory`` (the BC and DAgger fits, evaluations)."""
+    from stable_baselines3.common.logger import configure
+
+    return configure(str(directory), ["tensorboard"])
+
+
+def log_evaluation(logger, name: str, summary: dict, step: int) -> None:
+    """The numbers of an evaluation summary as ``eval/<name>/<entry>`` scalars at ``step``."""
+    if logger is None:
+        return
+    for key, value in summary.items():
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            logger.record(f"eval/{name}/{key.split(' [')[0].replace(' ', '_')}", float(value))
+    logger.dump(step)
+
+
 def _actor_parameters(policy):
     return [p for name, p in policy.named_parameters()
             if name.startswith(("mlp_extractor.policy_net", "action_net", "log_std"))]
@@ -127,26 +177,32 @@ def finetune(model: PPO, config, log=print) -> list:
     ``critic_warmup_timesteps`` (actor frozen), then PPO on everything for the rest of the budget."""
     with torch.no_grad():
         model.policy.log_std.fill_(config.ppo_log_std)
-    curve = LearningCurve("PPO fine-tuning", config.ppo_timesteps, log)
+    curve = [LearningCurve("PPO fine-tuning", config.ppo_timesteps, log), RewardTerms()]
+    bar = config.progress_bar
     warmup = min(config.critic_warmup_timesteps, config.ppo_timesteps)
     actor = _actor_parameters(model.policy)
     for p in actor:
         p.requires_grad_(False)
     if warmup > 0:
         model.lr_schedule = lambda _: config.critic_warmup_learning_rate
-        model.learn(warmup, callback=curve, reset_num_timesteps=True)
+        model.learn(warmup, callback=curve, reset_num_timesteps=True, tb_log_name="finetune", progress_bar=bar)
+        model.logger.dump(model.num_timesteps)  # SB3 writes an update's train/ scalars at the next rollout
         model.lr_schedule = lambda _: config.ppo_learning_rate
     for p in actor:
         p.requires_grad_(True)
     remaining = config.ppo_timesteps - model.num_timesteps
     if remaining > 0:
-        model.learn(remaining, callback=curve, reset_num_timesteps=warmup == 0)
-    return curve.rows
+        model.learn(remaining, callback=curve, reset_num_timesteps=warmup == 0, tb_log_name="finetune",
+                    progress_bar=bar)
+        model.logger.dump(model.num_timesteps)
+    return curve[0].rows
 
 
 def from_scratch(model: PPO, config, log=print) -> list:
     curve = LearningCurve("PPO from scratch", config.ppo_timesteps, log)
-    model.learn(config.ppo_timesteps, callback=curve)
+    model.learn(config.ppo_timesteps, callback=[curve, RewardTerms()], tb_log_name="scratch",
+                progress_bar=config.progress_bar)
+    model.logger.dump(model.num_timesteps)  # the last update's train/ scalars (SB3 writes them a rollout late)
     return curve.rows
 
 

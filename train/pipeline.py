@@ -33,6 +33,8 @@ def run(config, out: Path, log=print) -> dict:
         behaviour_cloning,
         finetune,
         from_scratch,
+        imitation_logger,
+        log_evaluation,
         make_vec_env,
         new_model,
         save_checkpoint,
@@ -43,6 +45,9 @@ def run(config, out: Path, log=print) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.json").write_text(json.dumps(config.to_dict(), indent=1, sort_keys=True))
     timings, started = {}, time.perf_counter()
+    tensorboard = out / "tensorboard" if config.tensorboard else None
+    tb = imitation_logger(tensorboard / "imitation") if tensorboard is not None else None
+    epochs = config.bc_epochs  # the imitation log's step: BC's epochs, then each DAgger round's
 
     def stage(name):
         timings[name] = time.perf_counter() - stage.t0
@@ -61,6 +66,7 @@ def run(config, out: Path, log=print) -> dict:
     expert_eval = evaluate(None, config, None, config.eval_episodes, config.eval_steps, config.seed + 500)
     summary = expert_eval["summary"]
     log(f"  expert: {summary['half steps']:.1f} half steps, falls {summary['falls per episode']:.2f}")
+    log_evaluation(tb, "expert", summary, 0)
     stage("expert check")
 
     log("== dataset: expert rollouts with DART noise")
@@ -74,15 +80,16 @@ def run(config, out: Path, log=print) -> dict:
 
     log("== behaviour cloning into the PPO policy")
     vec_env = make_vec_env(config, normalizer)
-    model = new_model(config, vec_env)
+    model = new_model(config, vec_env, tensorboard_log=tensorboard)
     obs_all, act_all = normalizer(data["obs"]), data["actions"]
     bc_started = time.perf_counter()
     behaviour_cloning(model.policy, obs_all, act_all, config.bc_epochs, config.bc_batch_size,
-                      config.bc_learning_rate, config.seed, log=log)
+                      config.bc_learning_rate, config.seed, log=log, logger=tb)
     timings["bc fit"] = time.perf_counter() - bc_started
     save_checkpoint(model, normalizer, config, out / "bc")
     bc_eval = evaluate(student_function(model.policy), config, normalizer, config.eval_episodes, config.eval_steps,
                        config.seed + 500)
+    log_evaluation(tb, "BC", bc_eval["summary"], epochs)
     stage("bc")
 
     for r in range(config.dagger_rounds):
@@ -92,10 +99,12 @@ def run(config, out: Path, log=print) -> dict:
         obs_all = np.concatenate([obs_all, normalizer(visited["obs"])])
         act_all = np.concatenate([act_all, visited["actions"]])
         behaviour_cloning(model.policy, obs_all, act_all, config.bc_epochs, config.bc_batch_size,
-                          config.bc_learning_rate, config.seed + r + 1, log=log)
+                          config.bc_learning_rate, config.seed + r + 1, log=log, logger=tb,
+                          first_step=(r + 1) * epochs)
     save_checkpoint(model, normalizer, config, out / "bc_dagger")
     dagger_eval = evaluate(student_function(model.policy), config, normalizer, config.eval_episodes,
                            config.eval_steps, config.seed + 500)
+    log_evaluation(tb, "BC+DAgger", dagger_eval["summary"], (config.dagger_rounds + 1) * epochs)
     stage("dagger")
 
     log("== PPO fine-tuning from the cloned policy (critic warm-up first)")
@@ -105,17 +114,21 @@ def run(config, out: Path, log=print) -> dict:
     save_checkpoint(model, normalizer, config, out / "bc_dagger_ppo")
     ppo_eval = evaluate(student_function(model.policy), config, normalizer, config.eval_episodes, config.eval_steps,
                         config.seed + 500, frames=150)
+    log_evaluation(tb, "BC+DAgger+PPO", ppo_eval["summary"], (config.dagger_rounds + 1) * epochs)
     vec_env.close()
     stage("ppo fine-tuning")
 
     log("== PPO from scratch, the same budget")
     vec_env = make_vec_env(config, normalizer)
-    scratch = new_model(config, vec_env, learning_rate=3e-4, seed=config.seed + 7)
+    scratch = new_model(config, vec_env, learning_rate=3e-4, seed=config.seed + 7, tensorboard_log=tensorboard)
     scratch_curve = from_scratch(scratch, config, log=log)
     save_checkpoint(scratch, normalizer, config, out / "ppo_scratch")
     scratch_eval = evaluate(student_function(scratch.policy), config, normalizer, config.eval_episodes,
                             config.eval_steps, config.seed + 500)
+    log_evaluation(tb, "PPO_scratch", scratch_eval["summary"], (config.dagger_rounds + 1) * epochs)
     vec_env.close()
+    if tb is not None:
+        tb.close()
     stage("ppo from scratch")
 
     results = {"expert": expert_eval, "BC": bc_eval, "BC+DAgger": dagger_eval, "BC+DAgger+PPO": ppo_eval,
@@ -231,11 +244,13 @@ def main(argv=None) -> None:
     parser.add_argument("--quick", action="store_true", help="a smoke test of every stage (< 2 minutes)")
     parser.add_argument("--out", default="runs", help="parent folder of the run")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--progress-bar", action="store_true", help="SB3's progress bar on the PPO stages")
     parser.add_argument("--report-only", action="store_true",
                         help="re-evaluate the checkpoints of a finished run and rewrite its report")
     args = parser.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    config = load_config(args.robot, quick=args.quick, planner=args.planner, seed=args.seed)
+    config = load_config(args.robot, quick=args.quick, planner=args.planner, seed=args.seed,
+                         progress_bar=args.progress_bar)
     name = f"{config.robot}_{config.planner}" + ("_quick" if args.quick else "")
     summaries = (report_only if args.report_only else run)(config, Path(args.out) / name)
     print((Path(args.out) / name / "evaluation.md").read_text())

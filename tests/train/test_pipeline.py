@@ -126,6 +126,24 @@ def test_pipeline_quick_mode_writes_its_report(tmp_path, planner):
         assert (run / f).stat().st_size > 0, f
     _, meta = load_dataset(run / "dataset.npz")
     assert meta["robot"] == "dany_walker" and meta["planner"] == planner
+    # TensorBoard: SB3's PPO scalars with the per-term rewards, the imitation losses, the evaluations
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    def scalars(folder):
+        events = EventAccumulator(str(folder))
+        events.Reload()
+        return {tag: [e.value for e in events.Scalars(tag)] for tag in events.Tags()["scalars"]}
+
+    imitation = scalars(run / "tensorboard" / "imitation")
+    config = json.loads((run / "config.json").read_text())
+    assert len(imitation["imitation/nll"]) == config["bc_epochs"] * (config["dagger_rounds"] + 1)
+    assert np.isfinite(imitation["imitation/nll"]).all()
+    assert imitation["eval/expert/falls_per_episode"] == [0.0]
+    for run_name in ("finetune_1", "scratch_1"):
+        ppo = scalars(run / "tensorboard" / run_name)
+        assert "rollout/ep_rew_mean" in ppo and "train/value_loss" in ppo
+        assert "reward_terms/reward_alive" in ppo and "reward_terms/cost_torque" in ppo
+        assert all(v <= 0 for v in ppo["reward_terms/cost_torque"])
 
 
 def test_critic_warmup_leaves_the_actor_and_trains_the_critic():
