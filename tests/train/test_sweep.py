@@ -1,0 +1,58 @@
+"""The sweep: runs in parallel on a local Ray of 2 CPUs, finished runs skipped, a killed run run again, a
+failed run reported with its error while the others finish, and one aggregate report."""
+import json
+
+import pytest
+
+from train.sweep import RunSpec, aggregate_report, read_status, sweep
+
+SHORT = {"ppo_n_envs": 1, "ppo_timesteps": 1024, "ppo_n_steps": 512, "critic_warmup_timesteps": 512,
+         "dataset_steps": 100, "dagger_steps": 100, "bc_epochs": 4, "eval_steps": 60}
+"""A quick run shortened further (each about 20 s here)."""
+
+
+@pytest.fixture(scope="module")
+def ray_runner():
+    from reference.optimal.parallel import RayRunner
+
+    runner = RayRunner(num_cpus=2, verbose=False)
+    yield runner
+    runner.shutdown()
+
+
+def test_a_sweep_on_ray_resumes_skips_and_reports(tmp_path, ray_runner):
+    specs = [RunSpec("spejbl", "optimal", seed, quick=True, overrides=SHORT) for seed in range(3)]
+    specs.append(RunSpec("spejbl", "no_such_planner", 0, quick=True, overrides=SHORT))
+    # seed 2 finished in an earlier sitting: its status says so (and its numbers are these)
+    done = tmp_path / specs[2].name
+    done.mkdir()
+    earlier = {"state": "done", "spec": {"robot": "spejbl", "planner": "optimal", "seed": 2}, "seconds": 5.0,
+               "summaries": {"expert": {"return": 100.0, "half steps": 3.0, "falls per episode": 0.0}}}
+    (done / "status.json").write_text(json.dumps(earlier))
+    # seed 1 was killed mid-run: files, no status
+    killed = tmp_path / specs[1].name
+    killed.mkdir()
+    (killed / "dataset.npz").write_bytes(b"half a file")
+
+    statuses = sweep(specs, tmp_path, ray_runner, say=lambda *a, **k: None)
+
+    assert [s["state"] for s in statuses] == ["done", "done", "done", "failed"]
+    assert statuses[2] == earlier and not (done / "log.txt").exists()  # skipped, untouched
+    assert read_status(killed)["state"] == "done"  # run again from its start
+    assert "no_such_planner" in statuses[3]["error"]
+    assert "Traceback" in (tmp_path / specs[3].name / "log.txt").read_text()
+    # the two runs ran at once on the 2 CPUs
+    a, b = statuses[0], statuses[1]
+    assert a["began"] < b["ended"] and b["began"] < a["ended"]
+    for s in statuses[:2]:
+        assert set(s["summaries"]) >= {"expert", "BC", "BC+DAgger", "BC+DAgger+PPO", "PPO scratch"}
+    # one report: the three seeds aggregated, the failure listed with its error
+    report = aggregate_report(statuses, tmp_path)
+    assert report["spejbl/optimal"]["seeds"] == [0, 1, 2]
+    assert report["spejbl/optimal"]["policies"]["expert"]["return"]["n"] == 3
+    assert report["spejbl/no_such_planner"]["failed"][0]["error"] == statuses[3]["error"]
+    text = (tmp_path / "report.md").read_text()
+    assert "3 of 3 runs" in text and "0 of 1 runs" in text and "no_such_planner" in text
+    # started again, nothing is left to run
+    again = sweep(specs[:3], tmp_path, ray_runner, say=lambda *a, **k: None)
+    assert [s["ended"] for s in again[:2]] == [statuses[0]["ended"], statuses[1]["ended"]]

@@ -1,0 +1,194 @@
+"""Sweeps of the learning pipeline: every (robot, planner, seed) one task on Ray, resumable, one report.
+
+    python -m train.sweep --robots all --seeds 5 [--planners optimal] [--quick] [--address auto]
+                          [--workers N] [--out runs/sweep]
+
+Each run is :func:`train.pipeline.run` of its robot's config (``train/configs/<robot>.toml``) with its
+planner and seed, in its own directory ``<out>/<robot>_<planner>_seed<k>[_quick]/`` — self-contained:
+config, dataset, checkpoints, evaluation, TensorBoard events, ``log.txt`` (its progress lines) and
+``status.json`` (``done`` with its evaluation summaries and wall time, or ``failed`` with the error).
+A run whose status is ``done`` is skipped when the sweep is started again; any other — failed, or
+killed before it finished (no status) — is run again from its start. A run that raises is reported
+with its error and the others go on.
+
+The runs are tasks of a runner (:class:`reference.optimal.library.SerialRunner`, ``--workers 1``, or
+:class:`reference.optimal.parallel.RayRunner`: a local Ray on the machine's cores by default, or the
+cluster at ``--address``), one CPU and one thread each, with a progress line as each ends. Then
+``report.md`` / ``report.json`` aggregate every policy's metrics over the seeds of each (robot,
+planner): interquartile mean and 95 % bootstrap interval (:mod:`train.statistics`).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+import traceback
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .statistics import aggregate
+
+METRICS = ("return", "half steps", "falls per episode", "J_r [N^2 m s]", "ZMP margin min [mm]",
+           "joint rms error [rad]")
+"""The evaluation entries the report aggregates (:func:`train.evaluate.evaluate`'s summary)."""
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of a sweep."""
+
+    robot: str
+    planner: str
+    seed: int
+    quick: bool = False
+    overrides: dict = field(default_factory=dict)
+    """Further TrainConfig fields (e.g. a shorter budget)."""
+
+    @property
+    def name(self) -> str:
+        return f"{self.robot}_{self.planner}_seed{self.seed}" + ("_quick" if self.quick else "")
+
+
+def read_status(directory) -> dict | None:
+    """A run directory's ``status.json``, or None (never run, or killed before it finished)."""
+    path = Path(directory) / "status.json"
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def run_one(spec: dict, directory: str) -> dict:
+    """A run as a task: the pipeline in ``directory``, its status written there and returned; whatever it
+    raises is caught and reported (``failed`` with the error and its traceback)."""
+    import torch
+
+    from .config import load_config
+    from .pipeline import run
+
+    torch.set_num_threads(1)
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    (directory / "status.json").unlink(missing_ok=True)
+    started, began = time.perf_counter(), time.time()
+    with open(directory / "log.txt", "w") as log_file:
+        def log(*parts, **_):
+            print(*parts, file=log_file, flush=True)
+
+        try:
+            config = load_config(spec["robot"], quick=spec["quick"], planner=spec["planner"], seed=spec["seed"],
+                                 **spec["overrides"])
+            summaries = run(config, directory, log=log)
+            status = {"state": "done", "summaries": summaries}
+        except Exception as err:  # reported, never lost: the other runs go on
+            log(traceback.format_exc())
+            status = {"state": "failed", "error": f"{type(err).__name__}: {err}"}
+    status.update(spec=spec, seconds=time.perf_counter() - started, began=began, ended=time.time())
+    (directory / "status.json").write_text(json.dumps(_jsonable(status), indent=1))
+    return status
+
+
+def sweep(specs, out, runner=None, say=print) -> list:
+    """Run every spec not already done under ``out`` on ``runner`` (default serial); returns the statuses
+    of all specs, in order (the skipped ones read from their directories)."""
+    from reference.optimal.library import SerialRunner
+
+    runner = runner or SerialRunner()
+    out = Path(out)
+    statuses, todo = {}, []
+    for spec in specs:
+        status = read_status(out / spec.name)
+        if status is not None and status.get("state") == "done":
+            statuses[spec.name] = status
+        else:
+            todo.append(spec)
+    say(f"sweep: {len(specs)} runs, {len(statuses)} done already, {len(todo)} to run", flush=True)
+    t0 = time.perf_counter()
+    results = runner.map(run_one, [(asdict(spec), str(out / spec.name)) for spec in todo])
+    for spec, status in zip(todo, results):
+        statuses[spec.name] = status
+        say(f"  {spec.name}: {status['state']} in {status['seconds']:.0f} s"
+            + (f" — {status['error']}" if status["state"] == "failed" else ""), flush=True)
+    say(f"sweep: {len(todo)} runs in {time.perf_counter() - t0:.0f} s", flush=True)
+    return [statuses[spec.name] for spec in specs]
+
+
+def aggregate_report(statuses, out) -> dict:
+    """``report.json`` and ``report.md`` under ``out``: per (robot, planner) and policy, every metric's IQM
+    and 95 % interval over the seeds that finished; the failed runs listed with their errors."""
+    out = Path(out)
+    groups = {}
+    for status in statuses:
+        spec = status["spec"]
+        groups.setdefault((spec["robot"], spec["planner"]), []).append(status)
+    report, lines = {}, ["# Learning sweep", "",
+                         "Interquartile mean [95 % bootstrap interval] over the seeds of each configuration "
+                         "(`python -m train.sweep`; train.statistics).", ""]
+    for (robot, planner), runs in groups.items():
+        done = [r for r in runs if r["state"] == "done"]
+        seeds = sorted(r["spec"]["seed"] for r in done)
+        lines += [f"## {robot}, {planner} gait: {len(done)} of {len(runs)} runs (seeds {seeds})", ""]
+        policies = list(dict.fromkeys(p for r in done for p in r["summaries"]))  # every policy, in run order
+        lines += ["| policy | " + " | ".join(METRICS) + " |", "|---" * (len(METRICS) + 1) + "|"]
+        table = {}
+        for policy in policies:
+            row = {m: aggregate([r["summaries"].get(policy, {}).get(m, np.nan) for r in done], seed=0)
+                   for m in METRICS}
+            table[policy] = {m: asdict(a) for m, a in row.items()}
+            lines.append(f"| {policy} | " + " | ".join(str(row[m]) for m in METRICS) + " |")
+        failed = [r for r in runs if r["state"] != "done"]
+        for r in failed:
+            lines.append(f"\nfailed: seed {r['spec']['seed']}: {r.get('error', 'no status')}")
+        seconds = sum(r.get("seconds", 0.0) for r in runs)
+        lines += ["", f"compute: {seconds / 3600:.2f} CPU-hours of runs (wall time of each run summed)", ""]
+        report[f"{robot}/{planner}"] = {
+            "seeds": seeds, "policies": table, "seconds": seconds,
+            "failed": [{"seed": r["spec"]["seed"], "error": r.get("error")} for r in failed]}
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "report.json").write_text(json.dumps(_jsonable(report), indent=1))
+    (out / "report.md").write_text("\n".join(lines) + "\n")
+    return report
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
+
+
+def main(argv=None) -> None:
+    from biped_envs.registry import ROBOT_ENVS
+
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--robots", default="all", help="comma-separated robot names, or all")
+    parser.add_argument("--planners", default="optimal", help="comma-separated planners (each robot's)")
+    parser.add_argument("--seeds", type=int, default=5, help="seeds 0..N-1")
+    parser.add_argument("--quick", action="store_true", help="every stage shortened (a smoke test)")
+    parser.add_argument("--address", default=None, help="an existing Ray cluster (default: a local Ray)")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="CPUs of the local Ray (default: all); 1 runs serially without Ray")
+    parser.add_argument("--out", type=Path, default=Path("runs") / "sweep")
+    args = parser.parse_args(argv)
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    robots = tuple(ROBOT_ENVS) if args.robots == "all" else tuple(args.robots.split(","))
+    specs = [RunSpec(robot, planner, seed, args.quick) for robot in robots for planner in args.planners.split(",")
+             for seed in range(args.seeds)]
+    if args.workers == 1 and args.address is None:
+        runner = None
+    else:
+        from reference.optimal.parallel import RayRunner
+
+        runner = RayRunner(address=args.address, num_cpus=args.workers)
+    statuses = sweep(specs, args.out, runner)
+    aggregate_report(statuses, args.out)
+    print((args.out / "report.md").read_text())
+
+
+if __name__ == "__main__":
+    main()
