@@ -21,7 +21,13 @@ class TrainConfig:
     """The env's control mode for the student (the expert's action in residual control with the
     env's feed-forward is identically zero, nothing to learn)."""
     env_kwargs: dict = field(default_factory=dict)
-    """Further gym.make keywords of the env."""
+    """Further gym.make keywords of the env: the task, in which every policy is evaluated."""
+    variant: str = "nominal"
+    """The name of the training world (a ``[variants.<name>]`` table of the robot's config file)."""
+    train_world: dict = field(default_factory=dict)
+    """gym.make keywords of the world the policy learns in — the datasets, DAgger and PPO — on top of
+    ``env_kwargs``: randomisation and pushes (:mod:`biped_envs.randomization`, :mod:`biped_envs.pushes`);
+    empty: the nominal world. The evaluations stay in the nominal task."""
     seed: int = 0
     """Seeds the datasets, the networks, PPO and the evaluation."""
     dataset_episodes: int = 8
@@ -91,12 +97,17 @@ QUICK = {"dataset_episodes": 2, "dataset_steps": 200, "bc_epochs": 10, "dagger_r
 """Overrides of ``--quick``: a smoke test of every stage in well under two minutes."""
 
 
-def load_config(robot: str, quick: bool = False, **overrides) -> TrainConfig:
-    """The robot's configuration file, then ``QUICK`` (if asked), then ``overrides``."""
+def load_config(robot: str, quick: bool = False, variant: str = "nominal", **overrides) -> TrainConfig:
+    """The robot's configuration file, then its ``[variants.<variant>]`` table (``nominal``: none needed),
+    then ``QUICK`` (if asked), then ``overrides``."""
     if robot not in ENV_IDS:
         raise ValueError(f"robot must be one of {sorted(ENV_IDS)}, got {robot!r}")
     path = CONFIG_DIR / f"{robot}.toml"
     values = tomllib.loads(path.read_text()) if path.exists() else {}
+    variants = values.pop("variants", {})
+    if variant != "nominal" and variant not in variants:
+        raise ValueError(f"variant must be 'nominal' or one of {sorted(variants)} ({path}), got {variant!r}")
+    values.update(variants.get(variant, {}), variant=variant)
     names = {f.name for f in fields(TrainConfig)}
     unknown = set(values) - names
     if unknown:

@@ -58,9 +58,12 @@ class NormalizedObservation(gym.ObservationWrapper):
         return self.normalizer(obs)
 
 
-def make_env(config, normalizer: Normalizer | None = None, max_episode_steps: int | None = None, **extra):
-    """The config's env (gym.make), normalised if a normaliser is given."""
-    kwargs = dict(config.env_kwargs, control=config.control, planner=config.planner, **extra)
+def make_env(config, normalizer: Normalizer | None = None, max_episode_steps: int | None = None,
+             world: bool = False, **extra):
+    """The config's env (gym.make), normalised if a normaliser is given; ``world``: in the training world
+    (``config.train_world``'s randomisation and pushes), else the nominal task."""
+    kwargs = dict(config.env_kwargs, **(config.train_world if world else {}), control=config.control,
+                  planner=config.planner, **extra)
     if max_episode_steps is not None:
         kwargs["max_episode_steps"] = max_episode_steps
     env = gym.make(config.env_id, **kwargs)
@@ -72,7 +75,7 @@ def collect(config, episodes: int, steps: int, dart_sigma: float, seed: int, stu
     """Roll out the expert (or ``student``, a function of the normalised obs) and label every visited
     state with the expert's action. The executed action is the expert's (or the student's) plus Gaussian
     noise of std ``dart_sigma``, clipped to the action space."""
-    env = make_env(config, max_episode_steps=steps)
+    env = make_env(config, max_episode_steps=steps, world=True)  # what the student learns from: its world
     expert = biped_envs.make_expert(env)
     rng = np.random.default_rng(seed)
     obs_list, labels, executed, episode = [], [], [], []

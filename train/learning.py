@@ -22,7 +22,7 @@ from .data import Normalizer, make_env
 
 def _env_factory(config, normalizer, rank):
     def make():
-        env = Monitor(make_env(config, normalizer))
+        env = Monitor(make_env(config, normalizer, world=True))
         env.reset(seed=config.seed + 1000 * (rank + 1))
         return env
     return make

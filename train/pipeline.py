@@ -55,7 +55,8 @@ def run(config, out: Path, log=print) -> dict:
         log(f"[{time.perf_counter() - started:6.0f} s] {name} done")
     stage.t0 = time.perf_counter()
 
-    log(f"== plan: the {config.planner} gait of {config.robot}")
+    log(f"== plan: the {config.planner} gait of {config.robot}; training world: {config.variant} "
+        f"{config.train_world or ''}")
     env = make_env(config)
     gait = env.unwrapped.gait
     log(f"  half period {gait.half_period:.3f} s, step {gait.step_length:.3f} m, speed {gait.speed:.3f} m/s")
@@ -73,6 +74,7 @@ def run(config, out: Path, log=print) -> dict:
     data = collect(config, config.dataset_episodes, config.dataset_steps, config.dart_sigma, config.seed, log=log)
     save_dataset(out / "dataset.npz", data, {"robot": config.robot, "planner": config.planner,
                                             "control": config.control, "env_kwargs": config.env_kwargs,
+                                            "train_world": config.train_world,
                                             "seed": config.seed, "dart_sigma": config.dart_sigma,
                                             "env_id": config.env_id})
     normalizer = Normalizer.fit(data["obs"])
@@ -245,13 +247,16 @@ def main(argv=None) -> None:
     parser.add_argument("--out", default="runs", help="parent folder of the run")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--progress-bar", action="store_true", help="SB3's progress bar on the PPO stages")
+    parser.add_argument("--variant", default="nominal",
+                        help="the training world: nominal, or a [variants.<name>] of the robot's config (randomised)")
     parser.add_argument("--report-only", action="store_true",
                         help="re-evaluate the checkpoints of a finished run and rewrite its report")
     args = parser.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    config = load_config(args.robot, quick=args.quick, planner=args.planner, seed=args.seed,
+    config = load_config(args.robot, quick=args.quick, variant=args.variant, planner=args.planner, seed=args.seed,
                          progress_bar=args.progress_bar)
-    name = f"{config.robot}_{config.planner}" + ("_quick" if args.quick else "")
+    name = (f"{config.robot}_{config.planner}" + ("" if args.variant == "nominal" else f"_{args.variant}")
+            + ("_quick" if args.quick else ""))
     summaries = (report_only if args.report_only else run)(config, Path(args.out) / name)
     print((Path(args.out) / name / "evaluation.md").read_text())
     del summaries

@@ -1,10 +1,12 @@
-"""Sweeps of the learning pipeline: every (robot, planner, seed) one task on Ray, resumable, one report.
+"""Sweeps of the learning pipeline: every (robot, planner, training world, seed) one task on Ray,
+resumable, one report.
 
-    python -m train.sweep --robots all --seeds 5 [--planners optimal] [--quick] [--address auto]
-                          [--workers N] [--out runs/sweep]
+    python -m train.sweep --robots all --seeds 5 [--planners optimal] [--variants nominal,randomised]
+                          [--quick] [--address auto] [--workers N] [--out runs/sweep]
 
 Each run is :func:`train.pipeline.run` of its robot's config (``train/configs/<robot>.toml``) with its
-planner and seed, in its own directory ``<out>/<robot>_<planner>_seed<k>[_quick]/`` — self-contained:
+planner, training world (``nominal``, or a ``[variants.<name>]`` table: ``randomised``) and seed, in its
+own directory ``<out>/<robot>_<planner>_<variant>_seed<k>[_quick]/`` — self-contained:
 config, dataset, checkpoints, evaluation, TensorBoard events, ``log.txt`` (its progress lines) and
 ``status.json`` (``done`` with its evaluation summaries and wall time, or ``failed`` with the error).
 A run whose status is ``done`` is skipped when the sweep is started again; any other — failed, or
@@ -44,12 +46,14 @@ class RunSpec:
     planner: str
     seed: int
     quick: bool = False
+    variant: str = "nominal"
+    """The training world (:func:`train.config.load_config`'s variant)."""
     overrides: dict = field(default_factory=dict)
     """Further TrainConfig fields (e.g. a shorter budget)."""
 
     @property
     def name(self) -> str:
-        return f"{self.robot}_{self.planner}_seed{self.seed}" + ("_quick" if self.quick else "")
+        return f"{self.robot}_{self.planner}_{self.variant}_seed{self.seed}" + ("_quick" if self.quick else "")
 
 
 def read_status(directory) -> dict | None:
@@ -76,8 +80,8 @@ def run_one(spec: dict, directory: str) -> dict:
             print(*parts, file=log_file, flush=True)
 
         try:
-            config = load_config(spec["robot"], quick=spec["quick"], planner=spec["planner"], seed=spec["seed"],
-                                 **spec["overrides"])
+            config = load_config(spec["robot"], quick=spec["quick"], variant=spec["variant"], planner=spec["planner"],
+                                 seed=spec["seed"], **spec["overrides"])
             summaries = run(config, directory, log=log)
             status = {"state": "done", "summaries": summaries}
         except Exception as err:  # reported, never lost: the other runs go on
@@ -120,14 +124,15 @@ def aggregate_report(statuses, out) -> dict:
     groups = {}
     for status in statuses:
         spec = status["spec"]
-        groups.setdefault((spec["robot"], spec["planner"]), []).append(status)
+        groups.setdefault((spec["robot"], spec["planner"], spec.get("variant", "nominal")), []).append(status)
     report, lines = {}, ["# Learning sweep", "",
                          "Interquartile mean [95 % bootstrap interval] over the seeds of each configuration "
                          "(`python -m train.sweep`; train.statistics).", ""]
-    for (robot, planner), runs in groups.items():
+    for (robot, planner, variant), runs in groups.items():
         done = [r for r in runs if r["state"] == "done"]
         seeds = sorted(r["spec"]["seed"] for r in done)
-        lines += [f"## {robot}, {planner} gait: {len(done)} of {len(runs)} runs (seeds {seeds})", ""]
+        lines += [f"## {robot}, {planner} gait, {variant} training world: {len(done)} of {len(runs)} runs "
+                  f"(seeds {seeds})", ""]
         policies = list(dict.fromkeys(p for r in done for p in r["summaries"]))  # every policy, in run order
         lines += ["| policy | " + " | ".join(METRICS) + " |", "|---" * (len(METRICS) + 1) + "|"]
         table = {}
@@ -141,7 +146,7 @@ def aggregate_report(statuses, out) -> dict:
             lines.append(f"\nfailed: seed {r['spec']['seed']}: {r.get('error', 'no status')}")
         seconds = sum(r.get("seconds", 0.0) for r in runs)
         lines += ["", f"compute: {seconds / 3600:.2f} CPU-hours of runs (wall time of each run summed)", ""]
-        report[f"{robot}/{planner}"] = {
+        report[f"{robot}/{planner}/{variant}"] = {
             "seeds": seeds, "policies": table, "seconds": seconds,
             "failed": [{"seed": r["spec"]["seed"], "error": r.get("error")} for r in failed]}
     out.mkdir(parents=True, exist_ok=True)
@@ -169,6 +174,8 @@ def main(argv=None) -> None:
     parser.add_argument("--robots", default="all", help="comma-separated robot names, or all")
     parser.add_argument("--planners", default="optimal", help="comma-separated planners (each robot's)")
     parser.add_argument("--seeds", type=int, default=5, help="seeds 0..N-1")
+    parser.add_argument("--variants", default="nominal,randomised",
+                        help="comma-separated training worlds (nominal, or the configs' [variants.<name>])")
     parser.add_argument("--quick", action="store_true", help="every stage shortened (a smoke test)")
     parser.add_argument("--address", default=None, help="an existing Ray cluster (default: a local Ray)")
     parser.add_argument("--workers", type=int, default=None,
@@ -177,7 +184,8 @@ def main(argv=None) -> None:
     args = parser.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     robots = tuple(ROBOT_ENVS) if args.robots == "all" else tuple(args.robots.split(","))
-    specs = [RunSpec(robot, planner, seed, args.quick) for robot in robots for planner in args.planners.split(",")
+    specs = [RunSpec(robot, planner, seed, args.quick, variant) for robot in robots
+             for planner in args.planners.split(",") for variant in args.variants.split(",")
              for seed in range(args.seeds)]
     if args.workers == 1 and args.address is None:
         runner = None

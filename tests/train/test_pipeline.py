@@ -164,3 +164,17 @@ def test_critic_warmup_leaves_the_actor_and_trains_the_critic():
     after = [p for name, p in model.policy.named_parameters() if "value" in name]
     assert any(not torch.equal(a, b) for a, b in zip(critic, after))
     vec.close()
+
+
+def test_the_randomised_variant_trains_in_its_world_and_is_evaluated_in_the_nominal_task():
+    config = load_config("planar7", variant="randomised", quick=True)
+    assert config.variant == "randomised" and config.train_world["friction_scale"] == [0.45, 1.1]
+    world, task = make_env(config, world=True).unwrapped, make_env(config).unwrapped
+    assert world.config.randomization.enabled and world.pushes.random
+    assert not task.config.randomization.enabled and not task.pushes.active
+    assert world.observation_space == task.observation_space  # one policy for both
+    _, info = world.reset(seed=0)
+    assert 0.45 <= info["randomization"]["friction_scale"] <= 1.1
+    assert load_config("planar7").train_world == {}
+    with pytest.raises(ValueError, match="variant must be"):
+        load_config("planar7", variant="stormy")

@@ -26,7 +26,8 @@ def test_a_sweep_on_ray_resumes_skips_and_reports(tmp_path, ray_runner):
     # seed 2 finished in an earlier sitting: its status says so (and its numbers are these)
     done = tmp_path / specs[2].name
     done.mkdir()
-    earlier = {"state": "done", "spec": {"robot": "spejbl", "planner": "optimal", "seed": 2}, "seconds": 5.0,
+    earlier = {"state": "done", "spec": {"robot": "spejbl", "planner": "optimal", "seed": 2, "variant": "nominal"},
+               "seconds": 5.0,
                "summaries": {"expert": {"return": 100.0, "half steps": 3.0, "falls per episode": 0.0}}}
     (done / "status.json").write_text(json.dumps(earlier))
     # seed 1 was killed mid-run: files, no status
@@ -48,9 +49,9 @@ def test_a_sweep_on_ray_resumes_skips_and_reports(tmp_path, ray_runner):
         assert set(s["summaries"]) >= {"expert", "BC", "BC+DAgger", "BC+DAgger+PPO", "PPO scratch"}
     # one report: the three seeds aggregated, the failure listed with its error
     report = aggregate_report(statuses, tmp_path)
-    assert report["spejbl/optimal"]["seeds"] == [0, 1, 2]
-    assert report["spejbl/optimal"]["policies"]["expert"]["return"]["n"] == 3
-    assert report["spejbl/no_such_planner"]["failed"][0]["error"] == statuses[3]["error"]
+    assert report["spejbl/optimal/nominal"]["seeds"] == [0, 1, 2]
+    assert report["spejbl/optimal/nominal"]["policies"]["expert"]["return"]["n"] == 3
+    assert report["spejbl/no_such_planner/nominal"]["failed"][0]["error"] == statuses[3]["error"]
     text = (tmp_path / "report.md").read_text()
     assert "3 of 3 runs" in text and "0 of 1 runs" in text and "no_such_planner" in text
     # started again, nothing is left to run
