@@ -68,3 +68,14 @@ def test_parity_refuses_observations_of_the_wrong_shape(checkpoint):
     ckpt, onnx_path, _, visited = checkpoint
     with pytest.raises(ValueError, match="observations must have shape"):
         parity(onnx_path, ckpt, np.delete(visited, -1, axis=1))
+
+
+def test_the_enjoy_loop_runs_the_checkpoint_and_its_onnx_file_alike(checkpoint):
+    from train.enjoy import enjoy
+
+    ckpt, _, _, _ = checkpoint
+    sb3 = enjoy(ckpt, episodes=2, steps=25, seed=3)
+    deployed = enjoy(ckpt, episodes=2, steps=25, seed=3, onnx=True)
+    assert [r[1] for r in sb3] == [r[1] for r in deployed]
+    for a, b in zip(sb3, deployed):
+        assert a[0] == pytest.approx(b[0], rel=1e-3) and a[2] == pytest.approx(b[2], abs=1e-3)
