@@ -50,6 +50,10 @@ class RunSpec:
     """The training world (:func:`train.config.load_config`'s variant)."""
     overrides: dict = field(default_factory=dict)
     """Further TrainConfig fields (e.g. a shorter budget)."""
+    panel: dict | None = None
+    """The robustness panel after training (:class:`biped_envs.robustness.PanelSettings` fields; {}: its
+    defaults; None: none) for the fine-tuned policy, and for the expert in seed 0's run (the expert and
+    the panel's trials are the same in every seed's run)."""
 
     @property
     def name(self) -> str:
@@ -84,12 +88,54 @@ def run_one(spec: dict, directory: str) -> dict:
                                  seed=spec["seed"], **spec["overrides"])
             summaries = run(config, directory, log=log)
             status = {"state": "done", "summaries": summaries}
+            if spec.get("panel") is not None:
+                status["panels"] = run_panels(config, directory, spec["panel"], spec["seed"] == 0, log)
         except Exception as err:  # reported, never lost: the other runs go on
             log(traceback.format_exc())
             status = {"state": "failed", "error": f"{type(err).__name__}: {err}"}
     status.update(spec=spec, seconds=time.perf_counter() - started, began=began, ended=time.time())
     (directory / "status.json").write_text(json.dumps(_jsonable(status), indent=1))
     return status
+
+
+PANEL_POLICIES = ("bc_dagger_ppo",)
+"""The checkpoints of a run whose robustness panel the sweep measures (beside the expert's)."""
+
+
+def run_panels(config, directory, settings: dict, with_expert: bool, log=print) -> dict:
+    """The robustness panel (:mod:`biped_envs.robustness`, in this process) of the run's fine-tuned policy
+    and, ``with_expert``, of the planner's expert, in the nominal task; each written to
+    ``panel_<controller>.json``; returns {controller: :func:`panel_metrics`}."""
+    from functools import partial
+
+    from biped_envs.robustness import Panel, PanelSettings, expert_controller
+
+    from .robustness import policy_controller
+
+    values = {k: ({f: tuple(v) for f, v in val.items()} if k == "factors" else
+                  tuple(val) if isinstance(val, list) else val) for k, val in settings.items()}
+    panel_settings = PanelSettings(**values)
+    base = {"planner": config.planner, "control": config.control, **config.env_kwargs}
+    controllers = {name: partial(policy_controller, str(Path(directory) / name)) for name in PANEL_POLICIES}
+    if with_expert:
+        controllers = {"expert": expert_controller, **controllers}
+    out = {}
+    for name, factory in controllers.items():
+        log(f"== robustness panel: {name}")
+        result = Panel(config.env_id, base, factory, panel_settings, workers=1, log=log).run()
+        (Path(directory) / f"panel_{name}.json").write_text(json.dumps(_jsonable(result), indent=1, default=str))
+        out[name] = panel_metrics(result)
+    return out
+
+
+def panel_metrics(result: dict) -> dict:
+    """A panel's figures the report aggregates: the critical push per direction [m/s] and the survival at
+    each factor's values (``survival <factor> <value>``)."""
+    metrics = {f"critical push {p['direction']} [m/s]": p["critical_dv"] for p in result["pushes"]}
+    for name, curve in result["curves"].items():
+        for point in curve:
+            metrics[f"survival {name} {point['value']}"] = point["survival"]
+    return metrics
 
 
 def sweep(specs, out, runner=None, say=print) -> list:
@@ -141,6 +187,20 @@ def aggregate_report(statuses, out) -> dict:
                    for m in METRICS}
             table[policy] = {m: asdict(a) for m, a in row.items()}
             lines.append(f"| {policy} | " + " | ".join(str(row[m]) for m in METRICS) + " |")
+        panels = {}
+        for r in done:
+            for controller, metrics in r.get("panels", {}).items():
+                for metric, value in metrics.items():
+                    panels.setdefault(controller, {}).setdefault(metric, []).append(value)
+        if panels:
+            names = list(dict.fromkeys(m for metrics in panels.values() for m in metrics))
+            lines += ["", "Robustness panel (nominal task; the expert's once):", "",
+                      "| controller | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
+            table["panel"] = {}
+            for controller, metrics in panels.items():
+                row = {m: aggregate(metrics.get(m, [np.nan]), seed=0) for m in names}
+                table["panel"][controller] = {m: asdict(a) for m, a in row.items()}
+                lines.append(f"| {controller} | " + " | ".join(str(row[m]) for m in names) + " |")
         failed = [r for r in runs if r["state"] != "done"]
         for r in failed:
             lines.append(f"\nfailed: seed {r['spec']['seed']}: {r.get('error', 'no status')}")
@@ -180,11 +240,15 @@ def main(argv=None) -> None:
     parser.add_argument("--address", default=None, help="an existing Ray cluster (default: a local Ray)")
     parser.add_argument("--workers", type=int, default=None,
                         help="CPUs of the local Ray (default: all); 1 runs serially without Ray")
+    parser.add_argument("--panel", action="store_true",
+                        help="the robustness panel of each fine-tuned policy (and of the expert, once)")
+    parser.add_argument("--panel-seeds", type=int, default=10, help="the panel's trials per setting")
     parser.add_argument("--out", type=Path, default=Path("runs") / "sweep")
     args = parser.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     robots = tuple(ROBOT_ENVS) if args.robots == "all" else tuple(args.robots.split(","))
-    specs = [RunSpec(robot, planner, seed, args.quick, variant) for robot in robots
+    panel = {"seeds": args.panel_seeds} if args.panel else None
+    specs = [RunSpec(robot, planner, seed, args.quick, variant, panel=panel) for robot in robots
              for planner in args.planners.split(",") for variant in args.variants.split(",")
              for seed in range(args.seeds)]
     if args.workers == 1 and args.address is None:

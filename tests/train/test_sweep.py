@@ -9,6 +9,9 @@ from train.sweep import RunSpec, aggregate_report, read_status, sweep
 SHORT = {"ppo_n_envs": 1, "ppo_timesteps": 1024, "ppo_n_steps": 512, "critic_warmup_timesteps": 512,
          "dataset_steps": 100, "dagger_steps": 100, "bc_epochs": 4, "eval_steps": 60}
 """A quick run shortened further (each about 20 s here)."""
+PANEL = {"seeds": 1, "push_phases": [0.0], "dv_max": 0.2, "resolution": 0.1, "survive_after": 1,
+         "curve_half_steps": 2, "factors": {"friction_scale": [0.5, 1.0]}}
+"""A robustness panel cut to a few trials."""
 
 
 @pytest.fixture(scope="module")
@@ -21,7 +24,8 @@ def ray_runner():
 
 
 def test_a_sweep_on_ray_resumes_skips_and_reports(tmp_path, ray_runner):
-    specs = [RunSpec("spejbl", "optimal", seed, quick=True, overrides=SHORT) for seed in range(3)]
+    specs = [RunSpec("spejbl", "optimal", seed, quick=True, overrides=SHORT, panel=PANEL if seed == 0 else None)
+             for seed in range(3)]
     specs.append(RunSpec("spejbl", "no_such_planner", 0, quick=True, overrides=SHORT))
     # seed 2 finished in an earlier sitting: its status says so (and its numbers are these)
     done = tmp_path / specs[2].name
@@ -47,6 +51,15 @@ def test_a_sweep_on_ray_resumes_skips_and_reports(tmp_path, ray_runner):
     assert a["began"] < b["ended"] and b["began"] < a["ended"]
     for s in statuses[:2]:
         assert set(s["summaries"]) >= {"expert", "BC", "BC+DAgger", "BC+DAgger+PPO", "PPO scratch"}
+    # seed 0's run measured the panel of its fine-tuned policy and of the expert, in the nominal task
+    panels = statuses[0]["panels"]
+    assert set(panels) == {"expert", "bc_dagger_ppo"}
+    for metrics in panels.values():
+        expected = {"critical push forward [m/s]", "critical push left [m/s]", "survival friction_scale 0.5"}
+        assert expected <= set(metrics)
+        assert 0.0 <= metrics["critical push backward [m/s]"] <= 0.2
+    assert json.loads((tmp_path / specs[0].name / "panel_expert.json").read_text())["base"]["control"] == "pd"
+    assert "panels" not in statuses[1]
     # one report: the three seeds aggregated, the failure listed with its error
     report = aggregate_report(statuses, tmp_path)
     assert report["spejbl/optimal/nominal"]["seeds"] == [0, 1, 2]
@@ -54,6 +67,7 @@ def test_a_sweep_on_ray_resumes_skips_and_reports(tmp_path, ray_runner):
     assert report["spejbl/no_such_planner/nominal"]["failed"][0]["error"] == statuses[3]["error"]
     text = (tmp_path / "report.md").read_text()
     assert "3 of 3 runs" in text and "0 of 1 runs" in text and "no_such_planner" in text
+    assert "Robustness panel" in text and "| bc_dagger_ppo |" in text
     # started again, nothing is left to run
     again = sweep(specs[:3], tmp_path, ray_runner, say=lambda *a, **k: None)
     assert [s["ended"] for s in again[:2]] == [statuses[0]["ended"], statuses[1]["ended"]]
