@@ -228,5 +228,7 @@ def load_checkpoint(path, env=None):
             if ours != theirs:
                 raise ValueError(f"checkpoint {path.with_suffix('.zip')} was trained with {name} {ours}, "
                                  f"the env has {theirs}")
-        model.set_env(env if hasattr(env, "num_envs") else DummyVecEnv([lambda: env]))
+        # loaded with the env (not set_env): a model trained on 2 envs then runs, or trains on, 1
+        vec = env if hasattr(env, "num_envs") else DummyVecEnv([lambda: env])
+        model = PPO.load(path.with_suffix(".zip"), env=vec, device="cpu")
     return model, normalizer

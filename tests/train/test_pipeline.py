@@ -95,6 +95,16 @@ def test_checkpoint_round_trip_resume_and_space_mismatch(tmp_path):
     with pytest.raises(ValueError, match="observation_space"):
         load_checkpoint(path, other)
     other.close()
+    # a model of 2 training envs runs in one env (the robustness panel's, an evaluation's)
+    two = make_vec_env(config, normalizer, n_envs=2)
+    wide = new_model(config, two)
+    wide_path = save_checkpoint(wide, normalizer, config, tmp_path / "two_envs")
+    two.close()
+    one = make_env(config, normalizer)
+    single, _ = load_checkpoint(wide_path, one)
+    assert single.n_envs == 1
+    assert np.array_equal(single.predict(obs, deterministic=True)[0], wide.predict(obs, deterministic=True)[0])
+    one.close()
 
 
 def test_cloned_policy_walks_ten_steps_on_spejbl_with_the_optimal_gait():
