@@ -71,6 +71,10 @@ class TrainConfig:
     policy updates use a value function fitted to the cloned policy instead of a random one."""
     critic_warmup_learning_rate: float = 3e-4
     """Adam step during the critic warm-up (the fine-tuning's own is too small to fit a fresh critic)."""
+    scratch_env_kwargs: dict = field(default_factory=lambda: {"pd_center": "nominal"})
+    """Task keywords of PPO from scratch on top of ``env_kwargs``: its ``pd`` action centred on the
+    nominal pose (q_nominal + pd_scale a), the legged-locomotion convention — the middle of the joint
+    ranges, where a fresh policy's actions start, is a crouch no robot stands in (biped_envs.control)."""
     progress_bar: bool = False
     """SB3's progress bar (tqdm, rich) on the PPO stages, beside the progress lines."""
     tensorboard: bool = True
@@ -84,6 +88,10 @@ class TrainConfig:
     @property
     def env_id(self) -> str:
         return ENV_IDS[self.robot]
+
+    def scratch(self) -> "TrainConfig":
+        """The config of PPO from scratch: its task keywords (``scratch_env_kwargs``) in ``env_kwargs``."""
+        return replace(self, env_kwargs={**self.env_kwargs, **self.scratch_env_kwargs}, scratch_env_kwargs={})
 
     def to_dict(self) -> dict:
         d = asdict(self)

@@ -120,12 +120,14 @@ def run(config, out: Path, log=print) -> dict:
     vec_env.close()
     stage("ppo fine-tuning")
 
-    log("== PPO from scratch, the same budget")
-    vec_env = make_vec_env(config, normalizer)
-    scratch = new_model(config, vec_env, learning_rate=3e-4, seed=config.seed + 7, tensorboard_log=tensorboard)
-    scratch_curve = from_scratch(scratch, config, log=log)
-    save_checkpoint(scratch, normalizer, config, out / "ppo_scratch")
-    scratch_eval = evaluate(student_function(scratch.policy), config, normalizer, config.eval_episodes,
+    log(f"== PPO from scratch, the same budget ({config.scratch_env_kwargs or 'the same task'})")
+    scratch_config = config.scratch()
+    vec_env = make_vec_env(scratch_config, normalizer)
+    scratch = new_model(scratch_config, vec_env, learning_rate=3e-4, seed=config.seed + 7,
+                        tensorboard_log=tensorboard)
+    scratch_curve = from_scratch(scratch, scratch_config, log=log)
+    save_checkpoint(scratch, normalizer, scratch_config, out / "ppo_scratch")
+    scratch_eval = evaluate(student_function(scratch.policy), scratch_config, normalizer, config.eval_episodes,
                             config.eval_steps, config.seed + 500)
     log_evaluation(tb, "PPO_scratch", scratch_eval["summary"], (config.dagger_rounds + 1) * epochs)
     vec_env.close()
@@ -161,10 +163,11 @@ def report_only(config, out: Path, log=print) -> dict:
     results = {"expert": evaluate(None, config, None, config.eval_episodes, config.eval_steps, config.seed + 500)}
     for name, file in (("BC", "bc"), ("BC+DAgger", "bc_dagger"), ("BC+DAgger+PPO", "bc_dagger_ppo"),
                        ("PPO scratch", "ppo_scratch")):
-        probe = make_env(config, Normalizer.load((out / file).with_suffix(".normalizer.npz")))
+        task = config.scratch() if file == "ppo_scratch" else config
+        probe = make_env(task, Normalizer.load((out / file).with_suffix(".normalizer.npz")))
         model, normalizer = load_checkpoint(out / file, probe)  # checks the spaces
         probe.close()
-        results[name] = evaluate(student_function(model.policy), config, normalizer, config.eval_episodes,
+        results[name] = evaluate(student_function(model.policy), task, normalizer, config.eval_episodes,
                                  config.eval_steps, config.seed + 500, frames=150 if name == "BC+DAgger+PPO" else 0)
         log(f"  evaluated {name}")
     curves = {}

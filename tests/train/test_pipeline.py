@@ -136,6 +136,9 @@ def test_pipeline_quick_mode_writes_its_report(tmp_path, planner):
         assert (run / f).stat().st_size > 0, f
     _, meta = load_dataset(run / "dataset.npz")
     assert meta["robot"] == "dany_walker" and meta["planner"] == planner
+    # PPO from scratch acts about the nominal pose (its checkpoint's config says so, for its env); the others not
+    assert json.loads((run / "ppo_scratch.json").read_text())["env_kwargs"]["pd_center"] == "nominal"
+    assert "pd_center" not in json.loads((run / "bc_dagger_ppo.json").read_text())["env_kwargs"]
     # TensorBoard: SB3's PPO scalars with the per-term rewards, the imitation losses, the evaluations
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
