@@ -28,6 +28,9 @@ class TrainConfig:
     """gym.make keywords of the world the policy learns in — the datasets, DAgger and PPO — on top of
     ``env_kwargs``: randomisation and pushes (:mod:`biped_envs.randomization`, :mod:`biped_envs.pushes`);
     empty: the nominal world. The evaluations stay in the nominal task."""
+    imitate_in_train_world: bool = True
+    """The expert's dataset and the DAgger rollouts in ``train_world`` (True) or in the nominal task
+    (False: only PPO meets the varied world; the expert, falling early there, leaves short datasets)."""
     seed: int = 0
     """Seeds the datasets, the networks, PPO and the evaluation."""
     dataset_episodes: int = 8

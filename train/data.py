@@ -75,7 +75,7 @@ def collect(config, episodes: int, steps: int, dart_sigma: float, seed: int, stu
     """Roll out the expert (or ``student``, a function of the normalised obs) and label every visited
     state with the expert's action. The executed action is the expert's (or the student's) plus Gaussian
     noise of std ``dart_sigma``, clipped to the action space."""
-    env = make_env(config, max_episode_steps=steps, world=True)  # what the student learns from: its world
+    env = make_env(config, max_episode_steps=steps, world=config.imitate_in_train_world)
     expert = biped_envs.make_expert(env)
     rng = np.random.default_rng(seed)
     obs_list, labels, executed, episode = [], [], [], []

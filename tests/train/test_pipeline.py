@@ -189,5 +189,12 @@ def test_the_randomised_variant_trains_in_its_world_and_is_evaluated_in_the_nomi
     _, info = world.reset(seed=0)
     assert 0.45 <= info["randomization"]["friction_scale"] <= 1.1
     assert load_config("planar7").train_world == {}
+    # the imitation stages see the training world unless told otherwise
+    from dataclasses import replace
+
+    varied = collect(config, 1, 30, 0.0, seed=1, log=lambda *a: None)
+    nominal = collect(replace(config, imitate_in_train_world=False), 1, 30, 0.0, seed=1, log=lambda *a: None)
+    plain = collect(load_config("planar7", quick=True), 1, 30, 0.0, seed=1, log=lambda *a: None)
+    assert np.array_equal(nominal["obs"], plain["obs"]) and not np.array_equal(varied["obs"], plain["obs"])
     with pytest.raises(ValueError, match="variant must be"):
         load_config("planar7", variant="stormy")
