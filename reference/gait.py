@@ -244,17 +244,15 @@ class ReferenceGait(ABC):
         configurations at t (``sample(t)[0]``) when the caller has them already."""
         k, _ = self.split(t)
         q = self.sample(t)[0] if q is None else np.asarray(q, dtype=float)
-        W, A, G = self._footprint_transforms()
         flat_k, flat_q = np.ravel(k), q.reshape(-1, self.robot.n_joints)
-        out = np.empty((flat_k.size, 4, 4))
-        for cycle in np.unique(flat_k // 2):  # the right footprint of each cycle
-            out[flat_k // 2 == cycle] = W @ np.linalg.matrix_power(G, int(cycle))
+        halves, where = np.unique(flat_k, return_inverse=True)
+        out = np.array([self.footprint(j) for j in halves])[where.ravel()]  # each half step's stance footprint
         left = flat_k % 2 == 1
         if np.any(left):
             # left stance: the root sits where the left foot's tip frame is on its footprint
             tip = self.robot.swing_foot_frame
             tips = forward_kinematics(self.robot, flat_q[left])[:, -1] @ tip
-            out[left] = out[left] @ A @ inverse_transform(tips)
+            out[left] = out[left] @ inverse_transform(tips)
         return out.reshape(np.shape(k) + (4, 4))
 
     # ----------------------------------------------------------------- persistence

@@ -15,7 +15,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..gait import ReferenceGait, landing_transforms
-from ..kinematics import forward_kinematics
 from ..spatial import inverse_transform
 from .transition import impact_gap
 
@@ -259,8 +258,9 @@ class LadderGait(ReferenceGait):
         return self._steps[piece_index]
 
     def footprint(self, k):
-        """World pose (4, 4) of half step k's stance footprint (:meth:`ReferenceGait.footprint`): each
-        half step's landing, composed from the first footprint (placed as the first speed's gait)."""
+        """World pose (4, 4) of half step k's stance footprint (:meth:`ReferenceGait.footprint`, which
+        :meth:`ReferenceGait.root_pose` places the robot on): each half step's landing, composed from the
+        first footprint (placed as the first speed's gait)."""
         k = int(k)
         if k < 0:
             raise ValueError(f"a ladder starts at half step 0, got half step {k}")
@@ -268,18 +268,6 @@ class LadderGait(ReferenceGait):
             j = len(self._footprints) - 1
             self._footprints.append(self._footprints[j] @ self._step(int(self.piece_of(j)))[j % 2])
         return self._footprints[k]
-
-    def root_pose(self, t, q=None):
-        k, _ = self.split(t)
-        q = self.sample(t)[0] if q is None else np.asarray(q, dtype=float)
-        flat_k, flat_q = np.ravel(k), q.reshape(-1, self.robot.n_joints)
-        out = np.array([self.footprint(j) for j in flat_k]).reshape(-1, 4, 4)
-        left = flat_k % 2 == 1
-        if np.any(left):
-            # left stance: the root (the right foot) where the left foot's tip frame is on its footprint
-            tips = forward_kinematics(self.robot, flat_q[left])[:, -1] @ self.robot.swing_foot_frame
-            out[left] = out[left] @ inverse_transform(tips)
-        return out.reshape(np.shape(k) + (4, 4))
 
     def save(self, path) -> None:
         raise ValueError("a ladder is its library and a schedule: save the library (GaitLibrary.save) and "
