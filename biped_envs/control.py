@@ -99,14 +99,13 @@ class GainSchedule:
         self._key = (self.frequency, self.damping, float(stance_ankle_gain), float(control_timestep))
         self._stance_ankle_gain = float(stance_ankle_gain)
         self._free = None
-        self.table = gait_table(gait, ("gains",) + self._key + (self.pivoting,),
-                                lambda: self._build(robot, gait, frequency, damping, stance_ankle_gain))
-        """(2 K, n, 2n) [N m/rad | N m s/rad], planned rooting: rows 0..K-1 the right stance's, K.. the
-        left's."""
+        self.table = gait_table(gait, ("gains",) + self._key + (self.pivoting,), self._build)
+        """(2 K P, n, 2n) [N m/rad | N m s/rad], planned rooting, for each of the gait's P pieces: rows
+        0..K-1 the right stance's, K..2K-1 the left's."""
 
     @property
     def free(self) -> np.ndarray:
-        """(2 K, n, 2n): the free-floating gains of each row (no foot held, neither ankle compliant), for
+        """(2 K P, n, 2n): the free-floating gains of each row (no foot held, neither ankle compliant), for
         ``airborne_gains="free"`` (made on first use, cached)."""
         if self._free is None:
             self._free = gait_table(self.gait, ("free gains",) + self._key, self._build_free)
@@ -139,13 +138,14 @@ class GainSchedule:
         M_free = D[:, 6:, 6:] - D[:, 6:, :6] @ np.linalg.solve(D[:, :6, :6], D[:, :6, 6:])
         return np.concatenate([self._table_of(M_free, None), self._table_of(E @ M_free @ E.T, None)])
 
-    def _build(self, robot, gait, frequency, damping, stance_ankle_gain) -> np.ndarray:
-        table = np.concatenate([self._build_piece(robot, piece) for piece in gait.pieces])
+    def _build(self) -> np.ndarray:
+        table = np.concatenate([self._build_piece(piece) for piece in self.gait.pieces])
         table.setflags(write=False)
         return table
 
-    def _build_piece(self, robot, gait) -> np.ndarray:
-        """The rows (2 K, n, 2n) of one half step ``gait`` (a piece of the schedule's gait)."""
+    def _build_piece(self, gait) -> np.ndarray:
+        """The rows (2 K, n, 2n) of one half step ``gait`` (one of the gait's pieces)."""
+        robot = self.robot
         count = self.rows_per_half_step
         t_step = gait.half_period * np.arange(count) / count  # [s] into the half step
         q_stance, _, _ = gait.half_step(t_step)
@@ -176,13 +176,9 @@ class GainSchedule:
     def rows(self, times) -> np.ndarray:
         """Row of the table in force at each reference time [s]: the latest row of the same half step."""
         k, t_step = self.gait.split(times)
-        return self.row_of(self.gait.piece_of(k), k % 2, t_step)
-
-    def row_of(self, piece, leg, t_step) -> np.ndarray:
-        """The row of ``gait.pieces[piece]`` with stance ``leg`` (0 right, 1 left) at half-step time t_step [s]."""
         count = self.rows_per_half_step
-        row = np.minimum((np.asarray(t_step) / self.gait.half_period * count).astype(np.int64), count - 1)
-        return 2 * count * np.asarray(piece) + np.where(np.asarray(leg) == 1, count + row, row)
+        row = np.minimum((t_step / self.gait.half_period * count).astype(np.int64), count - 1)
+        return 2 * count * self.gait.piece_of(k) + np.where(k % 2 == 1, count + row, row)
 
     def at(self, t) -> np.ndarray:
         """[Kp | Kd] (n, 2n) in force at reference time t [s]."""

@@ -118,12 +118,10 @@ class PlannerExpert:
                 t = self.reference_time(obs)
                 tau_ff = self._feedforward(t)
                 row = int(self.schedule.rows(np.array([t]))[0])
-            else:  # the env's half step now: its piece of the ladder
+            else:  # the env's time now, which says the half step of the ladder
                 t = self._ladder_env.t
-                k, t_step = self.gait.split(np.array([t]))
-                piece, leg = self.gait.piece_of(k), k % 2
-                tau_ff = self.gait.to_physical(leg, self._track.stance_torques(piece, t_step))[0][0]
-                row = int(self.schedule.row_of(piece, leg, t_step)[0])
+                tau_ff = self._track.torques(np.array([t]))[0]
+                row = int(self.schedule.rows(np.array([t]))[0])
             loads = self.layout.get(obs, "foot_forces")
             G = self.law.gains(np.array([row]), loads)  # the env's gains this step, from the loads it observed
             airborne = self.law.airborne(loads)

@@ -57,18 +57,16 @@ class ReferenceTrack:
         """Planned torques (k, n) [N m] at times (k,), physical joint order, from the half-step table."""
         gait = self.gait
         k, t_step = gait.split(times)
-        return gait.to_physical(k % 2, self.stance_torques(None if gait.periodic else gait.piece_of(k), t_step))[0]
-
-    def stance_torques(self, pieces, t_step) -> np.ndarray:
-        """Planned torques (k, n) [N m] in the stance convention of ``gait.pieces[pieces]`` (k,) (None: a
-        cyclic gait's one) at half-step times t_step (k,) [s], linear in the half-step table."""
-        x = t_step / self.gait.half_period * (len(self._grid) - 1)
+        x = t_step / gait.half_period * (len(self._grid) - 1)
         i = np.minimum(x.astype(np.int64), len(self._grid) - 2)
         a = (x - i)[:, None]
-        if pieces is None:
+        if gait.periodic:
             table = self._torque_table[0]
-            return (1.0 - a) * table[i] + a * table[i + 1]
-        return (1.0 - a) * self._torque_table[pieces, i] + a * self._torque_table[pieces, i + 1]
+            stance = (1.0 - a) * table[i] + a * table[i + 1]
+        else:  # each time's own piece (indexing a (P, m, n) table by piece and row: no copy of it)
+            p = gait.piece_of(k)
+            stance = (1.0 - a) * self._torque_table[p, i] + a * self._torque_table[p, i + 1]
+        return gait.to_physical(k % 2, stance)[0]
 
     def extra(self, name: str, tick: int, count: int = 1):
         """The extra quantity ``name`` at ticks tick .. tick + count - 1."""
