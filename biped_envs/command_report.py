@@ -26,7 +26,10 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from .commands import CommandSource
+from .config import EnvConfig
 from .experts import PlannerExpert
+from .gaits import reference_library
 from .registry import ROBOT_ENVS, robot_env
 
 SETTLING = 1
@@ -61,34 +64,49 @@ def walk(robot: str, half_steps: int, seed: int = 0, command=None, **env_kwargs)
     """The expert of ``robot``'s library env for ``half_steps`` half steps from reset(seed); ``command``:
     ``reset(options={"command": ...})`` (None: the env's source, a random schedule by default)."""
     env = gym.make(robot_env(robot).env_id, planner="library", max_episode_steps=10 ** 9, **env_kwargs)
+    u = env.unwrapped
+    feasible = u.commands.library.feasible
+
+    def speeds_of(k):
+        return (u.plan.command(k), float(feasible[int(u.gait.grid_index(k))].speed),
+                float(u.gait.half_step_speed(k)))
+
+    return _record(env, robot, half_steps, seed, None if command is None else {"command": command}, speeds_of)
+
+
+def one_gait_walk(robot: str, gait, half_steps: int, seed: int = 0) -> CommandWalk:
+    """The expert of the one-gait env of ``gait`` (a library speed the env does not command), recorded as
+    a :class:`CommandWalk` of constant command ``gait.speed``."""
+    env = gym.make(robot_env(robot).env_id, planner=gait, max_episode_steps=10 ** 9)
+    return _record(env, robot, half_steps, seed, None, lambda k: (gait.speed,) * 3)
+
+
+def _record(env, robot: str, half_steps: int, seed: int, options, speeds_of) -> CommandWalk:
+    """The planner's expert walking ``env`` from reset(seed, options) for ``half_steps`` half steps (or to a
+    fall), recorded at each half-step boundary and control step; ``speeds_of(k)``: (commanded, grid, the
+    reference's own) speed [m/s] of half step k. Closes the env."""
     try:
         u = env.unwrapped
         expert = PlannerExpert(env)
-        obs, info = env.reset(seed=seed, options=None if command is None else {"command": command})
+        obs, _ = env.reset(seed=seed, options=options)
         out = CommandWalk(robot, u.gait.half_period)
-        library = u.commands.library
-
-        def mark(k):
-            out.boundaries.append((k, u.t, float(u.frame.hip[0])))
-            out.commands.append(u.plan.command(k))
-            out.grid_speeds.append(float(library.feasible[int(u.gait.grid_index(k))].speed))
-
         k_now = u.gait.half_step_index(u.t)
         x_prev = float(u.frame.hip[0])
-        steps = int(math.ceil((half_steps + 1) * u.gait.half_period / u.dt)) + 2
-        for _ in range(steps):
-            obs, _, terminated, truncated, info = env.step(expert.predict(obs)[0])
-            x = float(u.frame.hip[0])
-            c = info["command"]
-            out.trace.append((u.t, c["speed"], c["reference_speed"], (x - x_prev) / u.dt))
+        for _ in range(int(math.ceil((half_steps + 1) * u.gait.half_period / u.dt)) + 2):
+            obs, _, terminated, truncated, _ = env.step(expert.predict(obs)[0])
+            x, k = float(u.frame.hip[0]), u.gait.half_step_index(u.t)
+            command, grid, own = speeds_of(k)
+            out.trace.append((u.t, command, own, (x - x_prev) / u.dt))
             x_prev = x
             if terminated or truncated:
                 out.fell_at = u.t if terminated else None
                 break
             # a boundary is crossed when the reference's half step changes (control steps land on them)
-            if u.gait.half_step_index(u.t) != k_now:
-                k_now = u.gait.half_step_index(u.t)
-                mark(k_now)
+            if k != k_now:
+                k_now = k
+                out.boundaries.append((k, u.t, x))
+                out.commands.append(command)
+                out.grid_speeds.append(grid)
                 if out.half_steps >= half_steps:
                     break
         return out
@@ -117,42 +135,12 @@ def stretches(walk: CommandWalk, settling: int = SETTLING) -> list:
     return out
 
 
-def one_gait_walk(robot: str, gait, half_steps: int, seed: int = 0) -> CommandWalk:
-    """The expert of the one-gait env of ``gait`` (a library speed the env does not command), recorded as
-    a :class:`CommandWalk` of constant command ``gait.speed``."""
-    env = gym.make(robot_env(robot).env_id, planner=gait, max_episode_steps=10 ** 9)
-    try:
-        u = env.unwrapped
-        expert = PlannerExpert(env)
-        obs, _ = env.reset(seed=seed)
-        out = CommandWalk(robot, gait.half_period)
-        k_now = gait.half_step_index(u.t)
-        for _ in range(int(math.ceil((half_steps + 1) * gait.half_period / u.dt)) + 2):
-            obs, _, terminated, _, _ = env.step(expert.predict(obs)[0])
-            if terminated:
-                out.fell_at = u.t
-                break
-            k = gait.half_step_index(u.t)
-            if k != k_now:
-                k_now = k
-                out.boundaries.append((k, u.t, float(u.frame.hip[0])))
-                out.commands.append(gait.speed)
-                out.grid_speeds.append(gait.speed)
-                if out.half_steps >= half_steps:
-                    break
-        return out
-    finally:
-        env.close()
-
-
 def grid_table(robot: str, half_steps: int = 8, seed: int = 0) -> list:
     """[(grid speed [m/s], measured [m/s] (NaN after a fall), half steps measured, fell, commanded)]: a
     constant command at every feasible grid speed of the library, measured after the first two half
     steps; ``commanded`` False where the env does not command the speed (its one-gait env measured)."""
     rows = []
-    probe = gym.make(robot_env(robot).env_id, planner="library")
-    commands = probe.unwrapped.commands
-    probe.close()
+    commands = CommandSource(reference_library(robot), EnvConfig.from_kwargs(robot=robot, planner="library").command)
     for i, point in enumerate(commands.library.feasible):
         commanded = i in commands.grid
         w = (walk(robot, half_steps + 2, seed, command=float(point.speed)) if commanded
