@@ -101,6 +101,15 @@ class TrainConfig:
         d["net_arch"] = list(self.net_arch)
         return d
 
+    @classmethod
+    def from_dict(cls, d: dict, base: "TrainConfig | None" = None) -> "TrainConfig":
+        """The config of :meth:`to_dict`'s ``d`` (a run's or a checkpoint's saved JSON), its fields over
+        ``base``'s (default: the defaults)."""
+        values = dict(d)
+        if "net_arch" in values:
+            values["net_arch"] = tuple(values["net_arch"])
+        return replace(base or cls(), **values)
+
 
 QUICK = {"dataset_episodes": 2, "dataset_steps": 200, "bc_epochs": 10, "dagger_rounds": 1, "dagger_steps": 200,
          "ppo_timesteps": 2048, "ppo_n_steps": 512, "critic_warmup_timesteps": 1024, "eval_episodes": 1,

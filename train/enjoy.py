@@ -38,8 +38,7 @@ def enjoy(checkpoint, episodes: int = 3, steps: int = 1200, seed: int = 0, onnx:
     from .data import make_env
 
     checkpoint = Path(checkpoint).with_suffix("")
-    config = json.loads(checkpoint.with_suffix(".json").read_text())
-    config = TrainConfig(**{k: tuple(v) if k == "net_arch" else v for k, v in config.items()})
+    config = TrainConfig.from_dict(json.loads(checkpoint.with_suffix(".json").read_text()))
     env = make_env(config, max_episode_steps=steps, render_mode="rgb_array" if frames is not None else None)
     act = policy_of(checkpoint, onnx)
     rows = []

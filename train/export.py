@@ -108,7 +108,7 @@ def main(argv=None) -> None:
     from .config import TrainConfig
     from .data import make_env
 
-    env = make_env(TrainConfig(**{k: tuple(v) if k == "net_arch" else v for k, v in config.items()}))
+    env = make_env(TrainConfig.from_dict(config))
     path = export(args.checkpoint, out, env)
     rng = np.random.default_rng(0)
     starts = np.stack([env.reset(seed=int(rng.integers(1 << 31)))[0] for _ in range(10)])

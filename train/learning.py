@@ -185,25 +185,29 @@ def finetune(model: PPO, config, log=print) -> list:
         p.requires_grad_(False)
     if warmup > 0:
         model.lr_schedule = lambda _: config.critic_warmup_learning_rate
-        model.learn(warmup, callback=curve, reset_num_timesteps=True, tb_log_name="finetune", progress_bar=bar)
-        model.logger.dump(model.num_timesteps)  # SB3 writes an update's train/ scalars at the next rollout
+        _learn(model, warmup, callback=curve, reset_num_timesteps=True, tb_log_name="finetune", progress_bar=bar)
         model.lr_schedule = lambda _: config.ppo_learning_rate
     for p in actor:
         p.requires_grad_(True)
     remaining = config.ppo_timesteps - model.num_timesteps
     if remaining > 0:
-        model.learn(remaining, callback=curve, reset_num_timesteps=warmup == 0, tb_log_name="finetune",
-                    progress_bar=bar)
-        model.logger.dump(model.num_timesteps)
+        _learn(model, remaining, callback=curve, reset_num_timesteps=warmup == 0, tb_log_name="finetune",
+               progress_bar=bar)
     return curve[0].rows
 
 
 def from_scratch(model: PPO, config, log=print) -> list:
     curve = LearningCurve("PPO from scratch", config.ppo_timesteps, log)
-    model.learn(config.ppo_timesteps, callback=[curve, RewardTerms()], tb_log_name="scratch",
-                progress_bar=config.progress_bar)
-    model.logger.dump(model.num_timesteps)  # the last update's train/ scalars (SB3 writes them a rollout late)
+    _learn(model, config.ppo_timesteps, callback=[curve, RewardTerms()], tb_log_name="scratch",
+           progress_bar=config.progress_bar)
     return curve.rows
+
+
+def _learn(model: PPO, steps: int, **kwargs) -> None:
+    """``model.learn(steps, **kwargs)``, then the last update's train/ scalars written (SB3 writes an
+    update's at the next rollout, which never comes after the last)."""
+    model.learn(steps, **kwargs)
+    model.logger.dump(model.num_timesteps)
 
 
 # ---------------------------------------------------------------------- checkpoints

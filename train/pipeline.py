@@ -16,7 +16,6 @@ import csv
 import json
 import os
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -150,6 +149,7 @@ def report_only(config, out: Path, log=print) -> dict:
     learning curves are read back from ``learning_curves.csv``)."""
     import torch
 
+    from .config import TrainConfig
     from .data import Normalizer, make_env
     from .evaluate import evaluate
     from .learning import load_checkpoint, student_function
@@ -158,8 +158,7 @@ def report_only(config, out: Path, log=print) -> dict:
     saved = json.loads((out / "config.json").read_text())
     if saved != config.to_dict():
         log("  the run was made with its own config.json, which differs from the current one: evaluating under it")
-        saved["net_arch"] = tuple(saved["net_arch"])
-        config = replace(config, **saved)
+        config = TrainConfig.from_dict(saved, base=config)
     results = {"expert": evaluate(None, config, None, config.eval_episodes, config.eval_steps, config.seed + 500)}
     for name, file in (("BC", "bc"), ("BC+DAgger", "bc_dagger"), ("BC+DAgger+PPO", "bc_dagger_ppo"),
                        ("PPO scratch", "ppo_scratch")):
