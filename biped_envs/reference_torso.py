@@ -64,9 +64,9 @@ class ReferenceTorso:
         for piece in gait.pieces:
             q = piece.half_step(np.minimum(times, np.nextafter(Ts, 0)))[0]
             legs = []
-            for q_physical in (q, q @ E.T):  # right stance, left stance
+            for leg, q_physical in enumerate((q, q @ E.T)):  # right stance, left stance
                 frames = forward_kinematics(robot, q_physical)
-                if q_physical is not q:  # the left foot's tip frame on its footprint: the root moves
+                if leg == 1:  # the left foot's tip frame on its footprint: the root moves
                     tip = frames[:, -1] @ robot.swing_foot_frame
                     frames = np.linalg.inv(tip)[:, None] @ frames
                 hip = 0.5 * (frames[:, k, :3, 3] + frames[:, k + 1, :3, 3])

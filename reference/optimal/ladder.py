@@ -126,6 +126,7 @@ def random_schedule(count: int, grid_size: int, rng, hold=(2, 6), start: int | N
     """The reference's grid index per half step of :func:`random_commands`."""
     return random_commands(count, grid_size, rng, hold, start)[1]
 
+
 class LadderGait(ReferenceGait):
     """The reference-gait interface (:mod:`reference.gait`) of a speed ladder: half step k is the gait or
     the transition the schedule puts there, placed on the footprints its predecessors leave — the
@@ -164,18 +165,22 @@ class LadderGait(ReferenceGait):
         self._index = np.array([self._index_of[id(piece)] for piece in ladder.pieces], dtype=np.int64)
         self._footprints = [ladder.pieces[0]._footprint_transforms()[0]]
 
-    def piece_of(self, k) -> np.ndarray:
+    @staticmethod
+    def _half_steps(k) -> np.ndarray:
+        """k as int64, refused where it is before the ladder's start."""
         k = np.asarray(k, dtype=np.int64)
         if np.any(k < 0):
             raise ValueError(f"a ladder starts at half step 0 (t = 0), got half step {int(k.min())}")
+        return k
+
+    def piece_of(self, k) -> np.ndarray:
+        k = self._half_steps(k)
         last = int(self.schedule[-1])  # beyond the schedule: its last speed's gait
         return np.where(k < len(self._index), self._index[np.minimum(k, len(self._index) - 1)], last)
 
     def grid_index(self, k) -> np.ndarray:
         """The grid speed (index into ``library.feasible``) half step k walks at or towards."""
-        k = np.asarray(k, dtype=np.int64)
-        if np.any(k < 0):
-            raise ValueError(f"a ladder starts at half step 0 (t = 0), got half step {int(k.min())}")
+        k = self._half_steps(k)
         return self.schedule[np.minimum(k, len(self.schedule) - 1)]
 
     def half_step_speed(self, k) -> np.ndarray:
@@ -261,9 +266,7 @@ class LadderGait(ReferenceGait):
         """World pose (4, 4) of half step k's stance footprint (:meth:`ReferenceGait.footprint`, which
         :meth:`ReferenceGait.root_pose` places the robot on): each half step's landing, composed from the
         first footprint (placed as the first speed's gait)."""
-        k = int(k)
-        if k < 0:
-            raise ValueError(f"a ladder starts at half step 0, got half step {k}")
+        k = int(self._half_steps(k))
         while len(self._footprints) <= k:
             j = len(self._footprints) - 1
             self._footprints.append(self._footprints[j] @ self._step(int(self.piece_of(j)))[j % 2])
