@@ -99,7 +99,8 @@ class GainSchedule:
         self._key = (self.frequency, self.damping, float(stance_ankle_gain), float(control_timestep))
         self._stance_ankle_gain = float(stance_ankle_gain)
         self._free = None
-        self.table = gait_table(gait, ("gains",) + self._key + (self.pivoting,), self._build)
+        self.table = gait_table(gait, ("gains",) + self._key + (self.pivoting,),
+                                lambda: self._over_pieces(self._build_piece))
         """(2 K P, n, 2n) [N m/rad | N m s/rad], planned rooting, for each of the gait's P pieces: rows
         0..K-1 the right stance's, K..2K-1 the left's."""
 
@@ -108,7 +109,8 @@ class GainSchedule:
         """(2 K P, n, 2n): the free-floating gains of each row (no foot held, neither ankle compliant), for
         ``airborne_gains="free"`` (made on first use, cached)."""
         if self._free is None:
-            self._free = gait_table(self.gait, ("free gains",) + self._key, self._build_free)
+            self._free = gait_table(self.gait, ("free gains",) + self._key,
+                                    lambda: self._over_pieces(self._build_free_piece))
         return self._free
 
     def _table_of(self, M, compliant_leg):
@@ -123,10 +125,11 @@ class GainSchedule:
                 t[:, j, j], t[:, j, n + j] = self._stance_ankle_gain * kp, self._stance_ankle_gain * kd
         return t
 
-    def _build_free(self) -> np.ndarray:
-        free = np.concatenate([self._build_free_piece(piece) for piece in self.gait.pieces])
-        free.setflags(write=False)
-        return free
+    def _over_pieces(self, build_piece) -> np.ndarray:
+        """``build_piece(piece)``'s rows for each of the gait's pieces, in order, as one read-only table."""
+        table = np.concatenate([build_piece(piece) for piece in self.gait.pieces])
+        table.setflags(write=False)
+        return table
 
     def _build_free_piece(self, gait) -> np.ndarray:
         robot = self.robot
@@ -137,11 +140,6 @@ class GainSchedule:
         # the joints' inertia with no foot held: the Schur complement of the base block
         M_free = D[:, 6:, 6:] - D[:, 6:, :6] @ np.linalg.solve(D[:, :6, :6], D[:, :6, 6:])
         return np.concatenate([self._table_of(M_free, None), self._table_of(E @ M_free @ E.T, None)])
-
-    def _build(self) -> np.ndarray:
-        table = np.concatenate([self._build_piece(piece) for piece in self.gait.pieces])
-        table.setflags(write=False)
-        return table
 
     def _build_piece(self, gait) -> np.ndarray:
         """The rows (2 K, n, 2n) of one half step ``gait`` (one of the gait's pieces)."""
