@@ -6,7 +6,13 @@ Gymnasium environments in which they track the planners' reference gaits.
 prismatic joints and a pitch joint) and ``biped_envs/DanyWalkerWalk-v2``. The generated URDF files live
 in ``biped_envs/assets`` (regenerate with ``python -m biped_envs.assets --out biped_envs/assets``).
 """
-from .registry import ENV_IDS, ROBOT_ENVS, register_all
+import os
+
+# MuJoCo picks its OpenGL platform when it is first imported: headless EGL for the envs' offscreen
+# rendering (engine="mujoco"), unless the user chose one (biped_envs.mujoco_sim)
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from .registry import ENV_IDS, ROBOT_ENVS, register_all  # noqa: E402
 
 register_all()
 

@@ -150,6 +150,10 @@ class _Validated:
                 object.__setattr__(self, f.name, _check(keyword, getattr(self, f.name), f.metadata))
 
 
+ENGINES = ("pybullet", "mujoco")
+"""The physics engines the envs run on (``engine``)."""
+
+
 @dataclass(frozen=True)
 class SimConfig(_Validated):
     """The physics."""
@@ -161,6 +165,9 @@ class SimConfig(_Validated):
     friction_combination: str = field(default="exact", metadata=_spec("choice", choices=("exact", "product")))
     """``exact``: the soles slide on the ground at the robot's friction coefficient mu; ``product``: at
     mu^2, as the v1 envs did (PyBullet multiplies the two bodies' coefficients and v1 gave both mu)."""
+    engine: str = field(default="pybullet", metadata=_spec("choice", choices=ENGINES))
+    """The physics engine: ``pybullet`` (:mod:`biped_envs.sim`) or ``mujoco`` (:mod:`biped_envs.mujoco_sim`),
+    the same robot, task and control law on either."""
 
 
 @dataclass(frozen=True)

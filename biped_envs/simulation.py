@@ -1,6 +1,7 @@
 """The simulation interface the environments run on, whatever the physics engine.
 
-An engine backend (PyBullet: :class:`biped_envs.sim.BulletSim`) loads one robot on a ground once,
+An engine backend (PyBullet: :class:`biped_envs.sim.BulletSim`; MuJoCo:
+:class:`biped_envs.mujoco_sim.MujocoSim`; :func:`make_simulation` picks one) loads one robot on a ground once,
 resets by restoring its state, steps torques or a joint PD law evaluated at every physics step, and
 reads once per control step what the task needs (:class:`SimFrame`). The task (observation, reward,
 termination) sees only this interface.
@@ -146,3 +147,23 @@ class Simulation(ABC):
     @abstractmethod
     def close(self) -> None:
         """Release the engine's resources (idempotent)."""
+
+
+def make_simulation(config, robot, terrain=None, gui: bool = False) -> Simulation:
+    """The backend of a :class:`~biped_envs.config.SimConfig` (its ``engine``) for ``robot`` on
+    ``terrain`` (None: a flat ground); ``gui``: PyBullet's window (``render_mode="human"``). An engine's
+    module is imported only when it is asked for."""
+    if config.engine == "mujoco":
+        if gui:
+            raise ValueError("render_mode='human' is PyBullet's window; with engine='mujoco' use "
+                             "render_mode='rgb_array'")
+        from .mujoco_sim import MujocoSim
+
+        return MujocoSim(robot, config.timestep, friction_combination=config.friction_combination,
+                         terrain=terrain)
+    if config.engine != "pybullet":
+        raise ValueError(f"engine must be 'pybullet' or 'mujoco', got {config.engine!r}")
+    from .sim import BulletSim
+
+    return BulletSim(robot, config.timestep, gui=gui, friction_combination=config.friction_combination,
+                     terrain=terrain)

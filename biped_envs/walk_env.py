@@ -33,8 +33,7 @@ from .rewards import (
     reward_zmp_margin,
     weighted_terms,
 )
-from .sim import BulletSim
-from .simulation import body_points
+from .simulation import body_points, make_simulation
 from .terrain import Terrain
 
 MAX_POLYGON_VERTICES = 8
@@ -203,9 +202,8 @@ class BipedWalkEnv(gym.Env):
         """A speed-command env's episode: its CommandPlan (commanded speeds, the reference's schedule)."""
         # last: the one resource to release (every check above raised before it existed)
         varied_ground = self.terrain.sloped or self.terrain.rough
-        self.sim = BulletSim(robot, config.sim.timestep, gui=(self.render_mode == "human"),
-                             friction_combination=config.sim.friction_combination,
-                             terrain=self.terrain if varied_ground else None)
+        self.sim = make_simulation(config.sim, robot, self.terrain if varied_ground else None,
+                                   gui=(self.render_mode == "human"))
 
     # the former names of the config's fields, read by scripts
     control = property(lambda self: self.config.control.mode)

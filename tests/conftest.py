@@ -1,7 +1,12 @@
-import numpy as np
-import pytest
+import os
 
-from reference.robots import ROBOT_NAMES, get_robot
+# MuJoCo reads its OpenGL platform at its first import: headless EGL, whichever test imports it first
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from reference.robots import ROBOT_NAMES, get_robot  # noqa: E402
 
 
 @pytest.fixture(params=ROBOT_NAMES)

@@ -1,8 +1,8 @@
-"""Generate the assets from the robot descriptions: the URDF files and, with ``--gaits``, the default
+"""Generate the assets from the robot descriptions: the URDF and MJCF files and, with ``--gaits``, the default
 reference gaits.
 
-    python -m biped_envs.assets                             # the URDF files, to runs/assets (instant)
-    python -m biped_envs.assets --out biped_envs/assets     # rewrite the shipped URDF files
+    python -m biped_envs.assets                             # the URDF and MJCF files, to runs/assets (instant)
+    python -m biped_envs.assets --out biped_envs/assets     # rewrite the shipped URDF and MJCF files
     python -m biped_envs.assets --gaits --out biped_envs/assets   # and re-solve the shipped gaits (~1 min)
 
 The gaits go to ``<out>/gaits``. The env loads the shipped files (``biped_envs/assets``); the tests check

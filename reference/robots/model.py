@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from ..spatial import box_inertia, cylinder_inertia, homogeneous, inverse_transform, kk_transform, rot_x, rot_y
+from .mjcf import robot_to_mjcf
 from .urdf import robot_to_urdf
 
 GRAVITY = 9.81
@@ -272,6 +273,11 @@ class Robot:
         """The URDF XML text generated from this description (the file PyBullet loads); ``planar_rig``
         adds the sagittal-plane rig of :func:`reference.robots.urdf.robot_to_urdf`."""
         return robot_to_urdf(self, planar_rig)
+
+    def mjcf(self, planar_rig: bool = False) -> str:
+        """The MJCF XML text generated from this description (the model MuJoCo loads); ``planar_rig``
+        gives the root the sagittal-plane joints of :func:`reference.robots.mjcf.robot_to_mjcf`."""
+        return robot_to_mjcf(self, planar_rig)
 
     def zero_configuration(self) -> np.ndarray:
         return np.zeros(self.n_joints)
