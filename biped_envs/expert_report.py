@@ -58,16 +58,36 @@ class Rollout:
 
 
 def run_expert(robot: str, planner: str = "optimal", half_steps: int = DEFAULT_HALF_STEPS, seed: int = 0,
-               gif_steps: int = 0, progress: bool = True) -> Rollout:
-    """Run the expert for ``half_steps`` half steps (or until it falls) and record it."""
+               gif_steps: int = 0, progress: bool = True, **env_kwargs) -> Rollout:
+    """Run the expert for ``half_steps`` half steps (or until it falls) from the start of the cycle, without
+    reset noise, in residual control, and record it; ``env_kwargs``: more ``gym.make`` keywords
+    (``engine="mujoco"``)."""
     import biped_envs
 
-    env = gym.make(ROBOT_ENVS[robot].env_id, planner=planner, control="residual", reference_state_init=False,
-                   reset_noise_scale=0.0, max_episode_steps=10 ** 7, render_mode="rgb_array" if gif_steps else None)
+    env = gym.make(ROBOT_ENVS[robot].env_id, **{**clean_start(planner, gif_steps), "control": "residual",
+                                               **env_kwargs})
+    expert = biped_envs.make_expert(env)
+    try:
+        return record(env, lambda obs: expert.predict(obs, deterministic=True)[0], half_steps, seed, gif_steps,
+                      progress)
+    finally:
+        env.close()
+
+
+def clean_start(planner: str, gif_steps: int = 0) -> dict:
+    """The ``gym.make`` keywords of the report's runs: from the start of the cycle, no reset noise, no time
+    limit (the half steps end a run), frames for a GIF when asked."""
+    return dict(planner=planner, reference_state_init=False, reset_noise_scale=0.0, max_episode_steps=10 ** 7,
+                render_mode="rgb_array" if gif_steps else None)
+
+
+def record(env, predict, half_steps: int, seed: int = 0, gif_steps: int = 0, progress: bool = True) -> Rollout:
+    """Run ``predict(obs) -> action`` in ``env`` for ``half_steps`` half steps (or until it falls) from a
+    reset with ``seed``, recording every control step against the env's reference gait."""
     u = env.unwrapped
     gait = u.gait
+    robot, planner = u.robot.name, u.config.planner if isinstance(u.config.planner, str) else "custom"
     steps = int(np.ceil(half_steps * gait.half_period / u.dt))
-    expert = biped_envs.make_expert(env)
     obs, _ = env.reset(seed=seed)
     out = Rollout(robot, planner, u.dt, gait.half_period, gait.speed)
     x0 = u.frame.hip[0]
@@ -75,8 +95,7 @@ def run_expert(robot: str, planner: str = "optimal", half_steps: int = DEFAULT_H
     out.times.append(u.t)
     started = time.perf_counter()
     for k in range(steps):
-        action, _ = expert.predict(obs, deterministic=True)
-        obs, _, term, trunc, info = env.step(action)
+        obs, _, term, trunc, info = env.step(predict(obs))
         t = u.t
         out.times.append(t)
         out.hip_x.append(info["hip_centre"][0] - x0)
@@ -102,7 +121,6 @@ def run_expert(robot: str, planner: str = "optimal", half_steps: int = DEFAULT_H
             out.fell = bool(term)
             out.end = ", ".join(name for name in ("fall", "ground_contact", "diverged") if info[name]) or "time limit"
             break
-    env.close()
     return out
 
 
@@ -114,8 +132,7 @@ def cop_in_sole(env, info, t, leg):
     planned_sole = np.array([planned[2], planned[1]])
     if np.isnan(info["zmp"][0]) or info["foot_forces"][1 - leg] > 0.0:
         return np.array([np.nan, np.nan]), planned_sole
-    sim = env.sim
-    tip = sim.link_pose(sim.foot_links[leg])  # the right foot's link frame is its tip frame R0
+    tip = env.sim.foot_pose(leg)  # the right foot's link frame is its tip frame R0
     if leg == 1:
         tip = tip @ env.robot.swing_foot_frame
     # the measured CoP lies on the ground, under the sole: project along the sole's normal (x of R0)

@@ -10,12 +10,26 @@ Contact model, and why:
 * ``timestep`` is the env's physics step (1 ms by default), at which the PD law is evaluated, as in
   PyBullet; the integrator is semi-implicit Euler (MuJoCo's default): the model has no damping of its
   own to integrate implicitly, the PD is explicit in both engines.
-* soft contacts with MuJoCo's default impedance (``solimp`` 0.9 0.95 0.001) and a time constant of
-  :data:`SOLREF_TIMECONST` = 2 ms, critically damped: the stiffest the 1 ms step resolves (MuJoCo needs
-  >= 2 steps). Measured on Dany Walker's optimal-gait expert (registered defaults, seeds 0-2, 20 half
-  steps): speed -1.2 % of the plan's, CoP inside 97.4 % of the steps at 2 ms; -4.3 % and 95.5 % at
-  5 ms; -11 % and 93 % (one fall in three) at MuJoCo's default 20 ms (impratio 1). SPEJBL walks at all
-  three, within 1 % of its speed.
+* soft contacts with MuJoCo's default impedance (``solimp`` 0.9 0.95 0.001), a time constant of
+  :data:`SOLREF_TIMECONST` = 2 ms — the stiffest the 1 ms step resolves (MuJoCo needs >= 2 steps) — and
+  a damping ratio of :data:`SOLREF_DAMPING` = 3, overdamped. A critically damped contact rings after a
+  landing: planar7's new stance foot's normal force swings between 40 and 2500 N for 0.3 s after its
+  first impact (70 kg, 687 N weight), the feedback sized for a held foot shakes it, and the robot
+  falls within 2-5 half steps. Measured on the optimal-gait experts (registered defaults, seeds 0-2,
+  20 half steps; walked / 3, speed / the plan's, CoP inside):
+
+  | damping ratio | SPEJBL | Dany Walker | planar7 |
+  |---|---|---|---|
+  | 1 | 3, 1.00, 100 % | 3, 0.99, 97 % | 0 |
+  | 2 | 3, 1.00, 100 % | 3, 0.99, 99 % | 2, 1.02, 100 % |
+  | 3 | 3, 1.00, 100 % | 3, 0.99, 98 % | 3, 1.02, 100 % |
+  | 4 | | | 0 |
+  | 5 | 3, 1.00, 100 % | 3, 1.00, 100 % | 0 |
+
+  planar7 walks in a narrow band only (its expert's feedback against MuJoCo's contact compliance; the
+  sim-to-sim table in the README). A time constant of 5 ms (1 ms for the step of 0.5 ms) did not help:
+  at damping 1, Dany Walker's speed -4.3 % and CoP inside 95.5 %, -11 % and 93 % at MuJoCo's default
+  20 ms.
 * an elliptic friction cone (the Coulomb cone of the gaits' friction constraint, Tlalolini eqs 32-33,
   not its pyramid approximation) with ``impratio`` :data:`IMPRATIO` (MuJoCo's remedy for the slip a
   soft cone lets through: a stance foot that creeps is a walking artefact).
@@ -46,7 +60,9 @@ from reference.robots.mjcf import quaternion_wxyz  # noqa: E402
 from .simulation import SimFrame, Simulation, body_points  # noqa: E402
 
 SOLREF_TIMECONST = 0.002
-"""[s] the contacts' time constant (MuJoCo ``solref``; damping ratio 1). See the module docstring."""
+"""[s] the contacts' time constant (MuJoCo ``solref[0]``). See the module docstring."""
+SOLREF_DAMPING = 3.0
+"""The contacts' damping ratio (MuJoCo ``solref[1]``): overdamped, see the module docstring."""
 SOLIMP = (0.9, 0.95, 0.001)
 """The contacts' impedance (MuJoCo ``solimp``: d0, d_width, width [m]); module docstring."""
 JOINT_LIMIT_SOLREF = (0.002, 1.0)
@@ -80,13 +96,13 @@ def world_mjcf(robot: Robot, timestep: float, gravity, terrain=None) -> str:
               'width="256" height="256"/>',
               '    <material name="ground" texture="grid" texrepeat="8 8" texuniform="true"/>']
     ground_contact = f'group="{GROUND_GROUP}" condim="3" friction="0 0 0" contype="0" conaffinity="1" ' \
-                     f'solref="{SOLREF_TIMECONST!r} 1" solimp="{" ".join(repr(float(v)) for v in SOLIMP)}"'
+                     f'solref="{SOLREF_TIMECONST!r} {SOLREF_DAMPING!r}" solimp="{" ".join(repr(float(v)) for v in SOLIMP)}"'
     if terrain is not None and terrain.rough:
         cell = terrain.config.roughness_cell
-        half_x, half_y = 0.5 * cell * (terrain.rows - 1), 0.5 * cell * (terrain.columns - 1)
+        half_x, half_y = float(0.5 * cell * (terrain.rows - 1)), float(0.5 * cell * (terrain.columns - 1))
         assets.append(f'    <hfield name="terrain" nrow="{terrain.columns}" ncol="{terrain.rows}" '
                       f'size="{half_x!r} {half_y!r} {2 * HEIGHT_BOUND!r} 0.05"/>')
-        centre = terrain.origin + np.array([half_x, half_y])
+        centre = [float(v) for v in terrain.origin + np.array([half_x, half_y])]
         ground = (f'    <geom name="ground" type="hfield" hfield="terrain" pos="{centre[0]!r} {centre[1]!r} '
                   f'{-HEIGHT_BOUND!r}" material="ground" {ground_contact}/>')
     else:
@@ -352,6 +368,10 @@ class MujocoSim(Simulation):
         T[:3, :3] = self.data.xmat[b].reshape(3, 3)
         T[:3, 3] = self.data.xpos[b]
         return T
+
+    def foot_pose(self, foot: int) -> np.ndarray:
+        """World pose (4, 4) of the right (0) or left (1) foot's link frame, at the last kinematics."""
+        return self.link_pose(0 if foot == 0 else self.robot.n_links - 1)
 
     def render(self, width: int, height: int, target, distance: float, yaw: float = 60.0,
                pitch: float = -15.0) -> np.ndarray:

@@ -573,6 +573,10 @@ class BulletSim(Simulation):
             v, w = s[6], s[7]
         return np.asarray(v), np.asarray(w)
 
+    def foot_pose(self, foot: int) -> np.ndarray:
+        """World pose (4, 4) of the right (0) or left (1) foot's URDF link frame."""
+        return self.link_pose(self.foot_links[foot])
+
     def torso_pose(self) -> np.ndarray:
         """World pose of the torso link's frame."""
         return self.link_pose(self.link_id(self.robot.torso_link))

@@ -135,6 +135,10 @@ class Simulation(ABC):
         """Everything a control step reads, in one pass."""
 
     @abstractmethod
+    def foot_pose(self, foot: int) -> np.ndarray:
+        """World pose (4, 4) of foot ``foot``'s link frame (0 right: R0, 1 left: R_n), at the last read."""
+
+    @abstractmethod
     def hip_centre(self) -> np.ndarray:
         """World position of the hip centre [m] (3,)."""
 

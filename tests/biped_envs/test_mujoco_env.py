@@ -134,41 +134,116 @@ def _com_velocity(sim, body):
     return v[3:]
 
 
-@pytest.mark.parametrize("robot", ["spejbl", "dany_walker"])
-def test_contact_zmp_equals_the_dynamics_zmp_standing_still_on_one_foot(robot):
-    """Held still on one foot (a stiff joint PD on a single-support pose whose ZMP lies well inside the
-    sole), the ZMP measured from MuJoCo's contact forces equals the analytic ZMP of the dynamics core
-    (Tlalolini eqs 1-10, the stance foot flat and the robot still) to <= 1 mm."""
+def _hold_still_on_one_foot(env, shift=(0.0, 0.0), seconds=3.0, still=1e-3):
+    """The robot placed on a single-support pose of its gait whose ZMP lies well inside the sole and whose
+    swing foot is well clear of the ground (MuJoCo's stance sole sinks a little), ``shift`` [m] along the
+    ground, resting on the highest ground under its sole, and held there by the env's own PD law at that
+    instant (Kp = w^2 M about the held stance foot, its ankle compliant) plus the pose's static torques,
+    for ``seconds`` of physics. Returns (the pose's ZMP in the world (3,), the sim's frame)."""
     from reference.dynamics import inverse_dynamics, support_margin, zmp
-    from reference.kinematics import swing_foot_pose
+    from reference.kinematics import center_of_mass, swing_foot_pose
 
-    env = gym.make(ENV_IDS[robot], engine="mujoco", reference_state_init=False, reset_noise_scale=0.0).unwrapped
     robot, gait, sim = env.robot, env.gait, env.sim
     n = robot.n_joints
     t = np.linspace(0.05, gait.single_support_duration - 0.05, 60)
     q = gait.half_step(t)[0]
     _, wrench = inverse_dynamics(robot, q, np.zeros_like(q), np.zeros_like(q))
     zmps = zmp(robot, wrench)
-    # the swing foot well clear of the ground (MuJoCo's stance sole sinks a little), the ZMP well inside
     margins, clearance = support_margin(robot, zmps), swing_foot_pose(robot, q)[:, 0, 3]  # x0 is up
     k = int(np.argmax(np.where(margins > 0.5 * margins.max(), clearance, -np.inf)))
     assert clearance[k] > 0.005
-    env.reset(seed=0)
     root = gait.root_pose(np.array([t[k]]))[0]
+    root[:2, 3] += shift
+    corners = root[:3, :3] @ np.asarray(robot.sole_corners()).T + root[:3, 3:4]
+    xs, ys = np.linspace(corners[0].min(), corners[0].max(), 9), np.linspace(corners[1].min(), corners[1].max(), 9)
+    root[2, 3] += max(sim.ground_height(x, y) for x in xs for y in ys)
     sim.reset(q[k], np.zeros(n), root)
-    # the env's own PD law at that instant (Kp = w^2 M about the held stance foot, its ankle compliant),
-    # holding the pose, plus the pose's static torques (the feed-forward of standing still)
     tau, _ = inverse_dynamics(robot, q[k], np.zeros(n), np.zeros(n))
     gains = env.controller.schedule.at(t[k])
-    for _ in range(6):  # 3 s
-        sim.step_pd(np.tile(gains @ np.r_[q[k], np.zeros(n)] + tau, (500, 1)), gains)
+    steps = 500
+    for _ in range(int(round(seconds / (steps * sim.timestep)))):
+        sim.step_pd(np.tile(gains @ np.r_[q[k], np.zeros(n)] + tau, (steps, 1)), gains)
     frame = sim.read()
-    assert np.abs(frame.qd).max() < 1e-3  # still
+    assert np.abs(frame.qd).max() < still  # [rad/s] still
     assert frame.foot_forces[1] == 0.0 and frame.foot_forces[0] > 0  # on one foot
-    zmp_in_world = root[:3, :3] @ zmps[k] + root[:3, 3]  # R0 (x0 up) to the world
+    # the compliant stance ankle yields a little under the load: the pose settled in is the oracle's
+    stance = sim.foot_pose(0)  # R0 of the stance foot
+    com_in_world = stance[:3, :3] @ center_of_mass(robot, frame.q) + stance[:3, 3]
+    return np.array([com_in_world[0], com_in_world[1], sim.ground_height(*com_in_world[:2])]), frame
+
+
+def _contact_points(sim):
+    """(normal forces (k,) [N], world points (k, 3)) of every ground contact, read from MuJoCo directly."""
+    forces, points, wrench = [], [], np.zeros(6)
+    for i in range(sim.data.ncon):
+        mujoco.mj_contactForce(sim.model, sim.data, i, wrench)
+        forces.append(wrench[0])
+        points.append(sim.data.contact[i].pos.copy())
+    return np.array(forces), np.array(points)
+
+
+@pytest.mark.parametrize("robot", ["spejbl", "dany_walker", "planar7"])
+def test_contact_zmp_equals_the_analytic_zmp_standing_still_on_one_foot(robot):
+    """Held still on one foot, the ZMP measured from MuJoCo's contact forces equals the analytic ZMP of
+    the still robot to <= 1 mm (planar7: along the walk; its rig carries the lateral moment)."""
+    env = gym.make(ENV_IDS[robot], engine="mujoco", reference_state_init=False, reset_noise_scale=0.0).unwrapped
+    env.reset(seed=0)
+    zmp_in_world, _ = _hold_still_on_one_foot(env)
     cop, polygon, margin = env.contact_zmp()
-    assert np.linalg.norm(cop - zmp_in_world[:2]) <= 1e-3
+    axes = slice(0, 1) if env.robot.planar else slice(0, 2)
+    assert np.linalg.norm(cop[axes] - zmp_in_world[axes]) <= 1e-3
     assert margin > 0 and len(polygon) == 4
+    env.close()
+
+
+@pytest.mark.parametrize("pitch, roll", [(0.2, 0.0), (-0.15, 0.1)])
+def test_on_a_mujoco_slope_the_weight_is_turned_and_the_contact_zmp_inside(pitch, roll):
+    """Gravity in the ground frame is R^T g; standing still, the ground carries M g cos(pitch) cos(roll),
+    and the contact ZMP is the force-weighted mean of the contact points, inside the sole."""
+    from biped_envs.terrain import slope_rotation
+
+    env = gym.make(ENV_IDS["spejbl"], engine="mujoco", slope_pitch=pitch, slope_roll=roll,
+                   reference_state_init=False, reset_noise_scale=0.0).unwrapped
+    sim = env.sim
+    assert np.allclose(sim.model.opt.gravity, slope_rotation(pitch, roll).T @ np.array([0.0, 0.0, -9.81]))
+    env.reset(seed=0)
+    _hold_still_on_one_foot(env)
+    forces, points = _contact_points(sim)
+    cop, polygon, margin = env.contact_zmp()
+    assert np.allclose(cop, (forces[:, None] * points[:, :2]).sum(axis=0) / forces.sum(), atol=1e-12)
+    assert margin > 0 and len(polygon) == 4
+    assert forces.sum() == pytest.approx(sim.total_mass() * 9.81 * np.cos(pitch) * np.cos(roll), rel=2e-3)
+    env.close()
+
+
+def test_a_mujoco_heightfield_is_where_its_heights_say_and_its_contact_zmp_the_weighted_points():
+    env = gym.make(ENV_IDS["spejbl"], engine="mujoco", roughness=0.01, roughness_cell=0.05,
+                   reference_state_init=False, reset_noise_scale=0.0).unwrapped
+    terrain, sim = env.terrain, env.sim
+    env.reset(seed=4)
+    heights = terrain.heights(np.random.default_rng(99))
+    sim.set_ground_heights(heights)
+    grid = heights.reshape(terrain.columns, terrain.rows)
+    cell = terrain.config.roughness_cell
+    rng = np.random.default_rng(0)
+    for i, j in zip(rng.integers(0, terrain.rows, 30), rng.integers(0, terrain.columns, 30)):
+        x, y = terrain.origin + cell * np.array([i, j])
+        assert sim.ground_height(x, y) == pytest.approx(grid[j, i], abs=1e-6)
+    assert heights.std() > 0.002
+    # standing on the field's flat patch (a heightfield geom, not the plane): its triangulated cells give
+    # MuJoCo many contact points, which let the held sole creep (up to 6 mrad/s measured); on a rough
+    # patch the env's compliant stance ankle lets the foot settle onto the slope of its cells (up to
+    # 0.2 rad at 1 cm / 5 cm) and the pose planned for a flat ground tips over
+    env.reset(seed=2)
+    _hold_still_on_one_foot(env, seconds=4.0, still=1e-2)
+    forces, points = _contact_points(sim)
+    cop, polygon, margin = env.contact_zmp()
+    assert np.allclose(cop, (forces[:, None] * points[:, :2]).sum(axis=0) / forces.sum(), atol=1e-12)
+    assert margin > 0 and len(polygon) == 4
+    obs = env.step(np.zeros(12, dtype=np.float32))[0]
+    hip = env.frame.hip
+    assert env.observation_layout.get(obs, "hip_height")[0] == pytest.approx(
+        hip[2] - sim.ground_height(hip[0], hip[1]), abs=1e-6)
     env.close()
 
 
