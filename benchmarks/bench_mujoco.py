@@ -5,10 +5,11 @@
 1. engine ratio: each robot's env with ``engine="mujoco"`` against the same env on PyBullet — residual
    control with the zero action (the expert's law), seeded resets (untimed), alternating every 100
    steps (bench_world's Stepper). Ratio = MuJoCo steps/s / PyBullet steps/s.
-2. overhead: the MuJoCo env against a bare loop doing the same substeps — ``data.ctrl`` written and
-   ``mj_step`` called ``frame_skip`` times per control step, replaying the torques the env applied in
-   a recorded episode from the same start, so both integrate the same states and contacts. Ratio = env
-   steps/s / bare-loop control steps/s: what the task (reference, PD law, observation, reward) costs.
+2. overhead: the MuJoCo env against bench_env's bare loop on MuJoCo — the same episodes restored from
+   recorded start states, per substep q, qd read -> the PD torque from the recorded set points and
+   gains -> clip -> ``data.ctrl`` -> ``mj_step``, per control step the reads one observation needs —
+   the env's own MuJoCo calls without its Python (ratio 1); and against ``mj_step`` alone, replaying the
+   recorded torques (ratio 2: physics only, no control law, no reads).
 """
 from __future__ import annotations
 
@@ -31,43 +32,101 @@ import biped_envs  # noqa: E402,F401
 from biped_envs.registry import ENV_IDS  # noqa: E402
 
 
-def overhead(env, steps: int) -> tuple:
-    """(env steps/s, bare-loop control steps/s, ratio) over one stretch of up to ``steps`` steps from a
-    seeded reset (to a fall, if one comes first)."""
-    sim, action = env.sim, np.zeros(env.action_space.shape, dtype=np.float32)
-    recorded, step_pd = [], sim.step_pd
+def record(env, steps):
+    """Episode start states (MuJoCo's integration state, warm starts included), lengths, per-substep PD biases
+    G [q_ref; qd_ref] + tau_ff (steps, fs, n), gain matrices G = [Kp | Kd], and every substep's applied
+    torques — bench_env's recording, on MuJoCo."""
+    sim, fs = env.sim, env.frame_skip
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    size = mujoco.mj_stateSize(sim.model, spec)
 
-    def recording(bias, gains, external=None):
-        taus = step_pd(bias, gains, external)
-        recorded.append(taus.copy())
+    def state():
+        out = np.empty(size)
+        mujoco.mj_getState(sim.model, sim.data, out, spec)
+        return out
+
+    starts, lengths, biases, gains, torques = [], [], [], [], []
+    step_pd = sim.step_pd
+
+    def recording(bias, G, external=None):
+        taus = step_pd(bias, G, external)
+        torques.append(taus.copy())
         return taus
 
-    def run(count):
-        env.reset(seed=0)
-        for k in range(count):
-            if env.step(action)[2]:
-                return k + 1
-        return count
-
-    sim.step_pd = recording  # an untimed pass records every substep's torques
-    count = run(steps)
-    del sim.step_pd
+    sim.step_pd = recording
     env.reset(seed=0)
-    start = (sim.data.qpos.copy(), sim.data.qvel.copy())
+    starts.append(state())
+    length = 0
+    action = np.zeros(env.action_space.shape, dtype=np.float32)
+    for _ in range(steps):
+        q_refs, qd_refs, tau_refs = env.track.window(env.tick, fs)
+        G = env.controller.schedule.table[env.track.extra("gain_row", env.tick, fs)]
+        bias = np.einsum("kij,kj->ki", G, np.concatenate([q_refs, qd_refs], axis=1))
+        biases.append(bias if tau_refs is None else bias + tau_refs)
+        gains.append(G)
+        _, _, term, _, _ = env.step(action)
+        length += 1
+        if term:
+            lengths.append(length)
+            length = 0
+            env.reset()
+            starts.append(state())
+    lengths.append(length)
+    del sim.step_pd
+    return starts, lengths, np.array(biases), gains, torques
+
+
+def env_loop(env, steps):
+    env.reset(seed=0)
+    action = np.zeros(env.action_space.shape, dtype=np.float32)
     t0 = time.perf_counter()
-    run(count)
-    elapsed = time.perf_counter() - t0
-    model, data = sim.model, mujoco.MjData(sim.model)
-    data.qpos[:], data.qvel[:] = start
-    mujoco.mj_forward(model, data)
+    for _ in range(steps):
+        _, _, term, _, _ = env.step(action)
+        if term:
+            env.reset()
+    return steps / (time.perf_counter() - t0)
+
+
+def bare_loop(env, starts, lengths, biases, gains, torques, pd=True):
+    """bench_env's bare loop on MuJoCo: per substep read q, qd -> PD torque from the recorded set points
+    and gains -> clip -> ctrl -> mj_step (the env's numpy calls, as tight); per control step the reads one
+    observation needs (the kinematics, the torso's and root's velocities, every contact's force).
+    ``pd=False``: the recorded torques written instead of the PD law, and no reads (physics alone)."""
+    sim = env.sim
+    m, d = sim.model, sim.data
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    n = env.robot.n_joints
+    low, high = -sim.torque_limits, sim.torque_limits
+    q_now, qd_now, ctrl = d.qpos[sim._joint_qpos], d.qvel[sim._joint_dofs], d.ctrl  # views, as the env's
+    x, scratch, velocity, wrench = np.zeros(2 * n), np.zeros(n), np.zeros(6), np.zeros(6)
+    body, root, xbody = sim.torso_body, sim.foot_bodies[0], mujoco.mjtObj.mjOBJ_XBODY
+    step = 0
     t0 = time.perf_counter()
-    for taus in recorded:
-        for tau in taus:
-            data.ctrl[:] = tau
-            mujoco.mj_step(model, data)
-    bare = time.perf_counter() - t0
-    env_rate, bare_rate = count / elapsed, len(recorded) / bare
-    return env_rate, bare_rate, env_rate / bare_rate
+    for start, length in zip(starts, lengths):
+        mujoco.mj_setState(m, d, start, spec)
+        for _ in range(length):
+            if pd:  # the env's substep loop, as tight
+                for bias, G in zip(biases[step], gains[step]):
+                    x[:n] = q_now
+                    x[n:] = qd_now
+                    np.matmul(G, x, out=scratch)
+                    np.subtract(bias, scratch, out=scratch)
+                    np.minimum(scratch, high, out=scratch)
+                    np.maximum(scratch, low, out=ctrl)
+                    mujoco.mj_step(m, d)
+                mujoco.mj_kinematics(m, d)  # the reads: current poses and velocities, the last step's contacts
+                mujoco.mj_comPos(m, d)
+                mujoco.mj_comVel(m, d)
+                mujoco.mj_objectVelocity(m, d, xbody, body, velocity, 0)
+                mujoco.mj_objectVelocity(m, d, xbody, root, velocity, 0)
+                for i in range(d.ncon):
+                    mujoco.mj_contactForce(m, d, i, wrench)
+            else:
+                for tau in torques[step]:
+                    ctrl[:] = tau
+                    mujoco.mj_step(m, d)
+            step += 1
+    return step / (time.perf_counter() - t0)
 
 
 def main() -> None:
@@ -86,15 +145,19 @@ def main() -> None:
         print(f"{env_id:<32} {a:>17.0f} {b:>15.0f} {r:>7.2f} {runs[0][3]:>9}")
         bullet.close()
         mj.close()
-    print("\n2. the MuJoCo env against a bare MuJoCo loop of the same substeps (mj_step, ctrl written)")
-    print(f"{'env':<32} {'env steps/s':>12} {'bare loop steps/s':>18} {'ratio':>7}")
+    print("\n2. the MuJoCo env against a bare MuJoCo loop of the same substeps (bench_env's: the PD law from "
+          "recorded set points, the observation's reads) and against mj_step alone (recorded torques)")
+    print(f"{'env':<32} {'env steps/s':>12} {'bare loop':>10} {'ratio':>7} {'mj_step only':>13} {'ratio':>7}")
     for env_id in ENV_IDS.values():
-        mj = gym.make(env_id, engine="mujoco").unwrapped
-        runs = [overhead(mj, args.steps) for _ in range(args.repeats)]
-        a, b, r = (float(np.median([run[i] for run in runs])) for i in (0, 1, 2))
-        print(f"{env_id:<32} {a:>12.0f} {b:>18.0f} {r:>7.2f}")
-        mj.close()
-
+        env = gym.make(env_id, engine="mujoco").unwrapped
+        recorded = record(env, args.steps)
+        runs = [(env_loop(env, args.steps), bare_loop(env, *recorded), bare_loop(env, *recorded, pd=False))
+                for _ in range(args.repeats)]
+        e, b, p = (float(np.median([r[i] for r in runs])) for i in range(3))
+        ratio_bare = float(np.median([r[0] / r[1] for r in runs]))
+        ratio_physics = float(np.median([r[0] / r[2] for r in runs]))
+        print(f"{env_id:<32} {e:>12.0f} {b:>10.0f} {ratio_bare:>7.2f} {p:>13.0f} {ratio_physics:>7.2f}")
+        env.close()
 
 if __name__ == "__main__":
     main()

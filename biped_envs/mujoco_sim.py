@@ -95,8 +95,9 @@ def world_mjcf(robot: Robot, timestep: float, gravity, terrain=None) -> str:
               '    <texture name="grid" type="2d" builtin="checker" rgb1="0.82 0.82 0.8" rgb2="0.7 0.7 0.68" '
               'width="256" height="256"/>',
               '    <material name="ground" texture="grid" texrepeat="8 8" texuniform="true"/>']
+    impedance = " ".join(repr(float(v)) for v in SOLIMP)
     ground_contact = f'group="{GROUND_GROUP}" condim="3" friction="0 0 0" contype="0" conaffinity="1" ' \
-                     f'solref="{SOLREF_TIMECONST!r} {SOLREF_DAMPING!r}" solimp="{" ".join(repr(float(v)) for v in SOLIMP)}"'
+                     f'solref="{SOLREF_TIMECONST!r} {SOLREF_DAMPING!r}" solimp="{impedance}"'
     if terrain is not None and terrain.rough:
         cell = terrain.config.roughness_cell
         half_x, half_y = float(0.5 * cell * (terrain.rows - 1)), float(0.5 * cell * (terrain.columns - 1))
@@ -165,6 +166,12 @@ class MujocoSim(Simulation):
         self._sole_corners = [np.asarray(c).tolist() for c in points.sole_corners]
         self._velocity = np.zeros(6)
         self._state = np.zeros(2 * n)
+        d = self.data
+        self._q_view, self._qd_view, self._ctrl_view = d.qpos[self._joint_qpos], d.qvel[self._joint_dofs], d.ctrl
+        self._geom_body = m.geom_bodyid.tolist()
+        self._scratch = np.zeros(n)
+        self._fresh = True
+        """The data's kinematics and contact forces are those of the current state (after a reset)."""
         self._force = np.zeros(6)
         self._renderer = None
         self._closed = False
@@ -193,6 +200,7 @@ class MujocoSim(Simulation):
         d.qpos[self._joint_qpos] = q
         d.qvel[self._joint_dofs] = qd
         mujoco.mj_forward(m, d)
+        self._fresh = True
 
     def close(self) -> None:
         if self._renderer is not None:
@@ -222,6 +230,7 @@ class MujocoSim(Simulation):
         self._before_step(external)
         self.data.ctrl[:] = tau
         mujoco.mj_step(self.model, self.data)
+        self._fresh = False
         return tau
 
     def step_pd(self, bias, gains, external=None) -> np.ndarray:
@@ -230,19 +239,23 @@ class MujocoSim(Simulation):
         centre of mass (or None); returns the applied torques (k, n)."""
         m, d = self.model, self.data
         low, high = self._negative_torque_limits, self.torque_limits
-        qs, vs, n = self._joint_qpos, self._joint_dofs, self.robot.n_joints
+        n = self.robot.n_joints
         single = np.ndim(gains) == 2
         taus = np.empty(np.shape(bias))
-        x = self._state  # [q; qd], refilled at every substep
+        x, scratch = self._state, self._scratch  # [q; qd] and the torque, refilled at every substep
+        q_now, qd_now, ctrl = self._q_view, self._qd_view, self._ctrl_view  # views into the data
         for k, b in enumerate(bias):
             if external is not None or self._pushing or self._constants_stale:
                 self._before_step(None if external is None else external[k])
-            x[:n] = d.qpos[qs]
-            x[n:] = d.qvel[vs]
-            applied = taus[k]
-            np.clip(b - (gains if single else gains[k]) @ x, low, high, out=applied)
-            d.ctrl[:] = applied
+            x[:n] = q_now
+            x[n:] = qd_now
+            np.matmul(gains if single else gains[k], x, out=scratch)
+            np.subtract(b, scratch, out=scratch)
+            np.minimum(scratch, high, out=scratch)
+            np.maximum(scratch, low, out=ctrl)
+            taus[k] = ctrl
             mujoco.mj_step(m, d)
+        self._fresh = False
         return taus
 
     # ------------------------------------------------------------------ randomised dynamics
@@ -305,36 +318,43 @@ class MujocoSim(Simulation):
 
     # ------------------------------------------------------------------ what a control step reads
     def _contacts(self):
-        """(feet's normal forces [N], CoP (x, y) or None, whether another link touches the ground)."""
-        m, d = self.model, self.data
+        """(feet's normal forces [N], CoP (x, y) or None, whether another link touches the ground) of the
+        data's contacts, in plain float arithmetic (every control step reads them). With an elliptic cone
+        a contact's first constraint row is its normal force."""
+        d = self.data
         forces, total, x, y, other = [0.0, 0.0], 0.0, 0.0, 0.0, False
+        if d.ncon == 0:
+            return forces, None, other
+        contact, ground, body_of = d.contact, self.ground_geom, self._geom_body
         right, left = self.foot_bodies
-        wrench = self._force
-        for i in range(d.ncon):
-            contact = d.contact[i]
-            g1, g2 = contact.geom1, contact.geom2
-            if g1 != self.ground_geom and g2 != self.ground_geom:
+        efc = d.efc_force
+        for g1, g2, address, (px, py, _) in zip(contact.geom1.tolist(), contact.geom2.tolist(),
+                                                 contact.efc_address.tolist(), contact.pos.tolist()):
+            if g1 != ground and g2 != ground:
                 continue
-            body = m.geom_bodyid[g2 if g1 == self.ground_geom else g1]
+            body = body_of[g2 if g1 == ground else g1]
             if body != right and body != left:
                 other = True
                 continue
-            mujoco.mj_contactForce(m, d, i, wrench)
-            f = float(wrench[0])  # the normal component, in the contact frame
+            if address < 0:  # not in the solve (beyond the margin)
+                continue
+            f = float(efc[address])
             forces[0 if body == right else 1] += f
             if f > 0:
                 total += f
-                x += f * contact.pos[0]
-                y += f * contact.pos[1]
+                x += f * px
+                y += f * py
         return forces, (np.array([x / total, y / total]) if total > 0 else None), other
 
     def read(self) -> SimFrame:
-        """Everything a control step reads, from one ``mj_forward`` at the current state (positions,
-        velocities, contacts and their forces consistent with each other)."""
+        """Everything a control step reads: poses and velocities at the current state, and the ground
+        contacts and their forces of the last physics step (as PyBullet reports them; after a reset, of
+        the reset's state). Only the kinematics are recomputed — the next step's ``mj_step`` does the
+        rest anyway."""
         m, d = self.model, self.data
         if self._constants_stale:
             self._refresh_constants()
-        mujoco.mj_forward(m, d)
+        self._update_kinematics()
         b, velocity = self.torso_body, self._velocity
         R = d.xmat[b].reshape(3, 3)
         mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, b, velocity, 0)  # (w, v) at the origin
@@ -350,11 +370,23 @@ class MujocoSim(Simulation):
         # the root's centre-of-mass velocity, as PyBullet reports a link's
         base_velocity = (vx2 + wy2 * cz - wz2 * cy, vy2 + wz2 * cx - wx2 * cz, vz2 + wx2 * cy - wy2 * cx)
         forces, cop, other = self._contacts()
-        w, x, y, z = d.xquat[b]
-        feet = tuple((tuple(d.xpos[f]), tuple(d.xquat[f][[1, 2, 3, 0]])) for f in self.foot_bodies)
+        w, x, y, z = d.xquat[b].tolist()
+        right, left = self.foot_bodies
+        feet = ((tuple(d.xpos[right].tolist()), tuple(d.xquat[right, [1, 2, 3, 0]].tolist())),
+                (tuple(d.xpos[left].tolist()), tuple(d.xquat[left, [1, 2, 3, 0]].tolist())))
         return SimFrame(d.qpos[self._joint_qpos].copy(), d.qvel[self._joint_dofs].copy(), (x, y, z, w),
                         (wx, wy, wz), hip, hip_velocity, tuple((R @ self._up_in_torso).tolist()),
                         base_velocity, forces, cop, other, feet, self._sole_corners)
+
+    def _update_kinematics(self) -> None:
+        """Body poses, centres of mass and velocities at the current state (no collision, no solve: the
+        contacts and their forces stay the last step's)."""
+        if not self._fresh:
+            m, d = self.model, self.data
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            mujoco.mj_comVel(m, d)
+            self._fresh = True
 
     def hip_centre(self) -> np.ndarray:
         """World position of the hip centre [m] (3,), at the last computed kinematics."""
