@@ -11,6 +11,11 @@ from biped_envs.registry import ENV_IDS
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 
 
+PPO_OVERRIDES = ("learning_rate", "clip_range", "target_kl", "n_epochs", "gamma", "gae_lambda", "log_std_init")
+"""The PPO hyperparameters :func:`train.learning.new_model` takes over the config's ``ppo_*``
+(``TrainConfig.scratch_ppo``)."""
+
+
 @dataclass(frozen=True)
 class TrainConfig:
     robot: str = "spejbl"
@@ -78,6 +83,11 @@ class TrainConfig:
     """Task keywords of PPO from scratch on top of ``env_kwargs``: its ``pd`` action centred on the
     nominal pose (q_nominal + pd_scale a), the legged-locomotion convention — the middle of the joint
     ranges, where a fresh policy's actions start, is a crouch no robot stands in (biped_envs.control)."""
+    scratch_ppo: dict = field(default_factory=lambda: {"learning_rate": 3e-4})
+    """PPO hyperparameters of the run from scratch over the fine-tuning's (``ppo_*``): keywords of
+    :func:`train.learning.new_model` — ``learning_rate``, ``clip_range``, ``target_kl`` ("off": no early stop),
+    ``n_epochs``, ``gamma``, ``gae_lambda``, ``log_std_init`` (the Gaussian's initial log std). The
+    tuned ones of ``python -m train.tune`` go here (its ``best.toml``)."""
     progress_bar: bool = False
     """SB3's progress bar (tqdm, rich) on the PPO stages, beside the progress lines."""
     tensorboard: bool = True
@@ -140,4 +150,8 @@ def load_config(robot: str, quick: bool = False, variant: str = "nominal", **ove
     unknown = set(overrides) - names
     if unknown:
         raise ValueError(f"unknown override(s) {sorted(unknown)}; the fields are {sorted(names)}")
-    return replace(config, **overrides)
+    config = replace(config, **overrides)
+    unknown = set(config.scratch_ppo) - set(PPO_OVERRIDES)
+    if unknown:
+        raise ValueError(f"scratch_ppo: unknown key(s) {sorted(unknown)}; the keys are {list(PPO_OVERRIDES)}")
+    return config

@@ -17,6 +17,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
+from .config import PPO_OVERRIDES
 from .data import Normalizer, make_env
 
 
@@ -36,19 +37,28 @@ def make_vec_env(config, normalizer, n_envs: int | None = None):
 
 
 def new_model(config, vec_env, learning_rate: float | None = None, seed: int | None = None,
-              tensorboard_log=None) -> PPO:
+              tensorboard_log=None, **overrides) -> PPO:
     """The PPO model whose ``policy`` is the student; ``tensorboard_log``: the directory of SB3's
-    TensorBoard runs (None: no TensorBoard)."""
+    TensorBoard runs (None: no TensorBoard); ``overrides``: any of :data:`train.config.PPO_OVERRIDES` over the
+    config's ``ppo_*`` (SB3's defaults otherwise: gamma 0.99, gae_lambda 0.95, log_std_init 0);
+    ``target_kl="off"``: no early stop."""
+    unknown = set(overrides) - set(PPO_OVERRIDES)
+    if unknown:
+        raise ValueError(f"PPO override(s) {sorted(unknown)} unknown; the overrides are {list(PPO_OVERRIDES)}")
+    overrides = dict(overrides) if learning_rate is None else {**overrides, "learning_rate": learning_rate}
     torch.manual_seed(config.seed if seed is None else seed)
     arch = list(config.net_arch)
-    return PPO("MlpPolicy", vec_env,
-               learning_rate=config.ppo_learning_rate if learning_rate is None else learning_rate,
-               n_steps=config.ppo_n_steps, batch_size=config.ppo_batch_size, n_epochs=config.ppo_epochs,
-               clip_range=config.ppo_clip_range, target_kl=config.ppo_target_kl,
-               seed=config.seed if seed is None else seed,
-               policy_kwargs={"net_arch": {"pi": arch, "vf": arch}, "activation_fn": torch.nn.Tanh},
+    policy_kwargs = {"net_arch": {"pi": arch, "vf": arch}, "activation_fn": torch.nn.Tanh}
+    if "log_std_init" in overrides:
+        policy_kwargs["log_std_init"] = float(overrides.pop("log_std_init"))
+    if overrides.get("target_kl") == "off":  # TOML has no null: "off" is SB3's None (no early stop)
+        overrides["target_kl"] = None
+    settings = {"learning_rate": config.ppo_learning_rate, "n_epochs": config.ppo_epochs,
+                "clip_range": config.ppo_clip_range, "target_kl": config.ppo_target_kl, **overrides}
+    return PPO("MlpPolicy", vec_env, n_steps=config.ppo_n_steps, batch_size=config.ppo_batch_size,
+               seed=config.seed if seed is None else seed, policy_kwargs=policy_kwargs,
                tensorboard_log=None if tensorboard_log is None else str(tensorboard_log),
-               device="cpu", verbose=0)
+               device="cpu", verbose=0, **settings)
 
 
 def behaviour_cloning(policy, obs, actions, epochs: int, batch_size: int, learning_rate: float, seed: int,

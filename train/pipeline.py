@@ -122,8 +122,8 @@ def run(config, out: Path, log=print) -> dict:
     log(f"== PPO from scratch, the same budget ({config.scratch_env_kwargs or 'the same task'})")
     scratch_config = config.scratch()
     vec_env = make_vec_env(scratch_config, normalizer)
-    scratch = new_model(scratch_config, vec_env, learning_rate=3e-4, seed=config.seed + 7,
-                        tensorboard_log=tensorboard)
+    scratch = new_model(scratch_config, vec_env, seed=config.seed + 7, tensorboard_log=tensorboard,
+                        **config.scratch_ppo)
     scratch_curve = from_scratch(scratch, scratch_config, log=log)
     save_checkpoint(scratch, normalizer, scratch_config, out / "ppo_scratch")
     scratch_eval = evaluate(student_function(scratch.policy), scratch_config, normalizer, config.eval_episodes,
