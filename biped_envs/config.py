@@ -250,6 +250,10 @@ class RandomizationConfig(_Validated):
     episode; a FIFO filled with zero actions at the reset)."""
     action_latency_min: int = field(default=0, metadata=_spec("int", 0, 100))
     """The smallest latency drawn [control steps] (= action_latency: a fixed latency)."""
+    action_noise: float = field(default=0.0, metadata=_spec("float", 0.0, 1.0))
+    """Std of zero-mean Gaussian noise added to every action entry at every control step [action units,
+    before the clip to [-1, 1]]: actuation noise (in residual control, x ``residual_scale`` [rad] on the
+    PD set point), after the latency's FIFO."""
     observation_noise: tuple | None = field(default=None, metadata=_spec("noise", choices=OBSERVATION_ENTRIES,
                                                                          optional=True))
     """{entry: std} Gaussian noise added to the named observation entries (in their units), every step."""

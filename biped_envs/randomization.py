@@ -16,6 +16,8 @@ for bit):
 * PD gain scale: each joint's row of [Kp | Kd] x a uniform draw (the feed-forward is the plan's);
 * action latency: the action applied is the one given d control steps before, d uniform in
   action_latency_min..action_latency;
+* action noise: Gaussian noise on every action entry, drawn every step (after the latency's FIFO, before
+  the clip to [-1, 1]): actuation noise, and the perturbation a policy's own exploration makes;
 * observation noise: Gaussian noise on the named observation entries, drawn every step.
 
 The planner and the expert keep the nominal model: the mismatch is the point.

@@ -8,7 +8,8 @@ one code path. The panel measures:
   trials, each seed pushed at 4 phases of the half step after two half steps from the cycle's start,
   bisected to 0.01 m/s (a push lasts 0.1 s; surviving is walking 4 half steps after it);
 * **survival rate** against mass scale, friction scale, motor strength, action latency, slope and
-  roughness: each seed walks 10 half steps from a random phase with that factor fixed;
+  roughness (and, when asked, action noise): each seed walks 10 half steps from a random phase with
+  that factor fixed;
 * **while walking** the nominal world: the speed against the reference's, the ZMP margin (mean, min)
   and J_r measured.
 
@@ -35,8 +36,13 @@ FACTORS = {
     "roughness": (0.0, 0.005, 0.01, 0.02),
 }
 """Each factor's values [its unit: 1, 1, 1, control steps, rad, m]; the nominal is among them."""
+EXTRA_FACTORS = {
+    "action_noise": (0.0, 0.003, 0.01, 0.03, 0.1),
+}
+"""Factors a panel measures when asked (``PanelSettings.factors``, ``--factors``): action noise [action
+units], the std of the Gaussian added to every action entry at every control step."""
 NOMINAL = {"mass_scale": 1.0, "friction_scale": 1.0, "motor_strength": 1.0, "action_latency": 0,
-           "slope_pitch": 0.0, "roughness": 0.0}
+           "slope_pitch": 0.0, "roughness": 0.0, "action_noise": 0.0}
 
 
 @dataclass(frozen=True)
@@ -62,7 +68,15 @@ class PanelSettings:
     curve_half_steps: int = 10
     """Half steps a survival-curve trial walks."""
     factors: dict = field(default_factory=lambda: dict(FACTORS))
-    """The factors and their values (a subset of FACTORS' keys)."""
+    """The factors and their values (keys of FACTORS or EXTRA_FACTORS)."""
+    pushes: bool = True
+    """Measure the critical pushes (False: the survival curves only)."""
+
+    def __post_init__(self):
+        unknown = set(self.factors) - set(FACTORS) - set(EXTRA_FACTORS)
+        if unknown:
+            raise ValueError(f"factors: unknown {sorted(unknown)}; the factors are "
+                             f"{list(FACTORS) + list(EXTRA_FACTORS)}")
 
 
 def factor_kwargs(name: str, value) -> dict:
@@ -236,7 +250,7 @@ class Panel:
     def run(self) -> dict:
         start = time.perf_counter()
         pushes = []
-        for direction in self.directions():
+        for direction in self.directions() if self.settings.pushes else ():
             pushes.append(self.critical_push(direction))
             self.log(f"  critical push {direction}: {pushes[-1]['critical_dv']:.2f} m/s {pushes[-1]['note']} "
                      f"({time.perf_counter() - start:.0f} s, {self.trials_run} trials)", flush=True)
@@ -260,10 +274,12 @@ def nominal_point(result: dict) -> dict | None:
 
 def markdown(result: dict, name: str) -> str:
     """The panel's table (critical pushes, survival per factor value, the nominal walk's figures)."""
-    lines = [f"### {name}", "", "| critical push | " + " | ".join(p["direction"] for p in result["pushes"]) + " |",
-             "|---|" + "---|" * len(result["pushes"]),
-             "| dv [m/s] | " + " | ".join(f"{p['critical_dv']:.2f}" + (f" ({p['note']})" if p["note"] else "")
-                                       for p in result["pushes"]) + " |", ""]
+    lines = [f"### {name}", ""]
+    if result["pushes"]:
+        lines += ["| critical push | " + " | ".join(p["direction"] for p in result["pushes"]) + " |",
+                  "|---|" + "---|" * len(result["pushes"]),
+                  "| dv [m/s] | " + " | ".join(f"{p['critical_dv']:.2f}" + (f" ({p['note']})" if p["note"] else "")
+                                            for p in result["pushes"]) + " |", ""]
     lines += ["| factor | survival at each value |", "|---|---|"]
     for curve in result["curves"].values():
         cells = ", ".join(f"{c['value']}: {c['survival']:.0%}" for c in curve)
@@ -307,7 +323,7 @@ def summary(results: dict, threshold: float = 0.8) -> str:
             " (< 80 % walk unpushed from the cycle's start)" if unpushed else "")
         held = []
         for f in factors:
-            r = held_range(result["curves"][f], threshold)
+            r = held_range(result["curves"][f], threshold) if f in result["curves"] else None
             held.append("—" if r is None else (f"{r[0]}" if r[0] == r[1] else f"{r[0]}–{r[1]}"))
         walk = [f"{n['speed_ratio']:.3f}", f"{1e3 * n['margin_mean']:.0f} / {1e3 * n['margin_min']:.1f}",
                 f"{n['J_r']:.3g}"] if n["survival"] > 0 else ["—"] * 3

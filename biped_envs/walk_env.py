@@ -188,6 +188,7 @@ class BipedWalkEnv(gym.Env):
         self.observation_layout = walking_layout(robot, commands=self.commands is not None)
         self._noise_std = self.randomizer.noise_std(self.observation_layout)
         self._latency = None
+        self._action_noise = float(config.randomization.action_noise)
         self.observation_structure = self.observation_layout.structure
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
         self.observation_space = spaces.Box(self.observation_layout.low, self.observation_layout.high,
@@ -260,6 +261,9 @@ class BipedWalkEnv(gym.Env):
         if self._latency is not None:  # the action given d control steps ago acts now
             self._latency.append(action)
             action = self._latency.popleft()
+        if self._action_noise:  # actuation noise on what is applied
+            action = np.minimum(np.maximum(action + self._action_noise * self.np_random.standard_normal(action.shape),
+                                           -1.0), 1.0)
         fs = self.frame_skip
         # the reference at every substep, at the end of the step and one control step later
         q_refs, qd_refs, tau_refs = self.track.window(self.tick, 2 * fs + 1)

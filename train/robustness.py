@@ -24,7 +24,17 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 from biped_envs.gaits import PLANNERS  # noqa: E402
 from biped_envs.registry import ROBOT_ENVS  # noqa: E402
-from biped_envs.robustness import Panel, PanelSettings, expert_controller, markdown, plot, summary, zero_controller  # noqa: E402
+from biped_envs.robustness import (  # noqa: E402
+    EXTRA_FACTORS,
+    FACTORS,
+    Panel,
+    PanelSettings,
+    expert_controller,
+    markdown,
+    plot,
+    summary,
+    zero_controller,
+)
 
 
 def policy_controller(path, env):
@@ -82,6 +92,9 @@ def main(argv=None) -> None:
     parser.add_argument("--control", default="residual", help="the env's control mode for the expert")
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--factors", default=None,
+                        help="comma-separated factors (default: every one of FACTORS; EXTRA_FACTORS' on request)")
+    parser.add_argument("--no-pushes", action="store_true", help="the survival curves only")
     parser.add_argument("--out", type=Path, default=Path("runs/robustness"))
     args = parser.parse_args(argv)
     if args.summary is not None:
@@ -100,9 +113,13 @@ def main(argv=None) -> None:
     env_id = ROBOT_ENVS[args.robot].env_id
     print(f"robustness panel: {env_id} {base}, controller {name}, {args.seeds} seeds, {args.workers} workers",
           flush=True)
-    result = Panel(env_id, base, factory, PanelSettings(seeds=args.seeds), workers=args.workers).run()
+    factors = dict(FACTORS) if args.factors is None else {
+        f: {**FACTORS, **EXTRA_FACTORS}.get(f, ()) for f in args.factors.split(",")}
+    settings = PanelSettings(seeds=args.seeds, factors=factors, pushes=not args.no_pushes)
+    result = Panel(env_id, base, factory, settings, workers=args.workers).run()
     args.out.mkdir(parents=True, exist_ok=True)
-    stem = args.out / f"{args.robot}_{base['planner']}_{name}"
+    stem = args.out / (f"{args.robot}_{base['planner']}_{name}" + ("" if args.factors is None else
+                                                                   "_" + "_".join(factors)))
     stem.with_suffix(".json").write_text(json.dumps(result, indent=1, default=str))
     table = markdown(result, f"{args.robot} / {base['planner']} / {name}")
     stem.with_suffix(".md").write_text(table + "\n")

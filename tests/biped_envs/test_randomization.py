@@ -292,3 +292,26 @@ def test_the_rotation_quadratic_form_rotates_like_the_quaternion_matrix():
         q /= np.linalg.norm(q)
         expected = vectors @ matrix_from_quaternion_xyzw(q).T
         assert np.abs(K @ np.outer(q, q).ravel() - expected).max() <= 1e-14 * 10
+
+
+def test_action_noise_is_gaussian_with_its_std_on_the_applied_action_and_seeded():
+    """In torque control the applied torque is a * tau_max: with the zero action the applied one is the
+    noise itself (clipped to [-1, 1]), zero-mean with the keyword's std, the same for the same seed."""
+    env = gym.make(SPEJBL, control="torque", action_noise=0.05, reference_state_init=False).unwrapped
+    runs = []
+    for seed in (0, 0, 1):
+        env.reset(seed=seed)
+        applied = []
+        for _ in range(150):
+            _, _, term, _, info = env.step(np.zeros(12, dtype=np.float32))
+            applied.append(info["torques"] / env.robot.torque_limits)
+            if term:
+                env.reset()
+        runs.append(np.array(applied))
+    assert np.array_equal(runs[0], runs[1]) and not np.array_equal(runs[0], runs[2])
+    noise = runs[0]
+    assert 0.047 < noise.std() < 0.053 and abs(noise.mean()) < 0.003
+    assert abs(np.corrcoef(noise[:-1].ravel(), noise[1:].ravel())[0, 1]) < 0.05  # fresh every control step
+    env.close()
+    with pytest.raises(ValueError, match="action_noise"):
+        gym.make(SPEJBL, action_noise=-0.01)

@@ -93,3 +93,19 @@ def test_the_summary_reports_the_unbroken_range_held_around_the_nominal_value():
     result["curves"]["friction_scale"] = curve
     rows = summary({("planar7", "lipm"): result}).splitlines()
     assert len(rows) == 3 and "| 0.5–1.0 |" in rows[2] and "unpushed" in rows[2]
+
+
+def test_action_noise_is_a_factor_on_request_and_topples_a_held_reference():
+    """planar7's PD holding the reference (zero action, residual control) walks 3 half steps without noise
+    and falls with action noise of 0.3 (x 0.3 rad on its set points); curves only, no pushes."""
+    assert factor_kwargs("action_noise", 0.0) == {} and factor_kwargs("action_noise", 0.03) == {"action_noise": 0.03}
+    settings = PanelSettings(seeds=2, factors={"action_noise": (0.0, 0.3)}, curve_half_steps=3, pushes=False)
+    panel = Panel(ENV_IDS["planar7"], {"planner": "optimal"}, zero_controller, settings, workers=1,
+                  log=lambda *a, **k: None)
+    result = panel.run()
+    assert result["pushes"] == []
+    survival = [c["survival"] for c in result["curves"]["action_noise"]]
+    assert survival == [1.0, 0.0]
+    assert "action_noise" in markdown(result, "planar7")
+    with pytest.raises(ValueError, match="factors"):
+        PanelSettings(factors={"gravity": (1.0,)})
