@@ -83,6 +83,9 @@ class TrainConfig:
     """Task keywords of PPO from scratch on top of ``env_kwargs``: its ``pd`` action centred on the
     nominal pose (q_nominal + pd_scale a), the legged-locomotion convention — the middle of the joint
     ranges, where a fresh policy's actions start, is a crouch no robot stands in (biped_envs.control)."""
+    scratch_timesteps: int | None = None
+    """PPO from scratch's budget [env steps] (None: ``ppo_timesteps``, the fine-tuning's, the fair
+    comparison; 0: the stage skipped, for fine-tuning experiments)."""
     scratch_ppo: dict = field(default_factory=lambda: {"learning_rate": 3e-4})
     """PPO hyperparameters of the run from scratch over the fine-tuning's (``ppo_*``): keywords of
     :func:`train.learning.new_model` — ``learning_rate``, ``clip_range``, ``target_kl`` ("off": no early stop),

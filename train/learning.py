@@ -207,9 +207,10 @@ def finetune(model: PPO, config, log=print) -> list:
 
 
 def from_scratch(model: PPO, config, log=print) -> list:
-    curve = LearningCurve("PPO from scratch", config.ppo_timesteps, log)
-    _learn(model, config.ppo_timesteps, callback=[curve, RewardTerms()], tb_log_name="scratch",
-           progress_bar=config.progress_bar)
+    """PPO from a fresh policy for ``scratch_timesteps`` (None: ``ppo_timesteps``) env steps."""
+    steps = config.ppo_timesteps if config.scratch_timesteps is None else config.scratch_timesteps
+    curve = LearningCurve("PPO from scratch", steps, log)
+    _learn(model, steps, callback=[curve, RewardTerms()], tb_log_name="scratch", progress_bar=config.progress_bar)
     return curve.rows
 
 

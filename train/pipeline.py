@@ -31,7 +31,6 @@ def run(config, out: Path, log=print) -> dict:
     from .learning import (
         behaviour_cloning,
         finetune,
-        from_scratch,
         imitation_logger,
         log_evaluation,
         make_vec_env,
@@ -119,7 +118,32 @@ def run(config, out: Path, log=print) -> dict:
     vec_env.close()
     stage("ppo fine-tuning")
 
-    log(f"== PPO from scratch, the same budget ({config.scratch_env_kwargs or 'the same task'})")
+    results = {"expert": expert_eval, "BC": bc_eval, "BC+DAgger": dagger_eval, "BC+DAgger+PPO": ppo_eval}
+    curves = {"BC+DAgger+PPO": finetune_curve}
+    if config.scratch_timesteps == 0:
+        log("== PPO from scratch: skipped (scratch_timesteps = 0)")
+    else:
+        scratch_eval, curves["PPO scratch"] = _scratch_stage(config, normalizer, tensorboard, tb, epochs, out, log)
+        results["PPO scratch"] = scratch_eval
+        stage("ppo from scratch")
+    if tb is not None:
+        tb.close()
+    write_report(out, config, results, curves)
+    stage("report")
+    timings["total"] = time.perf_counter() - started
+    (out / "timings.json").write_text(json.dumps(timings, indent=1))
+    log(f"== done in {timings['total']:.0f} s: {out}")
+    return {name: r["summary"] for name, r in results.items()}
+
+
+def _scratch_stage(config, normalizer, tensorboard, tb, epochs, out, log):
+    """PPO from scratch in its task (``scratch_env_kwargs``) with its settings (``scratch_ppo``); its
+    checkpoint saved, its evaluation and learning curve returned."""
+    from .evaluate import evaluate
+    from .learning import from_scratch, log_evaluation, make_vec_env, new_model, save_checkpoint, student_function
+
+    budget = config.ppo_timesteps if config.scratch_timesteps is None else config.scratch_timesteps
+    log(f"== PPO from scratch, {budget} steps ({config.scratch_env_kwargs or 'the same task'}, {config.scratch_ppo})")
     scratch_config = config.scratch()
     vec_env = make_vec_env(scratch_config, normalizer)
     scratch = new_model(scratch_config, vec_env, seed=config.seed + 7, tensorboard_log=tensorboard,
@@ -130,18 +154,7 @@ def run(config, out: Path, log=print) -> dict:
                             config.eval_steps, config.seed + 500)
     log_evaluation(tb, "PPO_scratch", scratch_eval["summary"], (config.dagger_rounds + 1) * epochs)
     vec_env.close()
-    if tb is not None:
-        tb.close()
-    stage("ppo from scratch")
-
-    results = {"expert": expert_eval, "BC": bc_eval, "BC+DAgger": dagger_eval, "BC+DAgger+PPO": ppo_eval,
-               "PPO scratch": scratch_eval}
-    write_report(out, config, results, {"BC+DAgger+PPO": finetune_curve, "PPO scratch": scratch_curve})
-    stage("report")
-    timings["total"] = time.perf_counter() - started
-    (out / "timings.json").write_text(json.dumps(timings, indent=1))
-    log(f"== done in {timings['total']:.0f} s: {out}")
-    return {name: r["summary"] for name, r in results.items()}
+    return scratch_eval, scratch_curve
 
 
 def report_only(config, out: Path, log=print) -> dict:
@@ -162,6 +175,8 @@ def report_only(config, out: Path, log=print) -> dict:
     results = {"expert": evaluate(None, config, None, config.eval_episodes, config.eval_steps, config.seed + 500)}
     for name, file in (("BC", "bc"), ("BC+DAgger", "bc_dagger"), ("BC+DAgger+PPO", "bc_dagger_ppo"),
                        ("PPO scratch", "ppo_scratch")):
+        if file == "ppo_scratch" and config.scratch_timesteps == 0:
+            continue
         task = config.scratch() if file == "ppo_scratch" else config
         probe = make_env(task, Normalizer.load((out / file).with_suffix(".normalizer.npz")))
         model, normalizer = load_checkpoint(out / file, probe)  # checks the spaces

@@ -113,7 +113,8 @@ def run_trial(spec: dict, directory: str) -> dict:
         try:
             base = TrainConfig.from_dict(spec["config"])
             ppo, task = split_draw(spec["draw"])
-            config = TrainConfig.from_dict({"ppo_timesteps": spec["timesteps"], "ppo_n_envs": 1,
+            config = TrainConfig.from_dict({"ppo_timesteps": spec["timesteps"], "scratch_timesteps": spec["timesteps"],
+                                            "ppo_n_envs": 1,
                                             "scratch_env_kwargs": {**base.scratch_env_kwargs, **task},
                                             "scratch_ppo": ppo}, base=base).scratch()
             normalizer = Normalizer(np.asarray(spec["normalizer"]["mean"]), np.asarray(spec["normalizer"]["std"]))

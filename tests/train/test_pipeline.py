@@ -198,3 +198,16 @@ def test_the_randomised_variant_trains_in_its_world_and_is_evaluated_in_the_nomi
     assert np.array_equal(nominal["obs"], plain["obs"]) and not np.array_equal(varied["obs"], plain["obs"])
     with pytest.raises(ValueError, match="variant must be"):
         load_config("planar7", variant="stormy")
+
+
+def test_a_scratch_budget_of_zero_skips_the_stage_and_the_report_reads_without_it(tmp_path):
+    from train.pipeline import report_only, run
+
+    config = load_config("spejbl", quick=True, scratch_timesteps=0, ppo_timesteps=1024, dataset_steps=100,
+                         dagger_steps=100, eval_steps=60, bc_epochs=4)
+    summaries = run(config, tmp_path)
+    assert list(summaries) == ["expert", "BC", "BC+DAgger", "BC+DAgger+PPO"]
+    assert not (tmp_path / "ppo_scratch.zip").exists()
+    assert "PPO scratch" not in (tmp_path / "evaluation.md").read_text()
+    again = report_only(config, tmp_path, log=lambda *a, **k: None)
+    assert again["BC+DAgger+PPO"] == summaries["BC+DAgger+PPO"]  # deterministic evaluation of the same checkpoint
