@@ -36,6 +36,9 @@ from .rewards import (
 from .simulation import body_points, make_simulation
 from .terrain import Terrain
 
+WORLD_GROUPS = ("randomization", "push")
+"""The config groups :meth:`BipedWalkEnv.set_world` changes between episodes (the terrain and the task
+need a new env)."""
 MAX_POLYGON_VERTICES = 8
 """``info["support_polygon"]`` rows: the hull of two soles has at most 8 vertices."""
 
@@ -128,6 +131,8 @@ class BipedWalkEnv(gym.Env):
     termination ``fall_height``, ``fall_tilt`` [rad]; reward weights and scales; speed commands ``command``,
     ``command_hold`` [half steps], ``command_speeds`` [m/s], ``command_half_steps``; ``render_mode``
     ("rgb_array", "human"), ``width``, ``height`` [pixels]. A bad value raises ValueError naming the keyword.
+    ``env.set_world(**keywords)`` changes the randomisation and push keywords from the next reset on (a
+    curriculum); the episodes are then those of an env made with them.
 
     ## Version history
     * v2, revised (the envs of one gait bit-identical): speed commands through a gait library
@@ -199,6 +204,8 @@ class BipedWalkEnv(gym.Env):
         self._reference_speed = max(float(self.gait.speed), 1e-6)  # [m/s], the progress term's target
         self.tick, self._needs_reset, self._nonfinite, self.frame, self._hip_height = 0, True, False, None, 0.0
         self._reference_now = self._reference_next = None
+        self._pending_config = None
+        """The config of :meth:`set_world`, taken at the next reset."""
         self.plan, self._commands_by_half_step = None, {}
         """A speed-command env's episode: its CommandPlan (commanded speeds, the reference's schedule)."""
         # last: the one resource to release (every check above raised before it existed)
@@ -210,6 +217,34 @@ class BipedWalkEnv(gym.Env):
     control = property(lambda self: self.config.control.mode)
     residual_scale = property(lambda self: self.config.control.residual_scale)
     weights = property(lambda self: self.config.reward.weights)
+
+    @property
+    def world_config(self) -> EnvConfig:
+        """The config the next episode runs in (:meth:`set_world`'s, until a reset takes it)."""
+        return self._pending_config or self.config
+
+    def set_world(self, **keywords) -> None:
+        """Change the varied world — any randomisation and push keywords, as ``gym.make`` takes them (None
+        or 0 turns an entry off) — from the next reset on: a curriculum on the ranges
+        (:class:`train.learning.WorldCurriculum`). Every keyword is validated now (ValueError naming it);
+        one of another group (terrain, task, control) is refused: those need a new env."""
+        table = EnvConfig.keywords()
+        other = sorted(k for k in keywords if k not in table or table[k][0] not in WORLD_GROUPS)
+        if other:
+            raise ValueError(f"set_world takes the randomisation and push keywords only, got {other}")
+        self._pending_config = self.world_config.replace(**keywords)
+
+    def _take_world(self, config: EnvConfig) -> None:
+        """Make the env's world that of ``config`` (at a reset): a simulation the last world changed is
+        brought back to the nominal first, so that an entry turned off is off."""
+        if self.randomizer.changes_the_world:
+            self.randomizer.apply(self.sim, self.randomizer.nominal())
+        self.config = config
+        self.randomizer = Randomizer(self.robot, config.randomization)
+        self.world = self.randomizer.nominal()
+        self.pushes = PushSchedule(config.push, config.sim.timestep)
+        self._noise_std = self.randomizer.noise_std(self.observation_layout)
+        self._action_noise = float(config.randomization.action_noise)
 
     @property
     def t(self) -> float:
@@ -226,6 +261,9 @@ class BipedWalkEnv(gym.Env):
             self.plan = self.commands.draw(self.np_random, None if not options else options.get("command"))
             self.gait.follow(self.plan.schedule)
             self._commands_by_half_step = {}
+        if self._pending_config is not None:
+            self._take_world(self._pending_config)
+            self._pending_config = None
         t0 = self.reset_sampler.phase(self.np_random)
         self.track.start(t0)
         self.tick = 0
@@ -426,7 +464,7 @@ class BipedWalkEnv(gym.Env):
     # its own client and a copy of the random generator; it must be reset before it steps.
     def __getstate__(self):
         rng = None if self._np_random is None else self._np_random.bit_generator.state
-        return {"config": self.config.to_kwargs(), "rng": rng}
+        return {"config": self.world_config.to_kwargs(), "rng": rng}
 
     def __setstate__(self, state):
         self.__init__(**state["config"])

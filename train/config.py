@@ -33,6 +33,10 @@ class TrainConfig:
     """gym.make keywords of the world the policy learns in — the datasets, DAgger and PPO — on top of
     ``env_kwargs``: randomisation and pushes (:mod:`biped_envs.randomization`, :mod:`biped_envs.pushes`);
     empty: the nominal world. The evaluations stay in the nominal task."""
+    curriculum_timesteps: int = 0
+    """PPO fine-tuning steps over which ``train_world``'s spread about the nominal grows linearly from
+    none to its full ranges (:class:`train.learning.WorldCurriculum`; 0: the full world from the start).
+    The datasets and DAgger run in the full world."""
     imitate_in_train_world: bool = True
     """The expert's dataset and the DAgger rollouts in ``train_world`` (True) or in the nominal task
     (False: only PPO meets the varied world; the expert, falling early there, leaves short datasets)."""

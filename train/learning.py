@@ -160,6 +160,65 @@ class RewardTerms(BaseCallback):
             self.logger.record(f"reward_terms/{name}", total / max(self._count, 1))
 
 
+FACTOR_RANGES = ("mass_scale", "friction_scale", "motor_strength", "pd_gain_scale")
+"""Randomisation ranges of factors about 1 (nominal)."""
+UNSCALED = ("push_interval", "push_duration", "push_direction")
+"""Push keywords a curriculum keeps (when and how long, not how hard)."""
+
+
+def scaled_world(world: dict, fraction: float) -> dict:
+    """The keywords of a training world at ``fraction`` in [0, 1] of its spread about the nominal: a
+    factor range (lo, hi) -> (1 + f (lo - 1), 1 + f (hi - 1)); a centre-of-mass offset, the action noise,
+    every observation noise std and the push's dv range -> f x; a latency k -> round(f k); the push
+    interval, duration and direction unchanged. ValueError for a keyword a curriculum cannot scale (the
+    terrain needs a new env)."""
+    if not 0.0 <= fraction <= 1.0:
+        raise ValueError(f"fraction must lie in [0, 1], got {fraction!r}")
+    f = float(fraction)
+    out = {}
+    for key, value in world.items():
+        if key in FACTOR_RANGES:
+            out[key] = None if value is None else tuple(1.0 + f * (float(v) - 1.0) for v in value)
+        elif key in ("com_offset", "action_noise"):
+            out[key] = f * float(value)
+        elif key == "push_dv":
+            out[key] = tuple(f * float(v) for v in value)
+        elif key == "observation_noise":
+            out[key] = None if value is None else {name: f * float(std) for name, std in dict(value).items()}
+        elif key in ("action_latency", "action_latency_min"):
+            out[key] = int(round(f * int(value)))
+        elif key in UNSCALED:
+            out[key] = value
+        else:
+            raise ValueError(f"train_world keyword {key!r} has no curriculum (the randomisation and push "
+                             f"keywords have; a terrain needs a new env)")
+    return out
+
+
+class WorldCurriculum(BaseCallback):
+    """At each rollout's start, the training envs' world set to :func:`scaled_world` of ``world`` at
+    fraction min(1, steps done / ``timesteps``), taken at each env's next reset (``set_world``); the
+    fraction is logged as ``curriculum/world_fraction``."""
+
+    def __init__(self, world: dict, timesteps: int):
+        super().__init__()
+        if int(timesteps) != timesteps or timesteps < 1:
+            raise ValueError(f"timesteps must be a positive integer, got {timesteps!r}")
+        scaled_world(world, 1.0)  # every keyword scalable, before any training
+        self.world, self.timesteps = dict(world), int(timesteps)
+        self.fraction = None
+
+    def _on_rollout_start(self) -> None:
+        fraction = min(1.0, self.model.num_timesteps / self.timesteps)
+        if fraction != self.fraction:
+            self.training_env.env_method("set_world", **scaled_world(self.world, fraction))
+            self.fraction = fraction
+        self.logger.record("curriculum/world_fraction", fraction)
+
+    def _on_step(self) -> bool:
+        return True
+
+
 def imitation_logger(directory):
     """An SB3 logger writing TensorBoard events to ``directory`` (the BC and DAgger fits, evaluations)."""
     from stable_baselines3.common.logger import configure
@@ -184,10 +243,13 @@ def _actor_parameters(policy):
 
 def finetune(model: PPO, config, log=print) -> list:
     """PPO from the cloned policy: log std set to ``ppo_log_std``, the critic warmed up alone for
-    ``critic_warmup_timesteps`` (actor frozen), then PPO on everything for the rest of the budget."""
+    ``critic_warmup_timesteps`` (actor frozen), then PPO on everything for the rest of the budget; with
+    ``curriculum_timesteps``, the training world widened from the nominal over those steps."""
     with torch.no_grad():
         model.policy.log_std.fill_(config.ppo_log_std)
     curve = [LearningCurve("PPO fine-tuning", config.ppo_timesteps, log), RewardTerms()]
+    if config.curriculum_timesteps and config.train_world:
+        curve.append(WorldCurriculum(config.train_world, config.curriculum_timesteps))
     bar = config.progress_bar
     warmup = min(config.critic_warmup_timesteps, config.ppo_timesteps)
     actor = _actor_parameters(model.policy)

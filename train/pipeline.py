@@ -16,6 +16,7 @@ import csv
 import json
 import os
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +37,7 @@ def run(config, out: Path, log=print) -> dict:
         make_vec_env,
         new_model,
         save_checkpoint,
+        scaled_world,
         student_function,
     )
 
@@ -79,7 +81,10 @@ def run(config, out: Path, log=print) -> dict:
     stage("dataset")
 
     log("== behaviour cloning into the PPO policy")
-    vec_env = make_vec_env(config, normalizer)
+    # with a curriculum, PPO's envs start in its first world (the nominal spread), not the full one
+    start = (replace(config, train_world=scaled_world(config.train_world, 0.0)) if config.curriculum_timesteps
+             else config)
+    vec_env = make_vec_env(start, normalizer)
     model = new_model(config, vec_env, tensorboard_log=tensorboard)
     obs_all, act_all = normalizer(data["obs"]), data["actions"]
     bc_started = time.perf_counter()
