@@ -1,6 +1,7 @@
 """The training configuration: one dataclass, read from ``train/configs/<robot>.toml``."""
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
@@ -14,6 +15,27 @@ CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 PPO_OVERRIDES = ("learning_rate", "clip_range", "target_kl", "n_epochs", "gamma", "gae_lambda", "log_std_init")
 """The PPO hyperparameters :func:`train.learning.new_model` takes over the config's ``ppo_*``
 (``TrainConfig.scratch_ppo``)."""
+SCRATCH_PPO = {"learning_rate": 3e-4}
+"""PPO from scratch's settings that a ``scratch_ppo`` table leaves out (over the fine-tuning's ``ppo_*``)."""
+
+
+def check_ppo_overrides(name: str, values: dict) -> None:
+    """ValueError naming ``name`` and the entry unless every entry of ``values`` is a PPO override of a
+    valid value: a positive learning rate and clip range, a positive integer of epochs, gamma and
+    gae_lambda in (0, 1], a finite log std, and target_kl positive or "off"."""
+    unknown = set(values) - set(PPO_OVERRIDES)
+    if unknown:
+        raise ValueError(f"{name}: unknown key(s) {sorted(unknown)}; the keys are {list(PPO_OVERRIDES)}")
+    for key, value in values.items():
+        number = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+        ok = {"learning_rate": number and value > 0, "clip_range": number and value > 0,
+              "n_epochs": isinstance(value, int) and not isinstance(value, bool) and value >= 1,
+              "gamma": number and 0 < value <= 1, "gae_lambda": number and 0 < value <= 1,
+              "log_std_init": number, "target_kl": value == "off" or (number and value > 0)}[key]
+        if not ok:
+            raise ValueError(f"{name}[{key!r}] = {value!r} is not valid (learning_rate, clip_range > 0; n_epochs a "
+                             "positive integer; gamma, gae_lambda in (0, 1]; log_std_init finite; target_kl > 0 "
+                             'or "off")')
 
 
 @dataclass(frozen=True)
@@ -90,11 +112,12 @@ class TrainConfig:
     scratch_timesteps: int | None = None
     """PPO from scratch's budget [env steps] (None: ``ppo_timesteps``, the fine-tuning's, the fair
     comparison; 0: the stage skipped, for fine-tuning experiments)."""
-    scratch_ppo: dict = field(default_factory=lambda: {"learning_rate": 3e-4})
+    scratch_ppo: dict = field(default_factory=lambda: dict(SCRATCH_PPO))
     """PPO hyperparameters of the run from scratch over the fine-tuning's (``ppo_*``): keywords of
     :func:`train.learning.new_model` — ``learning_rate``, ``clip_range``, ``target_kl`` ("off": no early stop),
-    ``n_epochs``, ``gamma``, ``gae_lambda``, ``log_std_init`` (the Gaussian's initial log std). The
-    tuned ones of ``python -m train.tune`` go here (its ``best.toml``)."""
+    ``n_epochs``, ``gamma``, ``gae_lambda``, ``log_std_init`` (the Gaussian's initial log std); the
+    entries given replace :data:`SCRATCH_PPO`'s, the others keep them. The tuned ones of ``python -m
+    train.tune`` go here (its ``best.toml``)."""
     progress_bar: bool = False
     """SB3's progress bar (tqdm, rich) on the PPO stages, beside the progress lines."""
     tensorboard: bool = True
@@ -104,6 +127,21 @@ class TrainConfig:
     """Evaluation episodes per policy (deterministic actions, random reference phases)."""
     eval_steps: int = 1200
     """Control steps per evaluation episode (1200 x 10 ms: about 20 half steps)."""
+
+    def __post_init__(self):
+        object.__setattr__(self, "scratch_ppo", {**SCRATCH_PPO, **dict(self.scratch_ppo)})
+        check_ppo_overrides("scratch_ppo", self.scratch_ppo)
+        for name, value, low in (("curriculum_timesteps", self.curriculum_timesteps, 0),
+                                 ("scratch_timesteps", self.scratch_timesteps, 0),
+                                 ("ppo_timesteps", self.ppo_timesteps, 1)):
+            if value is None and name == "scratch_timesteps":
+                continue
+            if not isinstance(value, int) or isinstance(value, bool) or value < low:
+                raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+        if self.curriculum_timesteps:
+            from .world import scaled_world
+
+            scaled_world(self.train_world, 1.0)  # every keyword has a curriculum, checked before any training
 
     @property
     def env_id(self) -> str:
@@ -157,8 +195,4 @@ def load_config(robot: str, quick: bool = False, variant: str = "nominal", **ove
     unknown = set(overrides) - names
     if unknown:
         raise ValueError(f"unknown override(s) {sorted(unknown)}; the fields are {sorted(names)}")
-    config = replace(config, **overrides)
-    unknown = set(config.scratch_ppo) - set(PPO_OVERRIDES)
-    if unknown:
-        raise ValueError(f"scratch_ppo: unknown key(s) {sorted(unknown)}; the keys are {list(PPO_OVERRIDES)}")
-    return config
+    return replace(config, **overrides)

@@ -1,5 +1,6 @@
 """Behaviour cloning into the SB3 policy that PPO trains, DAgger, and PPO fine-tuning with a critic
-warm-up; PPO from scratch with the same budget; checkpoints.
+warm-up and an optional curriculum on the training world; PPO from scratch (by default with the same
+budget); checkpoints.
 
 The student *is* ``model.policy`` of a :class:`stable_baselines3.PPO` (an ``ActorCriticPolicy``): BC fits
 its Gaussian actor to the expert's actions by maximum likelihood, and PPO continues from those weights.
@@ -19,6 +20,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 from .config import PPO_OVERRIDES
 from .data import Normalizer, make_env
+from .world import scaled_world
 
 
 def _env_factory(config, normalizer, rank):
@@ -158,41 +160,6 @@ class RewardTerms(BaseCallback):
     def _on_rollout_end(self) -> None:
         for name, total in self._sums.items():
             self.logger.record(f"reward_terms/{name}", total / max(self._count, 1))
-
-
-FACTOR_RANGES = ("mass_scale", "friction_scale", "motor_strength", "pd_gain_scale")
-"""Randomisation ranges of factors about 1 (nominal)."""
-UNSCALED = ("push_interval", "push_duration", "push_direction")
-"""Push keywords a curriculum keeps (when and how long, not how hard)."""
-
-
-def scaled_world(world: dict, fraction: float) -> dict:
-    """The keywords of a training world at ``fraction`` in [0, 1] of its spread about the nominal: a
-    factor range (lo, hi) -> (1 + f (lo - 1), 1 + f (hi - 1)); a centre-of-mass offset, the action noise,
-    every observation noise std and the push's dv range -> f x; a latency k -> round(f k); the push
-    interval, duration and direction unchanged. ValueError for a keyword a curriculum cannot scale (the
-    terrain needs a new env)."""
-    if not 0.0 <= fraction <= 1.0:
-        raise ValueError(f"fraction must lie in [0, 1], got {fraction!r}")
-    f = float(fraction)
-    out = {}
-    for key, value in world.items():
-        if key in FACTOR_RANGES:
-            out[key] = None if value is None else tuple(1.0 + f * (float(v) - 1.0) for v in value)
-        elif key in ("com_offset", "action_noise"):
-            out[key] = f * float(value)
-        elif key == "push_dv":
-            out[key] = tuple(f * float(v) for v in value)
-        elif key == "observation_noise":
-            out[key] = None if value is None else {name: f * float(std) for name, std in dict(value).items()}
-        elif key in ("action_latency", "action_latency_min"):
-            out[key] = int(round(f * int(value)))
-        elif key in UNSCALED:
-            out[key] = value
-        else:
-            raise ValueError(f"train_world keyword {key!r} has no curriculum (the randomisation and push "
-                             f"keywords have; a terrain needs a new env)")
-    return out
 
 
 class WorldCurriculum(BaseCallback):

@@ -37,9 +37,9 @@ def run(config, out: Path, log=print) -> dict:
         make_vec_env,
         new_model,
         save_checkpoint,
-        scaled_world,
         student_function,
     )
+    from .world import scaled_world
 
     torch.set_num_threads(1)
     out.mkdir(parents=True, exist_ok=True)
@@ -163,8 +163,9 @@ def _scratch_stage(config, normalizer, tensorboard, tb, epochs, out, log):
 
 
 def report_only(config, out: Path, log=print) -> dict:
-    """Re-evaluate the four checkpoints of a finished run and the expert, and rewrite its report (the
-    learning curves are read back from ``learning_curves.csv``)."""
+    """Re-evaluate the checkpoints of a finished run (BC, BC + DAgger, BC + DAgger + PPO and, unless the
+    stage was skipped, PPO from scratch) and the expert, and rewrite its report (the learning curves are
+    read back from ``learning_curves.csv``)."""
     import torch
 
     from .config import TrainConfig
@@ -211,7 +212,8 @@ def write_report(out: Path, config, results: dict, curves: dict) -> None:
             writer.writerow([name] + [r["summary"][k] for k in keys])
     lines = [f"# Evaluation: {config.robot} / {config.planner}, {config.control} control",
              "", f"{config.eval_episodes} episodes of up to {config.eval_steps} control steps each, deterministic "
-             f"actions; PPO budget {config.ppo_timesteps} steps.", "",
+             f"actions; PPO budget {config.ppo_timesteps} steps"
+             + ("" if config.scratch_timesteps is None else f" (from scratch: {config.scratch_timesteps})") + ".", "",
              "| policy | " + " | ".join(keys) + " |", "|---|" + "---|" * len(keys)]
     for name, r in results.items():
         # an undefined figure (J_r of a policy that did not walk) is a dash, not nan

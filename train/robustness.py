@@ -118,8 +118,10 @@ def main(argv=None) -> None:
     settings = PanelSettings(seeds=args.seeds, factors=factors, pushes=not args.no_pushes)
     result = Panel(env_id, base, factory, settings, workers=args.workers).run()
     args.out.mkdir(parents=True, exist_ok=True)
-    stem = args.out / (f"{args.robot}_{base['planner']}_{name}" + ("" if args.factors is None else
-                                                                   "_" + "_".join(factors)))
+    # a partial panel (some factors, or no pushes) is saved apart from the full one --summary reads
+    stem = args.out / (f"{args.robot}_{base['planner']}_{name}"
+                       + ("" if args.factors is None else "_" + "_".join(factors))
+                       + ("_nopushes" if args.no_pushes and args.factors is None else ""))
     stem.with_suffix(".json").write_text(json.dumps(result, indent=1, default=str))
     table = markdown(result, f"{args.robot} / {base['planner']} / {name}")
     stem.with_suffix(".md").write_text(table + "\n")

@@ -14,8 +14,13 @@ random phases): the objective is the mean return. Observations are normalised as
 the statistics of the expert's dataset (collected once, before the trials).
 
 Each trial has its own directory ``<out>/trial<k>/`` (``log.txt``, ``status.json``: ``done`` with its
-draw, evaluation and learning curve, or ``failed`` with the error); started again, the search skips the
-trials that are done. Then ``trials.csv``, ``tune.md`` (the trials by objective) and ``best.toml`` —
+draw, configuration, evaluation and learning curve, or ``failed`` with the error); started again, the
+search skips the trials done with the same draw, budget and configuration.
+
+The trials run as the search can afford, not as the pipeline runs: one env per trial (the pipeline's
+PPO has ``ppo_n_envs``), ``--timesteps`` steps (100k by default against the pipeline's 300k), the
+nominal world; they are scored on the pipeline's own evaluation episodes (seed + 500), which if anything
+favours the baseline the search tunes. Then ``trials.csv``, ``tune.md`` (the trials by objective) and ``best.toml`` —
 the best trial's ``scratch_ppo`` and ``scratch_env_kwargs``, the lines to put in
 ``train/configs/<robot>.toml`` — so that the pipeline's and the sweep's scratch runs use them.
 """
@@ -120,9 +125,11 @@ def run_trial(spec: dict, directory: str) -> dict:
             normalizer = Normalizer(np.asarray(spec["normalizer"]["mean"]), np.asarray(spec["normalizer"]["std"]))
             log(f"trial {spec['index']}: {spec['draw']}")
             vec_env = make_vec_env(config, normalizer)
-            model = new_model(config, vec_env, seed=base.seed + 7, **config.scratch_ppo)
-            curve = from_scratch(model, config, log=log)
-            vec_env.close()
+            try:
+                model = new_model(config, vec_env, seed=base.seed + 7, **config.scratch_ppo)
+                curve = from_scratch(model, config, log=log)
+            finally:  # a failed trial leaves no simulator behind in a reused worker
+                vec_env.close()
             result = evaluate(student_function(model.policy), config, normalizer, config.eval_episodes,
                               config.eval_steps, base.seed + 500)
             summary = result["summary"]
@@ -132,7 +139,7 @@ def run_trial(spec: dict, directory: str) -> dict:
         except Exception as err:
             log(traceback.format_exc())
             status = {"state": "failed", "error": f"{type(err).__name__}: {err}"}
-    status.update(index=spec["index"], draw=spec["draw"], timesteps=spec["timesteps"],
+    status.update(index=spec["index"], draw=spec["draw"], timesteps=spec["timesteps"], config=spec["config"],
                   seconds=time.perf_counter() - started)
     (directory / "status.json").write_text(json.dumps(_jsonable(status), indent=1))
     return status
@@ -151,12 +158,13 @@ def search(config, trials: int, timesteps: int, out, seed: int = 0, runner=None,
         raise ValueError(f"timesteps must be a positive integer, got {timesteps!r}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    specs = [{"index": k, "draw": draw_trial(seed, k), "timesteps": int(timesteps)} for k in range(trials)]
+    specs = [{"index": k, "draw": draw_trial(seed, k), "timesteps": int(timesteps), "config": config.to_dict()}
+             for k in range(trials)]
     statuses, todo = {}, []
-    for spec in specs:
+    for spec in specs:  # a trial is done if it finished with this draw, budget and configuration
         status = read_status(out / f"trial{spec['index']}")
-        if status is not None and status.get("state") == "done" and status.get("draw") == _jsonable(spec["draw"]) \
-                and status.get("timesteps") == spec["timesteps"]:
+        if status is not None and status.get("state") == "done" and \
+                all(status.get(k) == _jsonable(spec[k]) for k in ("draw", "timesteps", "config")):
             statuses[spec["index"]] = status
         else:
             todo.append(spec)
@@ -167,8 +175,7 @@ def search(config, trials: int, timesteps: int, out, seed: int = 0, runner=None,
         data = collect(config, config.dataset_episodes, config.dataset_steps, config.dart_sigma, config.seed,
                        log=lambda *a, **k: None)
         normalizer = Normalizer.fit(data["obs"])
-        shared = {"config": config.to_dict(),
-                  "normalizer": {"mean": normalizer.mean.tolist(), "std": normalizer.std.tolist()}}
+        shared = {"normalizer": {"mean": normalizer.mean.tolist(), "std": normalizer.std.tolist()}}
         t0 = time.perf_counter()
         results = (runner or SerialRunner()).map(
             run_trial, [({**spec, **shared}, str(out / f"trial{spec['index']}")) for spec in todo])
@@ -231,11 +238,29 @@ def _fmt(value) -> str:
     return f"{value:.3g}" if isinstance(value, float) else str(value)
 
 
+def _toml_value(value) -> str:
+    """A TOML literal: bool, int, float, string, list (of these) or table; ValueError for anything else
+    (TOML has no null)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        if not np.isfinite(value):
+            raise ValueError(f"TOML has no {value!r}")
+        return repr(float(value))
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{ " + ", ".join(f"{k} = {_toml_value(v)}" for k, v in value.items()) + " }"
+    raise ValueError(f"TOML has no value for {value!r} ({type(value).__name__})")
+
+
 def _toml_line(name: str, values: dict) -> str:
     """``name = { key = value, ... }``."""
-    def literal(v):
-        return json.dumps(v) if isinstance(v, str) else repr(v)
-    return f"{name} = {{ " + ", ".join(f"{k} = {literal(v)}" for k, v in values.items()) + " }"
+    return f"{name} = {_toml_value(dict(values))}"
 
 
 def _jsonable(value):

@@ -9,7 +9,8 @@ import pytest
 
 import biped_envs  # noqa: F401
 from biped_envs.registry import ENV_IDS
-from train.learning import WorldCurriculum, scaled_world
+from train.learning import WorldCurriculum
+from train.world import scaled_world
 
 SPEJBL = ENV_IDS["spejbl"]
 WORLD = dict(mass_scale=(0.8, 1.2), friction_scale=(0.5, 1.1), com_offset=0.01, action_noise=0.02,
@@ -34,12 +35,12 @@ def test_a_world_set_between_episodes_equals_an_env_made_in_it_and_turns_off():
     nominal = _rollout(env, 3)
     env.set_world(**WORLD)
     assert env.sim.total_mass() == nominal_mass and env.config.randomization.mass_scale is None  # not yet
+    copy = pickle.loads(pickle.dumps(env))  # a copy is made in the world the env runs next
+    assert copy.config.randomization.mass_scale == (0.8, 1.2) and copy.config == env.world_config
+    copy.close()
     made = gym.make(SPEJBL, **WORLD).unwrapped
     assert np.array_equal(_rollout(env, 5), _rollout(made, 5))  # from the next reset on: that world
-    assert env.sim.total_mass() != nominal_mass
-    copy = pickle.loads(pickle.dumps(env))  # a copy is made in the world it would run next
-    assert copy.config == env.config
-    copy.close()
+    assert env.sim.total_mass() != nominal_mass and env.config == made.config
     env.set_world(mass_scale=None, friction_scale=None, com_offset=0.0, action_noise=0.0, observation_noise=None,
                   action_latency=0, push_interval=None)
     assert np.array_equal(_rollout(env, 3), nominal)  # every entry off again: the nominal episode, bit for bit
@@ -83,6 +84,10 @@ def test_the_callback_sets_the_training_envs_world_from_the_steps_done():
     model.learn(384, callback=WorldCurriculum(config.train_world, 1024))  # rollouts start at 0, 128, 256 steps
     world = vec.env_method("get_wrapper_attr", "world_config")[0].randomization.mass_scale
     assert world == pytest.approx((1.0 - 0.4 * 0.25, 1.0 + 0.4 * 0.25))
+    vec.reset()  # a reset takes it: the episode's draw lies in the quarter-spread range
+    env = vec.envs[0].unwrapped
+    assert env.config.randomization.mass_scale == pytest.approx(world)
+    assert np.all((env.world.mass_scale >= 0.9) & (env.world.mass_scale <= 1.1))
     vec.close()
     with pytest.raises(ValueError, match="slope_pitch"):
         WorldCurriculum({"slope_pitch": 0.1}, 100)

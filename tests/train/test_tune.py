@@ -52,7 +52,8 @@ def test_ppo_overrides_reach_the_model():
 
 
 def test_search_scores_trials_writes_the_best_resumes_and_reports_a_failure(tmp_path, monkeypatch):
-    config = load_config("spejbl", quick=True, ppo_n_steps=256, eval_steps=50, dataset_steps=100)
+    config = load_config("spejbl", quick=True, ppo_n_steps=256, eval_steps=50, dataset_steps=100,
+                         scratch_env_kwargs={"pd_center": "nominal", "feedforward": False})  # a bool for the TOML
     good = tune.draw_trial(0, 0)
     draws = {0: good, 1: {**good, "learning_rate": 1e-4, "pd_scale": 0.5}, 2: {**good, "bogus": 1.0}}
     monkeypatch.setattr(tune, "draw_trial", lambda seed, k, space=None: draws[k])
@@ -66,7 +67,8 @@ def test_search_scores_trials_writes_the_best_resumes_and_reports_a_failure(tmp_
     best = max(statuses[:2], key=lambda s: s["objective"])
     lines = tomllib.loads((tmp_path / "best.toml").read_text())
     assert lines["scratch_ppo"]["learning_rate"] == best["draw"]["learning_rate"]
-    assert lines["scratch_env_kwargs"] == {"pd_center": "nominal", "pd_scale": best["draw"]["pd_scale"]}
+    assert lines["scratch_env_kwargs"] == {"pd_center": "nominal", "feedforward": False,
+                                           "pd_scale": best["draw"]["pd_scale"]}
     reread = load_config("spejbl", quick=True, **lines)  # the lines are a valid config
     assert reread.scratch().env_kwargs["pd_scale"] == best["draw"]["pd_scale"]
     assert reread.scratch_ppo == {k: v for k, v in best["draw"].items() if k != "pd_scale"}
@@ -77,5 +79,12 @@ def test_search_scores_trials_writes_the_best_resumes_and_reports_a_failure(tmp_
     again = tune.search(config, 3, 512, tmp_path, say=lambda *a, **k: messages.append(a[0]))
     assert "2 done already, 1 to run" in messages[0]
     assert [s["objective"] for s in again[:2]] == [s["objective"] for s in statuses[:2]]
+    # a changed configuration is not the same trial: run again
+    messages.clear()
+    tune.search(load_config("spejbl", quick=True, ppo_n_steps=256, eval_steps=40, dataset_steps=100), 1, 512,
+                tmp_path, say=lambda *a, **k: messages.append(a[0]))
+    assert "0 done already, 1 to run" in messages[0]
     with pytest.raises(ValueError, match="trials"):
         tune.search(config, 0, 512, tmp_path)
+    with pytest.raises(ValueError, match="null|None"):
+        tune._toml_line("x", {"target_kl": None})
