@@ -17,6 +17,7 @@ Trials run in a process pool (each worker keeps its envs); results are determini
 """
 from __future__ import annotations
 
+import functools
 import math
 import multiprocessing
 import time
@@ -124,8 +125,17 @@ _ENVS: dict = {}
 """A worker's envs and controllers, per (env id, keywords, controller)."""
 
 
+def factory_key(factory) -> tuple:
+    """A key equal for equal controller factories across pickling: a partial's function, arguments and
+    keywords, a function's module and name. (A pool unpickles a partial anew for every task: keyed by
+    the object, each trial of a policy made a new env and loaded the checkpoint again, 30 MB a trial.)"""
+    if isinstance(factory, functools.partial):
+        return ("partial", factory_key(factory.func), factory.args, tuple(sorted(factory.keywords.items())))
+    return (getattr(factory, "__module__", None), getattr(factory, "__qualname__", None) or repr(factory))
+
+
 def _env_and_controller(env_id, kwargs, factory):
-    key = (env_id, kwargs, factory)
+    key = (env_id, kwargs, factory_key(factory))
     if key not in _ENVS:
         env = gym.make(env_id, max_episode_steps=10 ** 7, **dict(kwargs))
         _ENVS[key] = (env, factory(env))

@@ -109,3 +109,31 @@ def test_action_noise_is_a_factor_on_request_and_topples_a_held_reference():
     assert "action_noise" in markdown(result, "planar7")
     with pytest.raises(ValueError, match="factors"):
         PanelSettings(factors={"gravity": (1.0,)})
+
+
+def test_a_workers_envs_are_reused_for_a_policy_factory_unpickled_per_trial(tmp_path):
+    """A pool unpickles the controller factory for each task: a partial of the same checkpoint must find
+    the env and controller the worker made for the first trial (not a new env per trial)."""
+    import pickle
+
+    import biped_envs.robustness as panel_module
+    from biped_envs.robustness import Trial, run_trial
+    from train.robustness import controller_for
+
+    factory = controller_for("expert", str(tmp_path / "policy"))
+    assert panel_module.factory_key(pickle.loads(pickle.dumps(factory))) == panel_module.factory_key(factory)
+    _CALLS.clear()
+    counted = partial(_counting_controller, "tag")
+    before = len(panel_module._ENVS)
+    trial = Trial("curve", ("curve", "mass_scale", 1.0), (), 0, None, 0.2)
+    for _ in range(3):
+        run_trial(DANY, (("planner", "cubic"),), pickle.loads(pickle.dumps(counted)), trial)
+    assert len(panel_module._ENVS) == before + 1 and len(_CALLS) == 1
+
+
+_CALLS = []
+
+
+def _counting_controller(tag, env):
+    _CALLS.append(tag)
+    return zero_controller(env)
