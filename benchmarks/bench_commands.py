@@ -18,8 +18,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
-from bench_world import ratio  # noqa: E402
+from bench_world import compare  # noqa: E402
 
 import biped_envs  # noqa: E402,F401
 from biped_envs.registry import ENV_IDS  # noqa: E402
@@ -34,9 +33,8 @@ def main() -> None:
     for env_id in ENV_IDS.values():
         nominal = gym.make(env_id).unwrapped
         library = gym.make(env_id, planner="library").unwrapped
-        runs = [ratio(nominal, library, args.steps) for _ in range(args.repeats)]
-        a, b, r = (float(np.median([run[i] for run in runs])) for i in (0, 1, 2))
-        print(f"{env_id:<32} {a:>17.0f} {b:>16.0f} {r:>7.2f} {runs[0][3]:>9}")
+        a, b, r, episodes = compare(nominal, library, args.steps, args.repeats)
+        print(f"{env_id:<32} {a:>17.0f} {b:>16.0f} {r:>7.2f} {episodes:>9}")
         library.close()
         nominal.close()
 

@@ -34,13 +34,16 @@ from biped_envs.registry import ENV_IDS  # noqa: E402
 IDS = tuple(ENV_IDS.values())
 
 
-def record(env, steps):
+def record(env, steps, snapshot=None):
     """Episode start states, lengths, per-substep PD biases G [q_ref; qd_ref] + tau_ff (steps, fs, n) and
-    gain matrices G = [Kp | Kd]."""
-    c, fs = env.sim.client, env.frame_skip
+    gain matrices G = [Kp | Kd]; ``snapshot()`` saves a start state (default: PyBullet's saveState)."""
+    fs = env.frame_skip
+    if snapshot is None:
+        def snapshot():
+            return pb.saveState(physicsClientId=env.sim.client)
     starts, lengths, biases, gains = [], [], [], []
     env.reset(seed=0)
-    starts.append(pb.saveState(physicsClientId=c))
+    starts.append(snapshot())
     length = 0
     action = np.zeros(env.action_space.shape, dtype=np.float32)
     for _ in range(steps):
@@ -55,7 +58,7 @@ def record(env, steps):
             lengths.append(length)
             length = 0
             env.reset()
-            starts.append(pb.saveState(physicsClientId=c))
+            starts.append(snapshot())
     lengths.append(length)
     return starts, lengths, np.array(biases), gains
 

@@ -23,10 +23,11 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("MUJOCO_GL", "egl")
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import bench_env  # noqa: E402
 import gymnasium as gym  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
-from bench_world import ratio  # noqa: E402
+from bench_world import compare  # noqa: E402
 
 import biped_envs  # noqa: E402,F401
 from biped_envs.registry import ENV_IDS  # noqa: E402
@@ -36,7 +37,7 @@ def record(env, steps):
     """Episode start states (MuJoCo's integration state, warm starts included), lengths, per-substep PD biases
     G [q_ref; qd_ref] + tau_ff (steps, fs, n), gain matrices G = [Kp | Kd], and every substep's applied
     torques — bench_env's recording, on MuJoCo."""
-    sim, fs = env.sim, env.frame_skip
+    sim = env.sim
     spec = mujoco.mjtState.mjSTATE_INTEGRATION
     size = mujoco.mj_stateSize(sim.model, spec)
 
@@ -45,7 +46,7 @@ def record(env, steps):
         mujoco.mj_getState(sim.model, sim.data, out, spec)
         return out
 
-    starts, lengths, biases, gains, torques = [], [], [], [], []
+    torques = []
     step_pd = sim.step_pd
 
     def recording(bias, G, external=None):
@@ -54,37 +55,9 @@ def record(env, steps):
         return taus
 
     sim.step_pd = recording
-    env.reset(seed=0)
-    starts.append(state())
-    length = 0
-    action = np.zeros(env.action_space.shape, dtype=np.float32)
-    for _ in range(steps):
-        q_refs, qd_refs, tau_refs = env.track.window(env.tick, fs)
-        G = env.controller.schedule.table[env.track.extra("gain_row", env.tick, fs)]
-        bias = np.einsum("kij,kj->ki", G, np.concatenate([q_refs, qd_refs], axis=1))
-        biases.append(bias if tau_refs is None else bias + tau_refs)
-        gains.append(G)
-        _, _, term, _, _ = env.step(action)
-        length += 1
-        if term:
-            lengths.append(length)
-            length = 0
-            env.reset()
-            starts.append(state())
-    lengths.append(length)
+    starts, lengths, biases, gains = bench_env.record(env, steps, snapshot=state)
     del sim.step_pd
-    return starts, lengths, np.array(biases), gains, torques
-
-
-def env_loop(env, steps):
-    env.reset(seed=0)
-    action = np.zeros(env.action_space.shape, dtype=np.float32)
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        _, _, term, _, _ = env.step(action)
-        if term:
-            env.reset()
-    return steps / (time.perf_counter() - t0)
+    return starts, lengths, biases, gains, torques
 
 
 def bare_loop(env, starts, lengths, biases, gains, torques, pd=True):
@@ -140,9 +113,8 @@ def main() -> None:
     for env_id in ENV_IDS.values():
         bullet = gym.make(env_id).unwrapped
         mj = gym.make(env_id, engine="mujoco").unwrapped
-        runs = [ratio(bullet, mj, args.steps) for _ in range(args.repeats)]
-        a, b, r = (float(np.median([run[i] for run in runs])) for i in (0, 1, 2))
-        print(f"{env_id:<32} {a:>17.0f} {b:>15.0f} {r:>7.2f} {runs[0][3]:>9}")
+        a, b, r, episodes = compare(bullet, mj, args.steps, args.repeats)
+        print(f"{env_id:<32} {a:>17.0f} {b:>15.0f} {r:>7.2f} {episodes:>9}")
         bullet.close()
         mj.close()
     print("\n2. the MuJoCo env against a bare MuJoCo loop of the same substeps (bench_env's: the PD law from "
@@ -151,7 +123,7 @@ def main() -> None:
     for env_id in ENV_IDS.values():
         env = gym.make(env_id, engine="mujoco").unwrapped
         recorded = record(env, args.steps)
-        runs = [(env_loop(env, args.steps), bare_loop(env, *recorded), bare_loop(env, *recorded, pd=False))
+        runs = [(bench_env.env_loop(env, args.steps), bare_loop(env, *recorded), bare_loop(env, *recorded, pd=False))
                 for _ in range(args.repeats)]
         e, b, p = (float(np.median([r[i] for r in runs])) for i in range(3))
         ratio_bare = float(np.median([r[0] / r[1] for r in runs]))

@@ -62,6 +62,14 @@ def ratio(nominal, varied, steps: int, block: int = 100) -> tuple:
     return rate_a, rate_b, rate_b / rate_a, f"{a.episodes}/{b.episodes}"
 
 
+def compare(nominal, varied, steps: int, repeats: int) -> tuple:
+    """Medians over ``repeats`` of :func:`ratio`'s (nominal steps/s, varied steps/s, ratio), and the first
+    run's episodes."""
+    runs = [ratio(nominal, varied, steps) for _ in range(repeats)]
+    a, b, r = (float(np.median([run[i] for run in runs])) for i in (0, 1, 2))
+    return a, b, r, runs[0][3]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000)
@@ -73,9 +81,7 @@ def main() -> None:
         nominal = gym.make(env_id).unwrapped
         for name, kwargs in PARTS.items():
             varied = gym.make(env_id, **kwargs).unwrapped
-            runs = [ratio(nominal, varied, args.steps) for _ in range(args.repeats)]
-            a, b, r = (float(np.median([run[i] for run in runs])) for i in (0, 1, 2))
-            episodes = runs[0][3]
+            a, b, r, episodes = compare(nominal, varied, args.steps, args.repeats)
             print(f"{env_id:<32} {name:<26} {a:>16.0f} {b:>15.0f} {r:>7.2f} {episodes:>9}")
             varied.close()
         nominal.close()

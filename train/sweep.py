@@ -94,7 +94,7 @@ def run_one(spec: dict, directory: str) -> dict:
             log(traceback.format_exc())
             status = {"state": "failed", "error": f"{type(err).__name__}: {err}"}
     status.update(spec=spec, seconds=time.perf_counter() - started, began=began, ended=time.time())
-    (directory / "status.json").write_text(json.dumps(_jsonable(status), indent=1))
+    (directory / "status.json").write_text(json.dumps(jsonable(status), indent=1))
     return status
 
 
@@ -123,7 +123,7 @@ def run_panels(config, directory, settings: dict, with_expert: bool, log=print) 
     for name, factory in controllers.items():
         log(f"== robustness panel: {name}")
         result = Panel(config.env_id, base, factory, panel_settings, workers=1, log=log).run()
-        (Path(directory) / f"panel_{name}.json").write_text(json.dumps(_jsonable(result), indent=1, default=str))
+        (Path(directory) / f"panel_{name}.json").write_text(json.dumps(jsonable(result), indent=1, default=str))
         out[name] = panel_metrics(result)
     return out
 
@@ -210,16 +210,18 @@ def aggregate_report(statuses, out) -> dict:
             "seeds": seeds, "policies": table, "seconds": seconds,
             "failed": [{"seed": r["spec"]["seed"], "error": r.get("error")} for r in failed]}
     out.mkdir(parents=True, exist_ok=True)
-    (out / "report.json").write_text(json.dumps(_jsonable(report), indent=1))
+    (out / "report.json").write_text(json.dumps(jsonable(report), indent=1))
     (out / "report.md").write_text("\n".join(lines) + "\n")
     return report
 
 
-def _jsonable(value):
+def jsonable(value):
+    """``value`` with numpy scalars as Python numbers, tuples as lists, keys as strings and non-finite
+    floats as None (JSON's)."""
     if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
+        return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
+        return [jsonable(v) for v in value]
     if isinstance(value, (np.floating, np.integer)):
         return value.item()
     if isinstance(value, float) and not np.isfinite(value):

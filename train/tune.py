@@ -38,6 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .sweep import jsonable
+
 
 @dataclass(frozen=True)
 class Dimension:
@@ -141,7 +143,7 @@ def run_trial(spec: dict, directory: str) -> dict:
             status = {"state": "failed", "error": f"{type(err).__name__}: {err}"}
     status.update(index=spec["index"], draw=spec["draw"], timesteps=spec["timesteps"], config=spec["config"],
                   seconds=time.perf_counter() - started)
-    (directory / "status.json").write_text(json.dumps(_jsonable(status), indent=1))
+    (directory / "status.json").write_text(json.dumps(jsonable(status), indent=1))
     return status
 
 
@@ -164,7 +166,7 @@ def search(config, trials: int, timesteps: int, out, seed: int = 0, runner=None,
     for spec in specs:  # a trial is done if it finished with this draw, budget and configuration
         status = read_status(out / f"trial{spec['index']}")
         if status is not None and status.get("state") == "done" and \
-                all(status.get(k) == _jsonable(spec[k]) for k in ("draw", "timesteps", "config")):
+                all(status.get(k) == jsonable(spec[k]) for k in ("draw", "timesteps", "config")):
             statuses[spec["index"]] = status
         else:
             todo.append(spec)
@@ -261,18 +263,6 @@ def _toml_value(value) -> str:
 def _toml_line(name: str, values: dict) -> str:
     """``name = { key = value, ... }``."""
     return f"{name} = {_toml_value(dict(values))}"
-
-
-def _jsonable(value):
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, (np.floating, np.integer)):
-        return value.item()
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    return value
 
 
 def main(argv=None) -> None:

@@ -9,6 +9,7 @@ import pytest
 
 import biped_envs  # noqa: F401  (registers the ids)
 from biped_envs import ENV_IDS, make_expert
+from tests.biped_envs.test_terrain import heights_read_back
 
 IDS = ["biped_envs/SpejblWalk-v2", "biped_envs/DanyWalkerWalk-v2", "biped_envs/Planar7Walk-v2"]
 CONTROLS = ["torque", "pd", "residual"]
@@ -219,16 +220,9 @@ def test_on_a_mujoco_slope_the_weight_is_turned_and_the_contact_zmp_inside(pitch
 def test_a_mujoco_heightfield_is_where_its_heights_say_and_its_contact_zmp_the_weighted_points():
     env = gym.make(ENV_IDS["spejbl"], engine="mujoco", roughness=0.01, roughness_cell=0.05,
                    reference_state_init=False, reset_noise_scale=0.0).unwrapped
-    terrain, sim = env.terrain, env.sim
+    sim = env.sim
     env.reset(seed=4)
-    heights = terrain.heights(np.random.default_rng(99))
-    sim.set_ground_heights(heights)
-    grid = heights.reshape(terrain.columns, terrain.rows)
-    cell = terrain.config.roughness_cell
-    rng = np.random.default_rng(0)
-    for i, j in zip(rng.integers(0, terrain.rows, 30), rng.integers(0, terrain.columns, 30)):
-        x, y = terrain.origin + cell * np.array([i, j])
-        assert sim.ground_height(x, y) == pytest.approx(grid[j, i], abs=1e-6)
+    heights, _ = heights_read_back(env)
     assert heights.std() > 0.002
     # standing on the field's flat patch (a heightfield geom, not the plane): its triangulated cells give
     # MuJoCo many contact points, which let the held sole creep (up to 6 mrad/s measured); on a rough

@@ -85,11 +85,11 @@ def test_on_a_slope_the_robot_stands_with_the_weight_turned_and_the_contact_zmp_
     env.close()
 
 
-def test_a_rough_ground_is_where_its_heights_say_and_seeded():
-    env = gym.make(SPEJBL, roughness=0.02, roughness_cell=0.05).unwrapped
+def heights_read_back(env, seed: int = 99):
+    """Set a rough env's ground to the terrain's heights of ``seed`` and check the simulation's ground
+    height at 30 random grid points equals them to 1e-6 m; returns (heights, their grid)."""
     terrain, sim = env.terrain, env.sim
-    env.reset(seed=4)
-    heights = terrain.heights(np.random.default_rng(99))  # any heights: set them, read them back
+    heights = terrain.heights(np.random.default_rng(seed))  # any heights: set them, read them back
     sim.set_ground_heights(heights)
     grid = heights.reshape(terrain.columns, terrain.rows)
     cell = terrain.config.roughness_cell
@@ -97,6 +97,15 @@ def test_a_rough_ground_is_where_its_heights_say_and_seeded():
     for i, j in zip(rng.integers(0, terrain.rows, 30), rng.integers(0, terrain.columns, 30)):
         x, y = terrain.origin + cell * np.array([i, j])
         assert sim.ground_height(x, y) == pytest.approx(grid[j, i], abs=1e-6)
+    return heights, grid
+
+
+def test_a_rough_ground_is_where_its_heights_say_and_seeded():
+    env = gym.make(SPEJBL, roughness=0.02, roughness_cell=0.05).unwrapped
+    terrain, sim = env.terrain, env.sim
+    env.reset(seed=4)
+    heights, grid = heights_read_back(env)
+    cell = terrain.config.roughness_cell
     assert np.abs(heights).max() <= 0.01 and heights.std() > 0.004
     assert np.all(grid[:, terrain.origin[0] + cell * np.arange(terrain.rows) <= terrain.flat_length] == 0.0)
     # seeded per episode: the same seed draws the same ground
