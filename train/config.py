@@ -95,8 +95,9 @@ class TrainConfig:
     """Adam step of the fine-tuning (from scratch: 3e-4)."""
     ppo_clip_range: float = 0.1
     ppo_target_kl: float = 0.02
-    ppo_log_std: float = -5.0
-    """log std of the policy's Gaussian when fine-tuning starts (BC's own is far smaller; exploration
+    ppo_log_std: float | tuple = -5.0
+    """log std of the policy's Gaussian when fine-tuning starts (one number, or one per action entry:
+    an exploration sized per joint) (BC's own is far smaller; exploration
     needs some, the cloned gait tolerates little: at -3, std 0.05, the training episodes fell within
     80 steps and the fine-tuned policy lost its gait; at -5, std 0.007 — the DART noise the expert
     walks under — they run to the time limit)."""
@@ -130,6 +131,13 @@ class TrainConfig:
 
     def __post_init__(self):
         object.__setattr__(self, "scratch_ppo", {**SCRATCH_PPO, **dict(self.scratch_ppo)})
+        log_std = self.ppo_log_std
+        if isinstance(log_std, (list, tuple)):
+            object.__setattr__(self, "ppo_log_std", log_std := tuple(log_std))
+        entries = log_std if isinstance(log_std, tuple) else (log_std,)
+        if not entries or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                                  for v in entries):
+            raise ValueError(f"ppo_log_std must be a finite number or a list of them, got {self.ppo_log_std!r}")
         check_ppo_overrides("scratch_ppo", self.scratch_ppo)
         for name, value, low in (("curriculum_timesteps", self.curriculum_timesteps, 0),
                                  ("scratch_timesteps", self.scratch_timesteps, 0),

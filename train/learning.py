@@ -209,11 +209,15 @@ def _actor_parameters(policy):
 
 
 def finetune(model: PPO, config, log=print) -> list:
-    """PPO from the cloned policy: log std set to ``ppo_log_std``, the critic warmed up alone for
-    ``critic_warmup_timesteps`` (actor frozen), then PPO on everything for the rest of the budget; with
-    ``curriculum_timesteps``, the training world widened from the nominal over those steps."""
+    """PPO from the cloned policy: log std set to ``ppo_log_std`` (per action entry if a list), the
+    critic warmed up alone for ``critic_warmup_timesteps`` (actor frozen), then PPO on everything for the
+    rest of the budget; with ``curriculum_timesteps``, the training world widened from the nominal over
+    those steps."""
     with torch.no_grad():
-        model.policy.log_std.fill_(config.ppo_log_std)
+        log_std = model.policy.log_std
+        if isinstance(config.ppo_log_std, tuple) and len(config.ppo_log_std) != log_std.numel():
+            raise ValueError(f"ppo_log_std has {len(config.ppo_log_std)} entries, the action {log_std.numel()}")
+        log_std.copy_(torch.as_tensor(config.ppo_log_std, dtype=log_std.dtype).expand_as(log_std))
     curve = [LearningCurve("PPO fine-tuning", config.ppo_timesteps, log), RewardTerms()]
     if config.curriculum_timesteps and config.train_world:
         curve.append(WorldCurriculum(config.train_world, config.curriculum_timesteps))

@@ -211,3 +211,25 @@ def test_a_scratch_budget_of_zero_skips_the_stage_and_the_report_reads_without_i
     assert "PPO scratch" not in (tmp_path / "evaluation.md").read_text()
     again = report_only(config, tmp_path, log=lambda *a, **k: None)
     assert again["BC+DAgger+PPO"] == summaries["BC+DAgger+PPO"]  # deterministic evaluation of the same checkpoint
+
+
+def test_a_per_joint_exploration_std_reaches_the_policy_and_bad_ones_are_refused():
+    from dataclasses import replace
+
+    from train.learning import finetune
+
+    stds = [-3.0 - 0.25 * k for k in range(12)]
+    config = replace(load_config("spejbl", quick=True, ppo_log_std=stds), ppo_timesteps=512,
+                     critic_warmup_timesteps=512)  # the whole budget is warm-up: the actor, log std included, frozen
+    assert config.ppo_log_std == tuple(stds)
+    data = collect(config, 1, 60, 0.01, seed=0, log=lambda *a: None)
+    normalizer = Normalizer.fit(data["obs"])
+    model, vec = _clone(config, data, normalizer)
+    finetune(model, config, log=lambda *a: None)
+    assert torch.equal(model.policy.log_std.detach(), torch.tensor(stds, dtype=model.policy.log_std.dtype))
+    with pytest.raises(ValueError, match="ppo_log_std has 3 entries"):
+        finetune(model, replace(config, ppo_log_std=(-3.0, -3.0, -3.0)), log=lambda *a: None)
+    vec.close()
+    for bad in ([], [-3.0, float("nan")], "low"):
+        with pytest.raises(ValueError, match="ppo_log_std"):
+            load_config("spejbl", ppo_log_std=bad)
