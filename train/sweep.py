@@ -201,6 +201,10 @@ def aggregate_report(statuses, out) -> dict:
                 row = {m: aggregate(metrics.get(m, [np.nan]), seed=0) for m in names}
                 table["panel"][controller] = {m: asdict(a) for m, a in row.items()}
                 lines.append(f"| {controller} | " + " | ".join(str(row[m]) for m in names) + " |")
+        figure = plot_learning_curves([out / RunSpec(**_spec_fields(r["spec"])).name for r in done],
+                                      out / f"{robot}_{planner}_{variant}_curves.png", f"{robot}, {planner}, {variant}")
+        if figure is not None:
+            lines += ["", f"Learning curves (IQM over the seeds, 95 % bootstrap band): `{figure.name}`"]
         failed = [r for r in runs if r["state"] != "done"]
         for r in failed:
             lines.append(f"\nfailed: seed {r['spec']['seed']}: {r.get('error', 'no status')}")
@@ -213,6 +217,49 @@ def aggregate_report(statuses, out) -> dict:
     (out / "report.json").write_text(json.dumps(jsonable(report), indent=1))
     (out / "report.md").write_text("\n".join(lines) + "\n")
     return report
+
+
+def _spec_fields(spec: dict) -> dict:
+    return {k: v for k, v in spec.items() if k in RunSpec.__dataclass_fields__}
+
+
+def plot_learning_curves(directories, path, title: str):
+    """The training curves (mean episode return against env steps) of the runs in ``directories``, per
+    stage (fine-tuning, from scratch): the IQM over the runs with its 95 % bootstrap band
+    (:func:`train.statistics.band`), on the steps all runs reached. Returns the figure's path, or None
+    when no run left a ``learning_curves.csv``."""
+    import csv
+
+    from reference.plotting import pyplot, save_figure
+
+    from .statistics import band
+
+    per_stage = {}
+    for directory in directories:
+        file = Path(directory) / "learning_curves.csv"
+        if not file.is_file():
+            continue
+        rows = {}
+        with open(file) as f:
+            for name, steps, ret, _ in list(csv.reader(f))[1:]:
+                rows.setdefault(name, []).append((float(steps), float(ret)))
+        for name, points in rows.items():
+            per_stage.setdefault(name, []).append(np.array(points))
+    if not per_stage:
+        return None
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for name, curves in per_stage.items():
+        n = min(len(c) for c in curves)
+        steps = curves[0][:n, 0]
+        returns = np.stack([c[:n, 1] for c in curves])
+        centre, low, high = band(returns)
+        line, = ax.plot(steps, centre, label=f"{name} ({len(curves)} seeds)")
+        ax.fill_between(steps, low, high, color=line.get_color(), alpha=0.25, lw=0)
+    ax.set(xlabel="environment steps", ylabel="mean episode return (training)", title=f"{title}: learning curves")
+    ax.legend(fontsize=8)
+    save_figure(fig, path, 90)
+    return Path(path)
 
 
 def jsonable(value):

@@ -68,6 +68,9 @@ def test_a_sweep_on_ray_resumes_skips_and_reports(tmp_path, ray_runner):
     text = (tmp_path / "report.md").read_text()
     assert "3 of 3 runs" in text and "0 of 1 runs" in text and "no_such_planner" in text
     assert "Robustness panel" in text and "| bc_dagger_ppo |" in text
+    # the learning curves of the two runs that left them (seed 2's status is an earlier sitting's)
+    assert (tmp_path / "spejbl_optimal_nominal_curves.png").stat().st_size > 0 and "curves.png" in text
+    assert not (tmp_path / "spejbl_no_such_planner_nominal_curves.png").exists()
     # started again, nothing is left to run
     again = sweep(specs[:3], tmp_path, ray_runner, say=lambda *a, **k: None)
     assert [s["ended"] for s in again[:2]] == [statuses[0]["ended"], statuses[1]["ended"]]
