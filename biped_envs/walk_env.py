@@ -187,13 +187,9 @@ class BipedWalkEnv(gym.Env):
                                     extras={"torso": self.torso_reference.at,
                                             "gain_row": self.controller.schedule.rows})
         self.terrain = Terrain(config.terrain, flat_length=4 * self.gait.step_length + robot.foot_length + 0.1)
-        self.randomizer = Randomizer(robot, config.randomization)
-        self.world = self.randomizer.nominal()
-        self.pushes = PushSchedule(config.push, config.sim.timestep)
         self.observation_layout = walking_layout(robot, commands=self.commands is not None)
-        self._noise_std = self.randomizer.noise_std(self.observation_layout)
+        self._build_world(config)
         self._latency = None
-        self._action_noise = float(config.randomization.action_noise)
         self.observation_structure = self.observation_layout.structure
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
         self.observation_space = spaces.Box(self.observation_layout.low, self.observation_layout.high,
@@ -240,6 +236,10 @@ class BipedWalkEnv(gym.Env):
         if self.randomizer.changes_the_world:
             self.randomizer.apply(self.sim, self.randomizer.nominal())
         self.config = config
+        self._build_world(config)
+
+    def _build_world(self, config: EnvConfig) -> None:
+        """The randomiser, the nominal draw, the push schedule and the noise of ``config``'s world."""
         self.randomizer = Randomizer(self.robot, config.randomization)
         self.world = self.randomizer.nominal()
         self.pushes = PushSchedule(config.push, config.sim.timestep)

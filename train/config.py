@@ -155,6 +155,11 @@ class TrainConfig:
     def env_id(self) -> str:
         return ENV_IDS[self.robot]
 
+    @property
+    def scratch_budget(self) -> int:
+        """PPO from scratch's env steps: ``scratch_timesteps``, or the fine-tuning's ``ppo_timesteps``."""
+        return self.ppo_timesteps if self.scratch_timesteps is None else self.scratch_timesteps
+
     def scratch(self) -> "TrainConfig":
         """The config of PPO from scratch: its task keywords (``scratch_env_kwargs``) in ``env_kwargs``."""
         return replace(self, env_kwargs={**self.env_kwargs, **self.scratch_env_kwargs}, scratch_env_kwargs={})

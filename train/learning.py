@@ -18,7 +18,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-from .config import PPO_OVERRIDES
+from .config import check_ppo_overrides
 from .data import Normalizer, make_env
 from .world import scaled_world
 
@@ -41,12 +41,10 @@ def make_vec_env(config, normalizer, n_envs: int | None = None):
 def new_model(config, vec_env, learning_rate: float | None = None, seed: int | None = None,
               tensorboard_log=None, **overrides) -> PPO:
     """The PPO model whose ``policy`` is the student; ``tensorboard_log``: the directory of SB3's
-    TensorBoard runs (None: no TensorBoard); ``overrides``: any of :data:`train.config.PPO_OVERRIDES` over the
-    config's ``ppo_*`` (SB3's defaults otherwise: gamma 0.99, gae_lambda 0.95, log_std_init 0);
-    ``target_kl="off"``: no early stop."""
-    unknown = set(overrides) - set(PPO_OVERRIDES)
-    if unknown:
-        raise ValueError(f"PPO override(s) {sorted(unknown)} unknown; the overrides are {list(PPO_OVERRIDES)}")
+    TensorBoard runs (None: no TensorBoard); ``overrides``: any of :data:`train.config.PPO_OVERRIDES`
+    (checked by :func:`train.config.check_ppo_overrides`) over the config's ``ppo_*`` (SB3's defaults
+    otherwise: gamma 0.99, gae_lambda 0.95, log_std_init 0); ``target_kl="off"``: no early stop."""
+    check_ppo_overrides("overrides", overrides)
     overrides = dict(overrides) if learning_rate is None else {**overrides, "learning_rate": learning_rate}
     torch.manual_seed(config.seed if seed is None else seed)
     arch = list(config.net_arch)
@@ -240,8 +238,8 @@ def finetune(model: PPO, config, log=print) -> list:
 
 
 def from_scratch(model: PPO, config, log=print) -> list:
-    """PPO from a fresh policy for ``scratch_timesteps`` (None: ``ppo_timesteps``) env steps."""
-    steps = config.ppo_timesteps if config.scratch_timesteps is None else config.scratch_timesteps
+    """PPO from a fresh policy for the config's ``scratch_budget`` env steps."""
+    steps = config.scratch_budget
     curve = LearningCurve("PPO from scratch", steps, log)
     _learn(model, steps, callback=[curve, RewardTerms()], tb_log_name="scratch", progress_bar=config.progress_bar)
     return curve.rows

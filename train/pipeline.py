@@ -147,8 +147,8 @@ def _scratch_stage(config, normalizer, tensorboard, tb, epochs, out, log):
     from .evaluate import evaluate
     from .learning import from_scratch, log_evaluation, make_vec_env, new_model, save_checkpoint, student_function
 
-    budget = config.ppo_timesteps if config.scratch_timesteps is None else config.scratch_timesteps
-    log(f"== PPO from scratch, {budget} steps ({config.scratch_env_kwargs or 'the same task'}, {config.scratch_ppo})")
+    log(f"== PPO from scratch, {config.scratch_budget} steps "
+        f"({config.scratch_env_kwargs or 'the same task'}, {config.scratch_ppo})")
     scratch_config = config.scratch()
     vec_env = make_vec_env(scratch_config, normalizer)
     scratch = new_model(scratch_config, vec_env, seed=config.seed + 7, tensorboard_log=tensorboard,
@@ -190,12 +190,18 @@ def report_only(config, out: Path, log=print) -> dict:
         results[name] = evaluate(student_function(model.policy), task, normalizer, config.eval_episodes,
                                  config.eval_steps, config.seed + 500, frames=150 if name == "BC+DAgger+PPO" else 0)
         log(f"  evaluated {name}")
+    write_report(out, config, results, read_learning_curves(out / "learning_curves.csv"))
+    return {name: r["summary"] for name, r in results.items()}
+
+
+def read_learning_curves(path) -> dict:
+    """{run name: [(timesteps, episode return, episode length), ...]} of a ``learning_curves.csv``
+    (:func:`write_report`'s)."""
     curves = {}
-    with open(out / "learning_curves.csv") as f:
+    with open(path) as f:
         for row in list(csv.reader(f))[1:]:
             curves.setdefault(row[0], []).append(tuple(float(v) for v in row[1:]))
-    write_report(out, config, results, curves)
-    return {name: r["summary"] for name, r in results.items()}
+    return curves
 
 
 def write_report(out: Path, config, results: dict, curves: dict) -> None:

@@ -228,10 +228,9 @@ def plot_learning_curves(directories, path, title: str):
     stage (fine-tuning, from scratch): the IQM over the runs with its 95 % bootstrap band
     (:func:`train.statistics.band`), on the steps all runs reached. Returns the figure's path, or None
     when no run left a ``learning_curves.csv``."""
-    import csv
-
     from reference.plotting import pyplot, save_figure
 
+    from .pipeline import read_learning_curves
     from .statistics import band
 
     per_stage = {}
@@ -239,12 +238,8 @@ def plot_learning_curves(directories, path, title: str):
         file = Path(directory) / "learning_curves.csv"
         if not file.is_file():
             continue
-        rows = {}
-        with open(file) as f:
-            for name, steps, ret, _ in list(csv.reader(f))[1:]:
-                rows.setdefault(name, []).append((float(steps), float(ret)))
-        for name, points in rows.items():
-            per_stage.setdefault(name, []).append(np.array(points))
+        for name, rows in read_learning_curves(file).items():
+            per_stage.setdefault(name, []).append(np.array(rows)[:, :2])  # (timesteps, return)
     if not per_stage:
         return None
     plt = pyplot()

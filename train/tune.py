@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .sweep import jsonable
+from .sweep import jsonable, read_status
 
 
 @dataclass(frozen=True)
@@ -90,11 +90,6 @@ def split_draw(draw: dict) -> tuple[dict, dict]:
     """(scratch_ppo, scratch_env_kwargs additions) of a draw."""
     return ({k: v for k, v in draw.items() if k not in TASK_KEYS},
             {k: v for k, v in draw.items() if k in TASK_KEYS})
-
-
-def read_status(directory) -> dict | None:
-    path = Path(directory) / "status.json"
-    return json.loads(path.read_text()) if path.is_file() else None
 
 
 def run_trial(spec: dict, directory: str) -> dict:
