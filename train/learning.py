@@ -18,6 +18,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
+from .anchor import anchored
 from .config import check_ppo_overrides
 from .data import Normalizer, make_env
 from .world import scaled_world
@@ -209,8 +210,9 @@ def _actor_parameters(policy):
 def finetune(model: PPO, config, log=print) -> list:
     """PPO from the cloned policy: log std set to ``ppo_log_std`` (per action entry if a list), the
     critic warmed up alone for ``critic_warmup_timesteps`` (actor frozen), then PPO on everything for the
-    rest of the budget; with ``curriculum_timesteps``, the training world widened from the nominal over
-    those steps."""
+    rest of the budget — with ``ppo_anchor_kl``, under the KL penalty to the cloned policy
+    (:mod:`train.anchor`, logged as ``train/anchor_kl``); with ``curriculum_timesteps``, the training
+    world widened from the nominal over those steps."""
     with torch.no_grad():
         log_std = model.policy.log_std
         if isinstance(config.ppo_log_std, tuple) and len(config.ppo_log_std) != log_std.numel():
@@ -232,9 +234,38 @@ def finetune(model: PPO, config, log=print) -> list:
         p.requires_grad_(True)
     remaining = config.ppo_timesteps - model.num_timesteps
     if remaining > 0:
-        _learn(model, remaining, callback=curve, reset_num_timesteps=warmup == 0, tb_log_name="finetune",
-               progress_bar=bar)
+        def learn(callbacks):
+            _learn(model, remaining, callback=callbacks, reset_num_timesteps=warmup == 0, tb_log_name="finetune",
+                   progress_bar=bar)
+        if config.ppo_anchor_kl > 0:
+            with anchored(model, config.ppo_anchor_kl) as anchor:
+                learn(curve + [AnchorLog(anchor)])
+        else:
+            learn(curve)
     return curve[0].rows
+
+
+class AnchorLog(BaseCallback):
+    """The anchor's mean KL [nat] over each update's minibatches, as ``train/anchor_kl`` beside SB3's
+    ``train/`` scalars of the same update."""
+
+    def __init__(self, anchor):
+        super().__init__()
+        self.anchor = anchor
+
+    def _record(self) -> None:
+        if self.anchor.mean_kl == self.anchor.mean_kl:  # an update has run since the last record
+            self.logger.record("train/anchor_kl", self.anchor.mean_kl)
+        self.anchor.reset_stats()
+
+    def _on_rollout_end(self) -> None:
+        self._record()
+
+    def _on_training_end(self) -> None:
+        self._record()
+
+    def _on_step(self) -> bool:
+        return True
 
 
 def from_scratch(model: PPO, config, log=print) -> list:
