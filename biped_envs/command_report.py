@@ -60,8 +60,16 @@ class CommandWalk:
         return max(len(self.boundaries) - 1, 0)
 
 
-def walk(robot: str, half_steps: int, seed: int = 0, command=None, **env_kwargs) -> CommandWalk:
-    """The expert of ``robot``'s library env for ``half_steps`` half steps from reset(seed); ``command``:
+def expert_controller(env):
+    """The planner's expert of ``env`` as ``act(obs) -> action``."""
+    expert = PlannerExpert(env)
+    return lambda obs: expert.predict(obs)[0]
+
+
+def walk(robot: str, half_steps: int, seed: int = 0, command=None, controller=expert_controller,
+         **env_kwargs) -> CommandWalk:
+    """``controller(env)`` (an ``act(obs) -> action``; default the planner's expert) walking ``robot``'s
+    library env (``env_kwargs`` on top) for ``half_steps`` half steps from reset(seed); ``command``:
     ``reset(options={"command": ...})`` (None: the env's source, a random schedule by default)."""
     env = gym.make(robot_env(robot).env_id, planner="library", max_episode_steps=10 ** 9, **env_kwargs)
     u = env.unwrapped
@@ -71,7 +79,8 @@ def walk(robot: str, half_steps: int, seed: int = 0, command=None, **env_kwargs)
         return (u.plan.command(k), float(feasible[int(u.gait.grid_index(k))].speed),
                 float(u.gait.half_step_speed(k)))
 
-    return _record(env, robot, half_steps, seed, None if command is None else {"command": command}, speeds_of)
+    return _record(env, robot, half_steps, seed, None if command is None else {"command": command}, speeds_of,
+                   controller)
 
 
 def one_gait_walk(robot: str, gait, half_steps: int, seed: int = 0) -> CommandWalk:
@@ -81,19 +90,20 @@ def one_gait_walk(robot: str, gait, half_steps: int, seed: int = 0) -> CommandWa
     return _record(env, robot, half_steps, seed, None, lambda k: (gait.speed,) * 3)
 
 
-def _record(env, robot: str, half_steps: int, seed: int, options, speeds_of) -> CommandWalk:
-    """The planner's expert walking ``env`` from reset(seed, options) for ``half_steps`` half steps (or to a
+def _record(env, robot: str, half_steps: int, seed: int, options, speeds_of,
+            controller=expert_controller) -> CommandWalk:
+    """``controller(env)`` walking ``env`` from reset(seed, options) for ``half_steps`` half steps (or to a
     fall), recorded at each half-step boundary and control step; ``speeds_of(k)``: (commanded, grid, the
     reference's own) speed [m/s] of half step k. Closes the env."""
     try:
         u = env.unwrapped
-        expert = PlannerExpert(env)
+        act = controller(env)
         obs, _ = env.reset(seed=seed, options=options)
         out = CommandWalk(robot, u.gait.half_period)
         k_now = u.gait.half_step_index(u.t)
         x_prev = float(u.frame.hip[0])
         for _ in range(int(math.ceil((half_steps + 1) * u.gait.half_period / u.dt)) + 2):
-            obs, _, terminated, truncated, _ = env.step(expert.predict(obs)[0])
+            obs, _, terminated, truncated, _ = env.step(act(obs))
             x, k = float(u.frame.hip[0]), u.gait.half_step_index(u.t)
             command, grid, own = speeds_of(k)
             out.trace.append((u.t, command, own, (x - x_prev) / u.dt))
@@ -135,15 +145,21 @@ def stretches(walk: CommandWalk, settling: int = SETTLING) -> list:
     return out
 
 
-def grid_table(robot: str, half_steps: int = 8, seed: int = 0) -> list:
+def grid_table(robot: str, half_steps: int = 8, seed: int = 0, controller=None, **env_kwargs) -> list:
     """[(grid speed [m/s], measured [m/s] (NaN after a fall), half steps measured, fell, commanded)]: a
     constant command at every feasible grid speed of the library, measured after the first two half
-    steps; ``commanded`` False where the env does not command the speed (its one-gait env measured)."""
+    steps; ``commanded`` False where the env does not command the speed (the expert's one-gait env
+    measured; with a ``controller`` — an ``act`` factory of the library env, ``env_kwargs`` on top —
+    such a speed is left out, as the controller acts on the command env's observation)."""
     rows = []
-    commands = CommandSource(reference_library(robot), EnvConfig.from_kwargs(robot=robot, planner="library").command)
+    config = EnvConfig.from_kwargs(robot=robot, planner="library", **env_kwargs).command
+    commands = CommandSource(reference_library(robot), config)
     for i, point in enumerate(commands.library.feasible):
         commanded = i in commands.grid
-        w = (walk(robot, half_steps + 2, seed, command=float(point.speed)) if commanded
+        if not commanded and controller is not None:
+            continue
+        w = (walk(robot, half_steps + 2, seed, command=float(point.speed),
+                  controller=controller or expert_controller, **env_kwargs) if commanded
              else one_gait_walk(robot, point.gait, half_steps + 2, seed))
         if w.fell_at is None and len(w.boundaries) > 3:
             (_, t0, x0), (_, t1, x1) = w.boundaries[2], w.boundaries[-1]
