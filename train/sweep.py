@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import time
 import traceback
@@ -105,7 +106,9 @@ PANEL_POLICIES = ("bc_dagger_ppo",)
 def run_panels(config, directory, settings: dict, with_expert: bool, log=print) -> dict:
     """The robustness panel (:mod:`biped_envs.robustness`, in this process) of the run's fine-tuned policy
     and, ``with_expert``, of the planner's expert, in the nominal task; each written to
-    ``panel_<controller>.json``; returns {controller: :func:`panel_metrics`}."""
+    ``panel_<controller>.json``; returns {controller: :func:`panel_metrics`}. On a library env (speed
+    commands) each also walks every commanded grid speed (:func:`train.commands.tracking`, written to
+    ``commands.json``): its worst speed error and whether it tracks them all (:func:`command_metrics`)."""
     from functools import partial
 
     from biped_envs.robustness import Panel, PanelSettings, expert_controller
@@ -125,7 +128,25 @@ def run_panels(config, directory, settings: dict, with_expert: bool, log=print) 
         result = Panel(config.env_id, base, factory, panel_settings, workers=1, log=log).run()
         (Path(directory) / f"panel_{name}.json").write_text(json.dumps(jsonable(result), indent=1, default=str))
         out[name] = panel_metrics(result)
+    if config.planner == "library":
+        from .commands import tracking
+
+        log("== speed commands: every commanded grid speed")
+        result = tracking(config.robot, Path(directory) / PANEL_POLICIES[0])
+        (Path(directory) / "commands.json").write_text(json.dumps(jsonable(result), indent=1))
+        for name in out:
+            out[name].update(command_metrics(result, "policy" if name in PANEL_POLICIES else "expert"))
     return out
+
+
+def command_metrics(result: dict, who: str) -> dict:
+    """Of :func:`train.commands.tracking`'s result, for ``who`` ("policy" or "expert"): the worst
+    |measured / commanded - 1| over the grid speeds (inf after a fall) and whether every one is within
+    the tolerance without a fall (1 or 0)."""
+    errors = [math.inf if r[f"{who}_fell"] or not math.isfinite(r[f"{who}_error"]) else abs(r[f"{who}_error"])
+              for r in result["rows"]]
+    worst = max(errors, default=math.inf)
+    return {"command worst speed error": worst, "command tracks every speed": float(worst <= result["tolerance"])}
 
 
 def panel_metrics(result: dict) -> dict:

@@ -50,3 +50,16 @@ def test_a_one_gait_policy_and_bad_tolerances_are_refused(tmp_path):
         tracking("spejbl", path, tolerance=1.5)
     with pytest.raises(ValueError, match="dany_walker"):
         tracking("dany_walker", path)
+
+
+def test_the_sweeps_command_metrics_count_a_fall_as_an_infinite_error():
+    from train.sweep import command_metrics
+
+    rows = [{"expert_error": 0.02, "expert_fell": False, "policy_error": -0.05, "policy_fell": False},
+            {"expert_error": -0.01, "expert_fell": False, "policy_error": float("nan"), "policy_fell": True}]
+    result = {"rows": rows, "tolerance": 0.1}
+    assert command_metrics(result, "expert") == {"command worst speed error": 0.02, "command tracks every speed": 1.0}
+    assert command_metrics(result, "policy") == {"command worst speed error": float("inf"),
+                                                 "command tracks every speed": 0.0}
+    rows[0]["expert_error"] = 0.12
+    assert command_metrics(result, "expert")["command tracks every speed"] == 0.0
