@@ -45,8 +45,9 @@ class TrainConfig:
     planner: str = "optimal"
     """The planner whose gait is tracked and whose expert teaches."""
     control: str = "pd"
-    """The env's control mode for the student (the expert's action in residual control with the
-    env's feed-forward is identically zero, nothing to learn)."""
+    """The env's control mode for the student (in residual control with the env's feed-forward the
+    expert's action is identically zero: the clone is the expert, and PPO learns a correction on top
+    of its law — the configs' ``residual_*`` variants)."""
     env_kwargs: dict = field(default_factory=dict)
     """Further gym.make keywords of the env: the task, in which every policy is evaluated."""
     variant: str = "nominal"
