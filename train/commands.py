@@ -52,10 +52,15 @@ def tracking(robot: str, policy, half_steps: int = 8, seed: int = 0, tolerance: 
             raise RuntimeError(f"the expert's and the policy's grids differ: {v} against {w} m/s")
         rows.append({"speed": v, "expert": e, "expert_error": e / v - 1, "expert_fell": fell_e, "policy": p,
                      "policy_error": p / v - 1, "policy_fell": fell_p, "half_steps": n_p})
-    ok = all(not r["policy_fell"] and math.isfinite(r["policy_error"]) and abs(r["policy_error"]) <= tolerance
-             for r in rows)
     return {"robot": robot, "policy": str(policy), "half_steps": half_steps, "seed": seed, "tolerance": tolerance,
-            "rows": rows, "tracks_every_speed": bool(rows) and ok}
+            "rows": rows, "tracks_every_speed": worst_error(rows, "policy") <= tolerance}
+
+
+def worst_error(rows, who: str) -> float:
+    """The worst |measured / commanded - 1| of ``who`` ("policy" or "expert") over :func:`tracking`'s
+    ``rows``: inf after a fall, a non-finite speed, or no rows."""
+    return max((math.inf if r[f"{who}_fell"] or not math.isfinite(r[f"{who}_error"]) else abs(r[f"{who}_error"])
+                for r in rows), default=math.inf)
 
 
 def markdown(result: dict) -> str:

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import time
 import traceback
@@ -143,9 +142,9 @@ def command_metrics(result: dict, who: str) -> dict:
     """Of :func:`train.commands.tracking`'s result, for ``who`` ("policy" or "expert"): the worst
     |measured / commanded - 1| over the grid speeds (inf after a fall) and whether every one is within
     the tolerance without a fall (1 or 0)."""
-    errors = [math.inf if r[f"{who}_fell"] or not math.isfinite(r[f"{who}_error"]) else abs(r[f"{who}_error"])
-              for r in result["rows"]]
-    worst = max(errors, default=math.inf)
+    from .commands import worst_error
+
+    worst = worst_error(result["rows"], who)
     return {"command worst speed error": worst, "command tracks every speed": float(worst <= result["tolerance"])}
 
 
