@@ -2,7 +2,7 @@
 
 ``python -m tests.golden --write`` records the hashes in ``tests/data/golden_rollouts.json`` (done
 once, on the code before a refactor); ``tests/biped_envs/test_golden.py`` replays the rollouts and
-compares. Each rollout: two seeded episodes (random phase, default reset noise) of up to
+compares — both in the CPU-independent arithmetic of :data:`PORTABLE`. Each rollout: two seeded episodes (random phase, default reset noise) of up to
 ``STEPS`` control steps, actions = the planner's expert's plus seeded uniform noise, every
 observation, reward, reward term, flag and the scalar info entries hashed in float64 bytes.
 """
@@ -11,6 +11,9 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -29,6 +32,15 @@ CONTROLS = ("torque", "pd", "residual")
 PLANNERS = ("optimal", "lipm", "cubic")
 STEPS = 40
 NOISE = 0.05
+PORTABLE = {"OPENBLAS_CORETYPE": "Nehalem", "NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL AVX512_SPR",
+            "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+"""The arithmetic the hashes are recorded and replayed in. OpenBLAS picks its kernels by CPU, and numpy its
+ufunc loops: the same code on another CPU sums in another order (measured: every case differs between
+the Intel AVX-512 machine the hashes were first recorded on and an AMD EPYC, and all agree again with
+OpenBLAS forced to that machine's SkylakeX kernel). With OpenBLAS's SSE kernel and numpy's baseline loops
+forced, any x86-64 machine does the same arithmetic. numpy and OpenBLAS read these when they load, so the
+rollouts run in a process of their own (:func:`portable_hashes`)."""
+ROOT = Path(__file__).resolve().parent.parent
 DATA = Path(__file__).resolve().parent / "data"
 PATHS = {"v1": DATA / "golden_rollouts.json", "v2": DATA / "golden_rollouts_v2.json"}
 PATH = PATHS["v1"]
@@ -90,13 +102,35 @@ def all_hashes(version: str = "v1") -> dict:
     return hashes
 
 
+def portable(environ=os.environ) -> bool:
+    """Whether ``environ`` is :data:`PORTABLE`'s."""
+    return all(environ.get(k) == v for k, v in PORTABLE.items())
+
+
+def portable_hashes(version: str) -> dict:
+    """:func:`all_hashes` of ``version`` computed in a new process under :data:`PORTABLE`."""
+    result = subprocess.run([sys.executable, "-m", "tests.golden", "--version", version, "--json"], cwd=ROOT,
+                            env={**os.environ, **PORTABLE}, capture_output=True, text=True, check=False)
+    if result.returncode:
+        raise RuntimeError(f"the golden rollouts of {version} failed to run (exit {result.returncode}):\n"
+                           f"{result.stderr[-4000:]}")
+    return json.loads(result.stdout.splitlines()[-1])
+
+
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--write", action="store_true", help="record the hashes (only before a refactor)")
     parser.add_argument("--check", action="store_true", help="compare with the recorded hashes")
     parser.add_argument("--version", choices=sorted(VERSIONS), default="v1", help="which env version's set")
+    parser.add_argument("--json", action="store_true", help="print the hashes as one JSON line (under PORTABLE)")
     args = parser.parse_args()
+    if not portable():  # the arithmetic of the recordings: run again under it
+        raise SystemExit(subprocess.run([sys.executable, "-m", "tests.golden", *sys.argv[1:]], cwd=ROOT,
+                                        env={**os.environ, **PORTABLE}, check=False).returncode)
     hashes = all_hashes(args.version)
+    if args.json:
+        print(json.dumps(hashes))
+        raise SystemExit(0)
     PATH = PATHS[args.version]
     recorded = json.loads(PATH.read_text(encoding="utf-8")) if args.check else {}
     for key, value in hashes.items():
