@@ -2,9 +2,10 @@
 
 ``python -m tests.golden --write`` records the hashes in ``tests/data/golden_rollouts.json`` (done
 once, on the code before a refactor); ``tests/biped_envs/test_golden.py`` replays the rollouts and
-compares — both in the CPU-independent arithmetic of :data:`PORTABLE`. Each rollout: two seeded episodes (random phase, default reset noise) of up to
-``STEPS`` control steps, actions = the planner's expert's plus seeded uniform noise, every
-observation, reward, reward term, flag and the scalar info entries hashed in float64 bytes.
+compares — both in the CPU-independent arithmetic of :data:`PORTABLE`. Each rollout: two seeded
+episodes (random phase, default reset noise) of up to ``STEPS`` control steps, actions = the planner's
+expert's plus seeded uniform noise, every observation, reward, reward term, flag and the scalar info
+entries hashed in float64 bytes.
 """
 from __future__ import annotations
 
