@@ -204,6 +204,14 @@ class ControlConfig(_Validated):
     """The PD gains while a loaded foot turns about its heel or toe (walking patterns 2 and 3):
     ``pivot`` — rooted at that edge, the foot's turn a free coordinate; ``held`` — the foot held flat
     (the v1 envs). Gaits whose feet stay flat have the same gains either way. :mod:`biped_envs.control`."""
+    timing_scale: float = field(default=0.0, metadata=_spec("float", 0.0, 0.9))
+    """0: the reference runs on the physics clock (every env before). s > 0: the action has one more
+    entry a_t, last, and over the control step the reference advances at 1 + s a_t reference seconds a
+    second (:mod:`biped_envs.timing`); residual control with ``feedforward`` only (the expert's action is
+    then zero, its timing entry included)."""
+    timing_time_constant: float = field(default=0.0, metadata=_spec("float", 0.0, 1.0))
+    """[s] the reference's rate follows the timing action through a first-order lag of this time
+    constant (0: at once), so that exploration noise on the entry reaches the set points smoothed."""
 
 
 @dataclass(frozen=True)
@@ -448,6 +456,10 @@ class EnvConfig:
         if self.control.pd_frequency is None:
             object.__setattr__(self, "control", replace(self.control, pd_frequency=ROBOT_ENVS[self.robot].pd_frequency))
         c, dt = self.control, self.sim.timestep
+        if c.timing_scale and not (c.mode == "residual" and c.feedforward):
+            raise ValueError(f"timing_scale is for residual control with feedforward (the expert's action is then 0 "
+                             f"and the reference's time the one thing it sets), got timing_scale={c.timing_scale!r} "
+                             f"with control={c.mode!r}, feedforward={c.feedforward!r}")
         if 2 * c.pd_damping * c.pd_frequency * dt > 0.5:
             raise ValueError(f"pd_frequency x pd_damping too high for sim_timestep {dt} s: 2 zeta w dt = "
                              f"{2 * c.pd_damping * c.pd_frequency * dt:.3g} must stay below 0.5 for a stable "

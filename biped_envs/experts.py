@@ -51,6 +51,8 @@ class PlannerExpert:
         law: ControlLaw = env.controller
         self.law, self.control, self.robot, self.gait = law, law.mode, env.robot, env.gait
         self.n = self.robot.n_joints
+        # a timing entry (env.clock): the expert keeps the planner's clock, rate 1
+        self._timing = getattr(env, "clock", None) is not None
         self.observation_space, self.action_space = env.observation_space, env.action_space
         self.layout = env.observation_layout
         self.dt = env.dt
@@ -147,4 +149,6 @@ class PlannerExpert:
                     raw = self.law.torque_action(tau)
         self._calls += 1
         self.clipped_fraction += (float(np.mean(np.abs(raw) > 1.0)) - self.clipped_fraction) / self._calls
+        if self._timing:
+            raw = np.append(raw, 0.0)
         return np.clip(raw, -1.0, 1.0)

@@ -35,6 +35,7 @@ from .rewards import (
 )
 from .simulation import body_points, make_simulation
 from .terrain import Terrain
+from .timing import ReferenceClock
 
 WORLD_GROUPS = ("randomization", "push")
 """The config groups :meth:`BipedWalkEnv.set_world` changes between episodes (the terrain and the task
@@ -73,7 +74,10 @@ class BipedWalkEnv(gym.Env):
     the stance leg (and blended with the rear foot's in a finite double support), the loaded ankle kept
     compliant; with the zero action, residual control walks each robot along its reference
     (:mod:`biped_envs.experts`). Torques are clipped to the robot's limits. Actions must be finite real
-    numbers of shape (n,); out-of-range entries are clipped.
+    numbers of shape (n,); out-of-range entries are clipped. With ``timing_scale`` s > 0 (residual control
+    with ``feedforward``) the action has n + 1 entries: the last, a_t, sets how fast the reference runs over
+    the step, 1 + s a_t reference seconds a second (:mod:`biped_envs.timing`; ``info["reference_rate"]``),
+    so that a policy can wait for a robot pushed behind its reference; the expert's a_t is 0.
 
     ## Observation (float32)
     Named entries (``env.observation_layout``: name -> slice, unit; ``observation_structure``: sizes):
@@ -127,14 +131,16 @@ class BipedWalkEnv(gym.Env):
     construction, 3-30 s, cached per process); sim ``sim_timestep`` [s], ``frame_skip``; control ``control``,
     ``residual_scale`` [rad], ``pd_frequency`` [rad/s] (registered per robot, :mod:`biped_envs.registry`),
     ``pd_damping``, ``stance_ankle_gain``, ``pd_center``, ``pd_scale`` [rad], ``feedforward``,
-    ``airborne_gains``, ``turning_foot_gains``; reset ``reset_noise_scale``, ``reference_state_init``;
-    termination ``fall_height``, ``fall_tilt`` [rad]; reward weights and scales; speed commands ``command``,
-    ``command_hold`` [half steps], ``command_speeds`` [m/s], ``command_half_steps``; ``render_mode``
+    ``airborne_gains``, ``turning_foot_gains``, ``timing_scale``, ``timing_time_constant`` [s]; reset
+    ``reset_noise_scale``, ``reference_state_init``; termination ``fall_height``, ``fall_tilt`` [rad]; reward
+    weights and scales; speed commands ``command``, ``command_hold`` [half steps], ``command_speeds`` [m/s],
+    ``command_half_steps``; ``render_mode``
     ("rgb_array", "human"), ``width``, ``height`` [pixels]. A bad value raises ValueError naming the keyword.
     ``env.set_world(**keywords)`` changes the randomisation and push keywords from the next reset on (a
     curriculum); the episodes are then those of an env made with them.
 
     ## Version history
+    * v2, revised (every episode without it bit-identical): the timing action (``timing_scale``).
     * v2, revised (the envs of one gait bit-identical): speed commands through a gait library
       (``planner="library"``).
     * v2: the soles slide on the ground at the robot's friction coefficient mu (0.7 SPEJBL, 0.5
@@ -186,12 +192,16 @@ class BipedWalkEnv(gym.Env):
         self.track = ReferenceTrack(self.gait, config.sim.timestep, torques=self.controller.uses_feedforward,
                                     extras={"torso": self.torso_reference.at,
                                             "gain_row": self.controller.schedule.rows})
+        lag = config.control.timing_time_constant
+        self.clock = ReferenceClock(self.track, self.frame_skip, config.control.timing_scale,
+                                    math.exp(-self.dt / lag) if lag else 0.0) if config.control.timing_scale else None
+        """The reference's clock under the timing action (None: the physics clock; :mod:`biped_envs.timing`)."""
         self.terrain = Terrain(config.terrain, flat_length=4 * self.gait.step_length + robot.foot_length + 0.1)
         self.observation_layout = walking_layout(robot, commands=self.commands is not None)
         self._build_world(config)
         self._latency = None
         self.observation_structure = self.observation_layout.structure
-        self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, (n if self.clock is None else n + 1,), np.float32)
         self.observation_space = spaces.Box(self.observation_layout.low, self.observation_layout.high,
                                             (self.observation_layout.size,), np.float32)
         self._leg = float(np.linalg.norm(forward_kinematics(robot, np.zeros(n))[robot.torso_link, :3, 3]))
@@ -199,6 +209,8 @@ class BipedWalkEnv(gym.Env):
         self._inverse_weight = 1.0 / (robot.total_mass * 9.81)
         self._reference_speed = max(float(self.gait.speed), 1e-6)  # [m/s], the progress term's target
         self.tick, self._needs_reset, self._nonfinite, self.frame, self._hip_height = 0, True, False, None, 0.0
+        self._step_reference_tick = 0
+        """The reference's tick at the last step's start (the command it was taken under)."""
         self._reference_now = self._reference_next = None
         self._pending_config = None
         """The config of :meth:`set_world`, taken at the next reset."""
@@ -249,7 +261,11 @@ class BipedWalkEnv(gym.Env):
     @property
     def t(self) -> float:
         """Reference time now [s]."""
-        return self.track.time(self.tick)
+        return self.track.time(self.tick if self.clock is None else self.clock.ticks)
+
+    def _reference_tick(self) -> int:
+        """The reference's tick now: the physics tick, or the timing clock's nearest whole one."""
+        return self.tick if self.clock is None else self.clock.tick
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed=None, options=None):
@@ -267,6 +283,8 @@ class BipedWalkEnv(gym.Env):
         t0 = self.reset_sampler.phase(self.np_random)
         self.track.start(t0)
         self.tick = 0
+        if self.clock is not None:
+            self.clock.start()
         # the reference now and at the first observation's "next control step"
         q_ref, qd_ref, _ = self.gait.sample(np.array([t0, self.track.time(self.frame_skip)]))
         start = self.reset_sampler.state(self.np_random, t0, q_ref[0], qd_ref[0])
@@ -288,8 +306,10 @@ class BipedWalkEnv(gym.Env):
         obs = self._observation()
         self._x_prev, self._needs_reset = self.frame.hip[0], False
         info = {"time": self.t, "randomization": self.world.as_info()}
+        if self.clock is not None:
+            info["reference_rate"] = self.clock.rate
         if self.commands is not None:
-            info["command"] = dict(self._command_info(self.tick))
+            info["command"] = dict(self._command_info(self._reference_tick()))
         return obs, info
 
     def step(self, action):
@@ -304,8 +324,13 @@ class BipedWalkEnv(gym.Env):
                                            -1.0), 1.0)
         fs = self.frame_skip
         # the reference at every substep, at the end of the step and one control step later
-        q_refs, qd_refs, tau_refs = self.track.window(self.tick, 2 * fs + 1)
-        rows = None if self.controller.mode == "torque" else self.track.extra("gain_row", self.tick, fs)
+        self._step_reference_tick = self._reference_tick()
+        if self.clock is None:
+            q_refs, qd_refs, tau_refs = self.track.window(self.tick, 2 * fs + 1)
+            rows = None if self.controller.mode == "torque" else self.track.extra("gain_row", self.tick, fs)
+        else:  # the last entry sets the reference's rate over the step; the others act on the joints
+            q_refs, qd_refs, tau_refs, rows = self.clock.advance(action[-1])
+            action = action[:-1]
         forces = self.pushes.forces(self.tick, fs) if self.pushes.active else None
         gain_scale = self.world.pd_gain_scale if self.config.randomization.pd_gain_scale else None
         loads = self.frame.foot_forces[0] * self._inverse_weight, self.frame.foot_forces[1] * self._inverse_weight
@@ -322,8 +347,10 @@ class BipedWalkEnv(gym.Env):
                     torque_square_integral=float(flat @ flat) * self.sim.timestep)
         info["zmp_margin"] = math.nan if info["zmp_margin"] is None else info["zmp_margin"]
         info["push"] = self.pushes.info(forces)
+        if self.clock is not None:
+            info["reference_rate"] = self.clock.rate
         if self.commands is not None:
-            info["command"] = dict(self._command_info(self.tick))
+            info["command"] = dict(self._command_info(self._reference_tick()))
         if self.render_mode == "human":
             self.render()
         return obs, reward, terminated, False, info
@@ -357,14 +384,15 @@ class BipedWalkEnv(gym.Env):
         scale = self._inverse_weight
         right, left = f.foot_forces
         # gait phase at the next control step, as ReferenceGait.phase
-        phase = 2 * math.pi * ((self.track.time(self.tick + self.frame_skip) / self.gait.period) % 1.0)
+        ticks = self.tick if self.clock is None else self.clock.ticks
+        phase = 2 * math.pi * ((self.track.time(ticks + self.frame_skip) / self.gait.period) % 1.0)
         q_ref, qd_ref = self._reference_next
         middle = (*quat, *omega, self._hip_height, *f.hip_velocity, right * scale, left * scale,
                   math.sin(phase), math.cos(phase))
         if self.commands is None:
             obs = np.concatenate([f.q, f.qd, middle, q_ref, qd_ref]).astype(np.float32)
         else:
-            command = self._command_info(self.tick)  # now: the step the action is for
+            command = self._command_info(self._reference_tick())  # now: the step the action is for
             tail = (command["speed"], command["reference_speed"])
             obs = np.concatenate([f.q, f.qd, middle, q_ref, qd_ref, tail]).astype(np.float32)
         # a non-finite or out-of-bounds value means the simulation diverged: the episode ends (see
@@ -399,7 +427,7 @@ class BipedWalkEnv(gym.Env):
             polygon[len(points):] = points[0]
         hip, q = f.hip, f.q
         q_ref = self._reference_now[0]
-        ref_height, ux, uy, uz = self.track.extra("torso", self.tick)[0].tolist()
+        ref_height, ux, uy, uz = self.track.extra("torso", self._reference_tick())[0].tolist()
         # tilt: the angle of the torso's upright axis from the reference torso's (a yaw is no tilt)
         ax, ay, az = f.torso_up
         tilt = math.acos(min(max((ax * ux + ay * uy + az * uz) / math.sqrt(ux * ux + uy * uy + uz * uz), -1.0), 1.0))
@@ -431,7 +459,7 @@ class BipedWalkEnv(gym.Env):
                                                     info["torso_tilt"], scales.tracking_torso),
             # the command the step was taken under (the observation's before it), not the next one
             "progress": reward_progress(speed, self._reference_speed if self.commands is None else
-                                        self._command_info(self.tick - self.frame_skip)["speed"]),
+                                        self._command_info(self._step_reference_tick)["speed"]),
             "alive": reward_alive(),
             "zmp_margin": reward_zmp_margin(info["zmp_margin"], self.robot.foot_length),
             "torque": torque_cost})

@@ -21,19 +21,30 @@ saved checkpoint is a plain PPO.
 from __future__ import annotations
 
 import copy
+import math
 from contextlib import contextmanager
 
 import torch
 
 
 class Anchor:
-    """The penalty of a frozen copy of ``policy`` (the anchor, taken now) with weight ``weight`` [1/nat];
-    ``last`` the last minibatch's mean KL [nat] and ``mean_kl`` the mean since :meth:`reset_stats`."""
+    """The penalty of a frozen copy of ``policy`` (the anchor, taken now) with weight ``weight`` [1/nat]
+    — one number, or one per action entry (0: that entry free, say a timing entry the clone never
+    used, whose KL at a small std would forbid it); ``last`` the last minibatch's mean KL [nat] over the
+    weighted entries and ``mean_kl`` the mean since :meth:`reset_stats`."""
 
-    def __init__(self, policy, weight: float):
-        if not weight > 0 or weight != weight or weight == float("inf"):
-            raise ValueError(f"the anchor's weight must be a finite number > 0, got {weight!r}")
-        self.weight = float(weight)
+    def __init__(self, policy, weight):
+        weights = [weight] if isinstance(weight, (int, float)) else list(weight)
+        if not weights or not all(isinstance(w, (int, float)) and not isinstance(w, bool) and math.isfinite(w)
+                                  and w >= 0 for w in weights) or not any(w > 0 for w in weights):
+            raise ValueError(f"the anchor's weight must be a finite number > 0, or a list of finite numbers >= 0 "
+                             f"not all 0, got {weight!r}")
+        size = policy.action_space.shape[0]
+        if len(weights) not in (1, size):
+            raise ValueError(f"the anchor's weight has {len(weights)} entries, the action {size}")
+        self.weight = float(weights[0]) if isinstance(weight, (int, float)) else tuple(float(w) for w in weights)
+        self._weights = torch.as_tensor(weights, dtype=torch.float32).expand(size).clone()
+        self._anchored = self._weights > 0
         self.policy = policy
         self.frozen = copy.deepcopy(policy)
         self.frozen.set_training_mode(False)
@@ -50,20 +61,31 @@ class Anchor:
     def mean_kl(self) -> float:
         return self._sum / self._count if self._count else float("nan")
 
-    def kl(self, observations) -> torch.Tensor:
-        """Mean over ``observations`` of KL(pi || pi_anchor) with pi's std [nat] (differentiable in pi)."""
+    def _squared(self, observations) -> torch.Tensor:
+        """((mu - mu_anchor) / sigma)^2 (batch, n) at pi's std (differentiable in pi)."""
         distribution = self.policy.get_distribution(observations).distribution
         with torch.no_grad():
             anchor_mean = self.frozen.get_distribution(observations).distribution.mean
         std = distribution.stddev.detach()
-        return (((distribution.mean - anchor_mean) / std) ** 2).sum(dim=-1).mean() / 2
+        return ((distribution.mean - anchor_mean) / std) ** 2
+
+    def kl(self, observations) -> torch.Tensor:
+        """Mean over ``observations`` of KL(pi || pi_anchor) with pi's std, over the weighted entries [nat]
+        (differentiable in pi)."""
+        squared = self._squared(observations)
+        return (squared if isinstance(self.weight, float) else squared[:, self._anchored]).sum(dim=-1).mean() / 2
 
     def add_gradient(self) -> None:
         """The penalty's gradient added into the parameters' ``.grad`` (the minibatch kept last)."""
         if self.observations is None:
             return
-        kl = self.kl(self.observations)
-        (self.weight * kl).backward()
+        if isinstance(self.weight, float):
+            kl = self.kl(self.observations)
+            (self.weight * kl).backward()
+        else:
+            squared = self._squared(self.observations)
+            ((squared * self._weights.to(squared.dtype)).sum(dim=-1).mean() / 2).backward()
+            kl = squared[:, self._anchored].sum(dim=-1).mean() / 2
         self.last = float(kl.detach())
         self._sum += self.last
         self._count += 1

@@ -102,10 +102,11 @@ class TrainConfig:
     needs some, the cloned gait tolerates little: at -3, std 0.05, the training episodes fell within
     80 steps and the fine-tuned policy lost its gait; at -5, std 0.007 — the DART noise the expert
     walks under — they run to the time limit)."""
-    ppo_anchor_kl: float = 0.0
+    ppo_anchor_kl: float | tuple = 0.0
     """Weight beta [1/nat] of the fine-tuning's penalty beta KL(pi || pi_cloned), the KL to the cloned
     policy (BC + DAgger) at the policy's own std (:mod:`train.anchor`): the reward is nearly flat about
-    the expert, so unanchored PPO drifts off it; 0: no penalty."""
+    the expert, so unanchored PPO drifts off it; 0: no penalty. One number, or one per action entry (0
+    leaves an entry free: the timing entry, whose clone is 0 and whose use is the point)."""
     critic_warmup_timesteps: int = 20_000
     """Fine-tuning first trains only the critic for this many steps (actor frozen), so that the first
     policy updates use a value function fitted to the cloned policy instead of a random one."""
@@ -145,8 +146,13 @@ class TrainConfig:
             raise ValueError(f"ppo_log_std must be a finite number or a list of them, got {self.ppo_log_std!r}")
         check_ppo_overrides("scratch_ppo", self.scratch_ppo)
         anchor = self.ppo_anchor_kl
-        if not isinstance(anchor, (int, float)) or isinstance(anchor, bool) or not math.isfinite(anchor) or anchor < 0:
-            raise ValueError(f"ppo_anchor_kl must be a finite number >= 0, got {anchor!r}")
+        if isinstance(anchor, (list, tuple)):
+            object.__setattr__(self, "ppo_anchor_kl", anchor := tuple(anchor))
+        entries = anchor if isinstance(anchor, tuple) else (anchor,)
+        if not entries or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                                  and v >= 0 for v in entries):
+            raise ValueError(f"ppo_anchor_kl must be a finite number >= 0 or a list of them, got "
+                             f"{self.ppo_anchor_kl!r}")
         for name, value, low in (("curriculum_timesteps", self.curriculum_timesteps, 0),
                                  ("scratch_timesteps", self.scratch_timesteps, 0),
                                  ("ppo_timesteps", self.ppo_timesteps, 1)):

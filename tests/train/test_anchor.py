@@ -67,3 +67,42 @@ def test_bad_anchor_weights_are_refused(weight):
     if weight is not True:
         with pytest.raises(ValueError, match="anchor's weight"):
             Anchor(_model().policy, weight)
+
+
+class _TwoActions(gym.Env):
+    """A do-nothing env with a 2-entry action, for the per-entry weights."""
+    observation_space = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
+    action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        return np.zeros(3, np.float32), {}
+
+    def step(self, action):
+        return np.zeros(3, np.float32), 0.0, False, False, {}
+
+
+def test_per_entry_weights_leave_a_zero_weight_entry_free():
+    torch.manual_seed(0)
+    model = PPO("MlpPolicy", _TwoActions(), n_steps=64, batch_size=32, seed=0, device="cpu",
+                policy_kwargs={"log_std_init": -2.0, "net_arch": [16]})
+    anchor = Anchor(model.policy, weight=[2.0, 0.0])
+    obs = torch.as_tensor(np.random.default_rng(0).uniform(-1, 1, (50, 3)), dtype=torch.float32)
+    with torch.no_grad():
+        model.policy.action_net.bias += torch.tensor([0.05, 0.1])
+    sigma = np.exp(-2.0)
+    assert float(anchor.kl(obs).detach()) == pytest.approx(0.05 ** 2 / (2 * sigma ** 2), rel=1e-5)  # entry 0 only
+    model.policy.optimizer.zero_grad()
+    anchor.observations = obs
+    anchor.add_gradient()
+    grad = model.policy.action_net.bias.grad
+    # d/db0 of 2 x (b0 shift)^2 / (2 sigma^2) = 2 x 0.05 / sigma^2; entry 1 feels nothing
+    assert float(grad[0]) == pytest.approx(2.0 * 0.05 / sigma ** 2, rel=1e-4)
+    assert float(grad[1]) == 0.0
+    with pytest.raises(ValueError, match="3 entries, the action 2"):
+        Anchor(model.policy, weight=[1.0, 1.0, 0.0])
+    with pytest.raises(ValueError, match="anchor's weight"):
+        Anchor(model.policy, weight=[0.0, 0.0])
+    assert TrainConfig(ppo_anchor_kl=[0.1, 0.0]).ppo_anchor_kl == (0.1, 0.0)
+    with pytest.raises(ValueError, match="ppo_anchor_kl"):
+        TrainConfig(ppo_anchor_kl=[0.1, -1.0])
