@@ -28,6 +28,8 @@ import math
 
 import numpy as np
 
+from reference.kinematics import forward_kinematics
+
 
 class ReferenceClock:
     """The reference's time in physics ticks (a float), advanced one control step at a time.
@@ -81,3 +83,48 @@ class ReferenceClock:
         rows = self.track.extra("gain_row", first, count)[np.floor(x[:fs] + 0.5).astype(np.int64)]
         self.ticks, self.rate = float(points[fs]), rate
         return q_at, qd_at, tau_at, rows
+
+
+class WaitingClock:
+    """The planner's expert with a clock that waits for the robot: the timing entry set to run the
+    reference at 1 - lag / ``lag_time``, the lag [s] the hip's distance behind the reference hip's (both
+    along x, from their offset at the episode's start) over the gait's speed — a hand-made timing law,
+    the baseline a learned timing policy is measured against. Reads its env's state (a controller
+    factory's ``predict(obs)``, as :func:`biped_envs.robustness.expert_controller`'s)."""
+
+    def __init__(self, env, lag_time: float = 0.3):
+        from . import make_expert
+
+        self.env = env.unwrapped
+        if self.env.clock is None:
+            raise ValueError("the waiting clock sets the timing entry: make the env with timing_scale > 0")
+        if not (math.isfinite(lag_time) and lag_time > 0):
+            raise ValueError(f"lag_time must be a finite number > 0 [s], got {lag_time!r}")
+        self.lag_time, self.expert = float(lag_time), make_expert(env)
+        self._offset = None
+
+    def reference_hip_x(self, t: float) -> float:
+        """The reference hip centre's world x [m] at reference time t [s] (the stance foot on its footprint)."""
+        gait, robot = self.env.gait, self.env.robot
+        times = np.array([float(t)])
+        q = gait.sample(times)[0]
+        frames = gait.root_pose(times, q)[:, None] @ forward_kinematics(robot, q)
+        k = robot.torso_link
+        return float(0.5 * (frames[0, k, 0, 3] + frames[0, k + 1, 0, 3]))
+
+    def lag(self) -> float:
+        """[s] how far the robot's hip is behind the reference's, in time at the gait's speed."""
+        u = self.env
+        if u.tick == 0 or self._offset is None:  # an episode's start: the offset of the two
+            self._offset = u.frame.hip[0] - self.reference_hip_x(u.t)
+        return (self.reference_hip_x(u.t) + self._offset - u.frame.hip[0]) / u.gait.speed
+
+    def __call__(self, obs) -> np.ndarray:
+        action = self.expert.predict(obs)[0]
+        action[-1] = np.clip(-self.lag() / self.lag_time / self.env.clock.scale, -1.0, 1.0)
+        return action
+
+
+def waiting_clock_controller(env, lag_time: float = 0.3):
+    """:class:`WaitingClock` of ``env`` as a panel's controller factory (picklable: a module function)."""
+    return WaitingClock(env, lag_time)

@@ -17,7 +17,7 @@ from gymnasium.utils.env_checker import check_env
 
 import biped_envs  # noqa: F401
 from biped_envs import make_expert
-from reference.kinematics import forward_kinematics
+from biped_envs.timing import WaitingClock
 
 SPEJBL = "biped_envs/SpejblWalk-v2"
 PLANAR7 = "biped_envs/Planar7Walk-v2"
@@ -117,29 +117,14 @@ def test_checker_and_expert_with_a_timing_entry():
     env.close()
 
 
-def _hip_x_reference(env, t):
-    gait, robot = env.gait, env.robot
-    times = np.array([t])
-    q = gait.sample(times)[0]
-    frames = gait.root_pose(times, q)[:, None] @ forward_kinematics(robot, q)
-    k = robot.torso_link
-    return 0.5 * (frames[0, k, 0, 3] + frames[0, k + 1, 0, 3])
-
-
-def _walk_after_push(env, feedback: bool, seed: int, phase: float, dv: float, tau: float = 0.3) -> bool:
-    """Walks 8 half steps after a backward push at ``phase`` of the third half step; with ``feedback``
-    the clock runs at 1 - lag / tau, lag [s] the hip's distance behind the reference's over the speed."""
+def _walk_after_push(env, controller, seed: int, phase: float, dv: float) -> bool:
+    """Walks 8 half steps after a backward push at ``phase`` of the third half step."""
     u = env.unwrapped
-    hp, scale = u.gait.half_period, u.config.control.timing_scale
-    env.reset(seed=seed, options={"push": {"time": (2 + phase) * hp, "dv": dv, "direction": math.pi,
-                                           "duration": 0.1}})
-    offset = u.frame.hip[0] - _hip_x_reference(u, u.t)
-    action = np.zeros(env.action_space.shape, dtype=np.float32)
+    hp = u.gait.half_period
+    obs, _ = env.reset(seed=seed, options={"push": {"time": (2 + phase) * hp, "dv": dv, "direction": math.pi,
+                                                    "duration": 0.1}})
     for _ in range(int(math.ceil(8 * hp / u.dt))):
-        if feedback:
-            lag = (_hip_x_reference(u, u.t) + offset - u.frame.hip[0]) / u.gait.speed
-            action[-1] = np.clip(-lag / tau / scale, -1.0, 1.0)
-        _, _, terminated, _, _ = env.step(action)
+        obs, _, terminated, _, _ = env.step(controller(obs))
         if terminated:
             return False
     return True
@@ -147,8 +132,13 @@ def _walk_after_push(env, feedback: bool, seed: int, phase: float, dv: float, ta
 
 def test_a_clock_that_waits_for_the_robot_survives_a_push_the_expert_falls_under():
     env = gym.make(PLANAR7, timing_scale=0.5, max_episode_steps=10 ** 6)
-    assert not _walk_after_push(env, False, seed=0, phase=0.25, dv=0.2)
-    assert _walk_after_push(env, True, seed=0, phase=0.25, dv=0.2)
+    expert = make_expert(env)
+    assert not _walk_after_push(env, lambda obs: expert.predict(obs)[0], seed=0, phase=0.25, dv=0.2)
+    waiting = WaitingClock(env, lag_time=0.3)
+    assert _walk_after_push(env, waiting, seed=0, phase=0.25, dv=0.2)
+    assert waiting.lag() > 0.0  # still behind its reference 8 half steps on, and walking
+    with pytest.raises(ValueError, match="timing_scale"):
+        WaitingClock(gym.make(PLANAR7))
     env.close()
 
 
