@@ -124,6 +124,10 @@ class WaitingClock:
         action[-1] = np.clip(-self.lag() / self.lag_time / self.env.clock.scale, -1.0, 1.0)
         return action
 
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+        """(action, None) for one observation of its env now, like an SB3 model."""
+        return self(obs), None
+
 
 def waiting_clock_controller(env, lag_time: float = 0.3):
     """:class:`WaitingClock` of ``env`` as a panel's controller factory (picklable: a module function)."""

@@ -38,6 +38,10 @@ def check_ppo_overrides(name: str, values: dict) -> None:
                              'or "off")')
 
 
+TEACHERS = ("planner", "waiting_clock")
+"""The experts that label imitation data (``TrainConfig.teacher``)."""
+
+
 @dataclass(frozen=True)
 class TrainConfig:
     robot: str = "spejbl"
@@ -63,6 +67,11 @@ class TrainConfig:
     imitate_in_train_world: bool = True
     """The expert's dataset and the DAgger rollouts in ``train_world`` (True) or in the nominal task
     (False: only PPO meets the varied world; the expert, falling early there, leaves short datasets)."""
+    teacher: str = "planner"
+    """Who labels the datasets and DAgger's states: ``planner`` — the planner's expert
+    (:func:`biped_envs.make_expert`); ``waiting_clock`` — that expert with a clock that waits for the
+    robot (:class:`biped_envs.timing.WaitingClock`; a timing env, ``timing_scale`` > 0). The evaluations'
+    and the panel's expert stays the planner's."""
     seed: int = 0
     """Seeds the datasets, the networks, PPO and the evaluation."""
     dataset_episodes: int = 8
@@ -145,6 +154,10 @@ class TrainConfig:
                                   for v in entries):
             raise ValueError(f"ppo_log_std must be a finite number or a list of them, got {self.ppo_log_std!r}")
         check_ppo_overrides("scratch_ppo", self.scratch_ppo)
+        if self.teacher not in TEACHERS:
+            raise ValueError(f"teacher must be one of {TEACHERS}, got {self.teacher!r}")
+        if self.teacher == "waiting_clock" and not self.env_kwargs.get("timing_scale"):
+            raise ValueError("teacher 'waiting_clock' sets the timing entry: give env_kwargs a timing_scale > 0")
         anchor = self.ppo_anchor_kl
         if isinstance(anchor, (list, tuple)):
             object.__setattr__(self, "ppo_anchor_kl", anchor := tuple(anchor))

@@ -70,13 +70,22 @@ def make_env(config, normalizer: Normalizer | None = None, max_episode_steps: in
     return env if normalizer is None else NormalizedObservation(env, normalizer)
 
 
+def make_teacher(config, env):
+    """The expert that labels ``env``'s states (``config.teacher``), with an SB3-like ``predict``."""
+    if config.teacher == "waiting_clock":
+        from biped_envs.timing import WaitingClock
+
+        return WaitingClock(env)
+    return biped_envs.make_expert(env)
+
+
 def collect(config, episodes: int, steps: int, dart_sigma: float, seed: int, student=None, normalizer=None,
             log=print) -> dict:
     """Roll out the expert (or ``student``, a function of the normalised obs) and label every visited
     state with the expert's action. The executed action is the expert's (or the student's) plus Gaussian
     noise of std ``dart_sigma``, clipped to the action space."""
     env = make_env(config, max_episode_steps=steps, world=config.imitate_in_train_world)
-    expert = biped_envs.make_expert(env)
+    expert = make_teacher(config, env)
     rng = np.random.default_rng(seed)
     obs_list, labels, executed, episode = [], [], [], []
     for e in range(episodes):
