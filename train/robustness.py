@@ -3,6 +3,7 @@
     python -m train.robustness --robot planar7 --planner lipm [--policy runs/planar7_lipm/bc_dagger_ppo]
         [--seeds 10] [--workers 2] [--out runs/robustness]
     python -m train.robustness --summary docs/robustness [--plot-robot spejbl]
+    python -m train.robustness --robot planar7 --controller waiting_clock --timing-scale 0.5
 
 Writes ``<out>/<robot>_<planner>_<controller>.md`` / ``.json`` and a plot of the survival curves and
 critical pushes; prints progress. ``--summary DIR`` tabulates every expert panel saved in DIR (one row
@@ -35,6 +36,7 @@ from biped_envs.robustness import (  # noqa: E402
     summary,
     zero_controller,
 )
+from biped_envs.timing import waiting_clock_controller  # noqa: E402
 
 
 def policy_controller(path, env):
@@ -52,11 +54,12 @@ def policy_controller(path, env):
 
 
 def controller_for(name: str, policy: str | None):
-    """The factory of a controller name: "expert", "zero" (the env's PD on the reference), or a
-    policy checkpoint path."""
+    """The factory of a controller name: "expert", "zero" (the env's PD on the reference),
+    "waiting_clock" (the expert with a clock that waits for the robot, :mod:`biped_envs.timing`; with
+    ``--timing-scale``), or a policy checkpoint path."""
     if policy is not None:
         return partial(policy_controller, str(policy))
-    return {"expert": expert_controller, "zero": zero_controller}[name]
+    return {"expert": expert_controller, "zero": zero_controller, "waiting_clock": waiting_clock_controller}[name]
 
 
 def write_summary(directory: Path, plot_robot: str) -> str:
@@ -86,8 +89,11 @@ def main(argv=None) -> None:
     parser.add_argument("--plot-robot", default="spejbl", choices=list(ROBOT_ENVS),
                         help="with --summary: the robot whose three experts are plotted together")
     parser.add_argument("--planner", default="optimal", choices=("optimal", "lipm", "cubic"))
-    parser.add_argument("--controller", default="expert", choices=("expert", "zero"),
-                        help="without --policy: the planner's expert, or the zero action (PD on the reference)")
+    parser.add_argument("--controller", default="expert", choices=("expert", "zero", "waiting_clock"),
+                        help="without --policy: the planner's expert, the zero action (PD on the reference), or "
+                             "the expert with a clock that waits for the robot (needs --timing-scale)")
+    parser.add_argument("--timing-scale", type=float, default=None,
+                        help="without --policy: the env's timing_scale (biped_envs.timing; the timing entry)")
     parser.add_argument("--policy", default=None, help="a policy checkpoint (path without suffix, or the .zip)")
     parser.add_argument("--control", default="residual", help="the env's control mode for the expert")
     parser.add_argument("--seeds", type=int, default=10)
@@ -103,6 +109,8 @@ def main(argv=None) -> None:
     if args.robot is None:
         parser.error("--robot is required (unless --summary)")
     base = {"planner": args.planner, "control": args.control}
+    if args.timing_scale is not None:
+        base["timing_scale"] = args.timing_scale
     name = args.controller
     if args.policy is not None:
         policy = Path(args.policy).with_suffix("")

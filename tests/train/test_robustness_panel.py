@@ -1,4 +1,5 @@
 """The robustness panel: deterministic, separating controllers, one code path for experts and policies."""
+import json
 from functools import partial
 
 import numpy as np
@@ -137,3 +138,20 @@ _CALLS = []
 def _counting_controller(tag, env):
     _CALLS.append(tag)
     return zero_controller(env)
+
+
+def test_the_waiting_clock_runs_through_the_panel_command(tmp_path):
+    """``--controller waiting_clock --timing-scale``: the hand-made timing law on the panel's trials;
+    without the timing entry the command refuses it."""
+    from train.robustness import main
+
+    main(["--robot", "planar7", "--controller", "waiting_clock", "--timing-scale", "0.5", "--seeds", "1",
+          "--workers", "1", "--factors", "mass_scale", "--no-pushes", "--out", str(tmp_path)])
+    (saved,) = tmp_path.glob("planar7_optimal_waiting_clock*.json")
+    result = json.loads(saved.read_text())
+    assert result["base"]["timing_scale"] == 0.5
+    nominal = [c for c in result["curves"]["mass_scale"] if c["value"] == 1.0][0]
+    assert nominal["survival"] == 1.0 and 0.9 < nominal["speed_ratio"] < 1.1
+    with pytest.raises(ValueError, match="timing_scale"):
+        main(["--robot", "planar7", "--controller", "waiting_clock", "--seeds", "1", "--workers", "1",
+              "--factors", "mass_scale", "--no-pushes", "--out", str(tmp_path)])
