@@ -23,9 +23,10 @@ SPEJBL = "biped_envs/SpejblWalk-v2"
 PLANAR7 = "biped_envs/Planar7Walk-v2"
 
 
-def test_zero_timing_is_the_physics_clock_bit_for_bit():
-    plain = gym.make(SPEJBL).unwrapped
-    timed = gym.make(SPEJBL, timing_scale=0.5).unwrapped
+@pytest.mark.parametrize("engine", ["pybullet", "mujoco"])
+def test_zero_timing_is_the_physics_clock_bit_for_bit(engine):
+    plain = gym.make(SPEJBL, engine=engine).unwrapped
+    timed = gym.make(SPEJBL, timing_scale=0.5, engine=engine).unwrapped
     assert timed.action_space.shape == (plain.action_space.shape[0] + 1,)
     obs_a, _ = plain.reset(seed=7)
     obs_b, info = timed.reset(seed=7)
