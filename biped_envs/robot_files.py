@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import hashlib
+import re
 import tempfile
 from pathlib import Path
+
+import numpy as np
 
 from reference.robots import ROBOT_NAMES, Robot, get_robot
 
@@ -42,17 +45,33 @@ def write_assets(directory: Path | None = None) -> list[Path]:
     return paths
 
 
-def model_path(robot: Robot, planar_rig: bool = False, format: str = "urdf") -> Path:
-    """A model file (``format`` "urdf" or "mjcf") that matches ``robot`` exactly.
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
-    The committed asset when it is byte-identical to the description's text; otherwise (a robot built
-    from modified parameters) a file in the temporary directory named by the text's hash — never a
-    stale file.
+
+def same_model_text(a: str, b: str, rtol: float = 1e-12) -> bool:
+    """Whether two model texts describe the same robot: the text outside the numbers equal to the letter,
+    the numbers to ``rtol`` relative (1e-15 absolute). Not bytes: the inertias' principal frames come out
+    of LAPACK's eigensolver, whose last bits depend on the CPU's OpenBLAS kernel (an AMD EPYC and the
+    Intel machine that wrote the assets differ in the last digit of a few of Dany Walker's quaternions),
+    while a changed description differs by far more."""
+    if _NUMBER.split(a) != _NUMBER.split(b):
+        return False
+    x = np.array([float(v) for v in _NUMBER.findall(a)])
+    y = np.array([float(v) for v in _NUMBER.findall(b)])
+    return x.shape == y.shape and bool(np.allclose(x, y, rtol=rtol, atol=1e-15))
+
+
+def model_path(robot: Robot, planar_rig: bool = False, format: str = "urdf") -> Path:
+    """A model file (``format`` "urdf" or "mjcf") that matches ``robot``.
+
+    The committed asset when it describes the same robot as the description's text (:func:`same_model_text`:
+    on every CPU, the one file); otherwise (a robot built from modified parameters) a file in the temporary
+    directory named by the text's hash — never a stale file.
     """
     extension, generate = _format(format)
     text = generate(robot, planar_rig)
     committed = asset_path(robot.name, planar_rig, format)
-    if committed.is_file() and committed.read_text(encoding="utf-8") == text:
+    if committed.is_file() and same_model_text(committed.read_text(encoding="utf-8"), text):
         return committed
     digest = hashlib.sha1(text.encode()).hexdigest()[:16]
     rig = "_planar" if planar_rig else ""

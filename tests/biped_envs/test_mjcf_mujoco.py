@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from biped_envs.robot_files import asset_path, mjcf_path, write_assets
+from biped_envs.robot_files import asset_path, mjcf_path, same_model_text, write_assets
 from reference.dynamics import inverse_dynamics
 from reference.dynamics.newton_euler import _inverse_dynamics_flat
 from reference.kinematics import forward_kinematics
@@ -27,11 +27,11 @@ def _rigs(robot):
 
 
 @pytest.mark.parametrize("name", ROBOT_NAMES)
-def test_committed_mjcf_is_regenerated_byte_identically(name, tmp_path):
-    written = {p.name: p.read_bytes() for p in write_assets(tmp_path)}
+def test_committed_mjcf_is_regenerated(name, tmp_path):
+    written = {p.name: p.read_text() for p in write_assets(tmp_path)}
     for rig in _rigs(get_robot(name)):
         path = asset_path(name, rig, "mjcf")
-        assert written[path.name] == path.read_bytes(), \
+        assert same_model_text(written[path.name], path.read_text()), \
             "stale MJCF: run `python -m biped_envs.assets --out biped_envs/assets` and commit the result"
         assert mjcf_path(get_robot(name), rig) == path
 

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from biped_envs.bullet import connect, link_frames, load_robot, pb, set_configuration, total_mass
-from biped_envs.robot_files import asset_path, urdf_path, write_assets
+from biped_envs.robot_files import asset_path, same_model_text, urdf_path, write_assets
 from reference.kinematics import forward_kinematics
 from reference.robots import ROBOT_NAMES, get_robot
 from reference.spatial import matrix_from_quaternion_xyzw, rotation_angle
@@ -18,11 +18,11 @@ def client():
 
 
 @pytest.mark.parametrize("name", ROBOT_NAMES)
-def test_committed_urdf_is_regenerated_byte_identically(name, tmp_path):
-    written = {p.name: p.read_bytes() for p in write_assets(tmp_path)}
+def test_committed_urdf_is_regenerated(name, tmp_path):
+    written = {p.name: p.read_text() for p in write_assets(tmp_path)}
     rigs = (False, True) if get_robot(name).planar else (False,)
     for rig in rigs:
-        assert written[asset_path(name, rig).name] == asset_path(name, rig).read_bytes(), \
+        assert same_model_text(written[asset_path(name, rig).name], asset_path(name, rig).read_text()), \
             "stale URDF: run `python -m biped_envs.assets` and commit the result"
         assert urdf_path(get_robot(name), rig) == asset_path(name, rig)
 
@@ -98,3 +98,11 @@ def test_modified_description_loads_its_own_urdf(client):
     for q, T_ref in zip(qs, forward_kinematics(robot, qs)):
         set_configuration(client, body, q)
         assert np.abs(link_frames(client, body, robot.n_links)[:, :3, 3] - T_ref[:, :3, 3]).max() <= 1e-9
+
+
+def test_model_texts_compare_by_their_numbers_to_1e_12():
+    a = '<inertial pos="0.003 0 0.00525" quat="0.8189537133720153 0 -0.5738595780800274 0"/>'
+    assert same_model_text(a, a.replace("0.8189537133720153", "0.8189537133720152"))  # an ulp
+    assert not same_model_text(a, a.replace("0.00525", "0.00526"))  # a changed description
+    assert not same_model_text(a, a.replace("quat", "euler"))
+    assert not same_model_text(a, a + " 1")
