@@ -27,9 +27,10 @@ A foot turning about its heel or toe (walking patterns 2 and 3, ``turning_foot_g
 (v2) roots the gains at that edge where exactly one foot turns — M is the held model's less the
 turn's share, D_qq - D_qs D_sq / D_ss for the base twist s of a unit turn (the gait's
 ``pivot_twists``): gains sized for the held foot's larger inertia tipped the foot onto its edge in the
-next single support (planar7's pattern 3: 4.9 half steps held, 20 pivoting, and 20 of 20 from noisy
-starts). ``held`` (v1) keeps the foot held flat. Where both feet turn at once (pattern 2) the chain
-closes through two edges and the held gains are kept (measured better: SPEJBL's pattern 2 walks).
+next single support (planar7's pattern 3: 20 half steps pivoting, and 20 of 20 from noisy starts; held,
+18 of 20, and from the cycle's start 4.9 or 20 by the CPU's last bits: a marginal fall). ``held`` (v1)
+keeps the foot held flat. Where both feet turn at once (pattern 2) the chain closes through two edges
+and the held gains are kept (measured better: SPEJBL's pattern 2 walks).
 
 The laws, per control mode (:class:`ControlLaw`), all evaluated at every physics substep:
 

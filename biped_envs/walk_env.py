@@ -153,7 +153,7 @@ class BipedWalkEnv(gym.Env):
       the air, made the light links' explicit update unstable at the 1 ms step (planar7's experts from
       noisy starts: 12-19 of 20 -> 19-20 of 20). A noisy start with both feet down keeps the swing foot on
       its footprint. A foot turning about its heel or toe (walking patterns 2, 3) has gains rooted at that
-      edge (``turning_foot_gains``; v1: ``"held"``): planar7's pattern 3 walks (4.9 -> 20 half steps).
+      edge (``turning_foot_gains``; v1: ``"held"``): planar7's pattern 3 walks 20 of 20 noisy starts (held: 18).
     * v1: the planners "lipm" and "cubic" (finite double supports: the PD gains blended with those
       rooted at the rear foot, the feed-forward shared between the feet); the robot placed 1 um into
       the ground at a reset (``biped_envs.sim.CONTACT_SINK``); planar7's ``zmp_margin`` is the forward

@@ -72,14 +72,14 @@ def _half_steps_walked(gait, half_steps=20, seed=None, **kwargs):
     return (u.t - t0) / gait.half_period
 
 
-def test_planar7_walks_pattern_3_with_the_pivot_gains_where_the_held_ones_fall():
+def test_planar7_walks_pattern_3_with_the_pivot_gains():
     """Planar7's pattern 3 (the front foot turns flat about its heel, then the rear one about its toe) at
-    the 1 ms physics step: the gains of a foot held flat, sized for an inertia the turning foot does
-    not have, tip it onto its edge in the single support after a few steps (measured: 4.9 half steps);
-    rooted at the edge it turns about, the expert walks all 20."""
+    the 1 ms physics step, the gains rooted at the edge the foot turns about: the expert walks all 20
+    half steps from the cycle's start. (The held gains' fall from that start, 4.9 half steps on the
+    Intel machine of the first measurement, is the last bits' doing: with OpenBLAS's kernel of an AMD
+    EPYC they walk all 20, and from noisy starts they walked 18 of 20 there; README.)"""
     gait = lipm.plan("planar7", pattern=3)
     assert _half_steps_walked(gait) >= 20 - 1e-9
-    assert _half_steps_walked(gait, turning_foot_gains="held") < 10
 
 
 @pytest.mark.slow
