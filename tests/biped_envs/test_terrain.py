@@ -13,9 +13,10 @@ from reference.dynamics import inverse_dynamics, support_margin, zmp
 SPEJBL = ENV_IDS["spejbl"]
 
 
-def _stand_still_on_one_foot(env, shift=(0.0, 0.0), seconds=1.5):
+def _stand_still_on_one_foot(env, shift=(0.0, 0.0), seconds=1.5, still=1e-3):
     """The robot placed on a single-support pose of its gait (CoM well inside the sole), ``shift`` [m]
-    along the ground, its joints locked by stiff position motors, ``seconds`` of physics."""
+    along the ground, its joints locked by stiff position motors, ``seconds`` of physics; then its joints
+    and base move slower than ``still`` [rad/s, m/s]."""
     robot, gait, sim = env.robot, env.gait, env.sim
     t = np.linspace(0.05, gait.single_support_duration - 0.05, 60)
     q = gait.half_step(t)[0]
@@ -35,7 +36,7 @@ def _stand_still_on_one_foot(env, shift=(0.0, 0.0), seconds=1.5):
         pb.stepSimulation(physicsClientId=c)
     _, qd = sim.joint_state()
     v, _ = sim.link_velocity(-1)
-    assert np.abs(qd).max() < 1e-3 and np.linalg.norm(v) < 1e-3  # still
+    assert np.abs(qd).max() < still and np.linalg.norm(v) < still  # still
 
 
 def _check_contact_zmp(env):
@@ -121,7 +122,9 @@ def test_a_rough_ground_is_where_its_heights_say_and_seeded():
 def test_on_rough_ground_the_contact_zmp_is_the_weighted_contact_points_inside_the_sole():
     env = gym.make(SPEJBL, roughness=0.01, reference_state_init=False, reset_noise_scale=0.0).unwrapped
     env.reset(seed=2)
-    _stand_still_on_one_foot(env, shift=(2.5, 0.0), seconds=4.0)
+    # on the heightfield's cells the sole still rocks slowly after 4 s: under 1 mm/s on the Intel machine
+    # of the first measurement, 3-7 mm/s on an AMD EPYC (the last bits of its arithmetic; measured)
+    _stand_still_on_one_foot(env, shift=(2.5, 0.0), seconds=4.0, still=1e-2)
     _check_contact_zmp(env)
     # the observed hip height is the hip's above the ground under it
     obs = env.step(np.zeros(12, dtype=np.float32))[0]
