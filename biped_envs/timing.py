@@ -29,6 +29,7 @@ import math
 import numpy as np
 
 from reference.kinematics import forward_kinematics
+from reference.pose_tasks import hip_centre_pose
 
 
 class ReferenceClock:
@@ -118,15 +119,15 @@ class WaitingClock:
         times = np.array([float(t)])
         q = gait.sample(times)[0]
         frames = gait.root_pose(times, q)[:, None] @ forward_kinematics(robot, q)
-        k = robot.torso_link
-        return float(0.5 * (frames[0, k, 0, 3] + frames[0, k + 1, 0, 3]))
+        return float(hip_centre_pose(robot, frames[0])[0][0])
 
     def lag(self) -> float:
         """[s] how far the robot's hip is behind the reference's, in time at the gait's speed."""
         u = self.env
+        reference = self.reference_hip_x(u.t)
         if u.tick == 0 or self._offset is None:  # an episode's start: the offset of the two
-            self._offset = u.frame.hip[0] - self.reference_hip_x(u.t)
-        return (self.reference_hip_x(u.t) + self._offset - u.frame.hip[0]) / u.gait.speed
+            self._offset = u.frame.hip[0] - reference
+        return (reference + self._offset - u.frame.hip[0]) / u.gait.speed
 
     def __call__(self, obs) -> np.ndarray:
         action = self.expert.predict(obs)[0]

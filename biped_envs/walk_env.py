@@ -261,7 +261,11 @@ class BipedWalkEnv(gym.Env):
     @property
     def t(self) -> float:
         """Reference time now [s]."""
-        return self.track.time(self.tick if self.clock is None else self.clock.ticks)
+        return self.track.time(self._reference_ticks())
+
+    def _reference_ticks(self) -> float:
+        """The reference's time now in physics ticks: the physics tick, or the timing clock's (a float)."""
+        return self.tick if self.clock is None else self.clock.ticks
 
     def _reference_tick(self) -> int:
         """The reference's tick now: the physics tick, or the timing clock's nearest whole one."""
@@ -384,8 +388,7 @@ class BipedWalkEnv(gym.Env):
         scale = self._inverse_weight
         right, left = f.foot_forces
         # gait phase at the next control step, as ReferenceGait.phase
-        ticks = self.tick if self.clock is None else self.clock.ticks
-        phase = 2 * math.pi * ((self.track.time(ticks + self.frame_skip) / self.gait.period) % 1.0)
+        phase = 2 * math.pi * ((self.track.time(self._reference_ticks() + self.frame_skip) / self.gait.period) % 1.0)
         q_ref, qd_ref = self._reference_next
         middle = (*quat, *omega, self._hip_height, *f.hip_velocity, right * scale, left * scale,
                   math.sin(phase), math.cos(phase))

@@ -79,7 +79,7 @@ class Anchor:
         """The penalty's gradient added into the parameters' ``.grad`` (the minibatch kept last)."""
         if self.observations is None:
             return
-        if isinstance(self.weight, float):
+        if isinstance(self.weight, float):  # one weight: the arithmetic of the anchored runs before per-entry weights
             kl = self.kl(self.observations)
             (self.weight * kl).backward()
         else:

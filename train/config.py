@@ -38,6 +38,19 @@ def check_ppo_overrides(name: str, values: dict) -> None:
                              'or "off")')
 
 
+def _numbers(name: str, value, low: float | None = None):
+    """``value`` as a finite number or a tuple of them (a list becomes a tuple), each >= ``low`` if
+    given; ValueError naming ``name`` otherwise."""
+    if isinstance(value, (list, tuple)):
+        value = tuple(value)
+    entries = value if isinstance(value, tuple) else (value,)
+    if not entries or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                              and (low is None or v >= low) for v in entries):
+        bound = "" if low is None else f" >= {low:g}"
+        raise ValueError(f"{name} must be a finite number{bound} or a list of them, got {value!r}")
+    return value
+
+
 TEACHERS = ("planner", "waiting_clock")
 """The experts that label imitation data (``TrainConfig.teacher``)."""
 
@@ -146,26 +159,13 @@ class TrainConfig:
 
     def __post_init__(self):
         object.__setattr__(self, "scratch_ppo", {**SCRATCH_PPO, **dict(self.scratch_ppo)})
-        log_std = self.ppo_log_std
-        if isinstance(log_std, (list, tuple)):
-            object.__setattr__(self, "ppo_log_std", log_std := tuple(log_std))
-        entries = log_std if isinstance(log_std, tuple) else (log_std,)
-        if not entries or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-                                  for v in entries):
-            raise ValueError(f"ppo_log_std must be a finite number or a list of them, got {self.ppo_log_std!r}")
+        object.__setattr__(self, "ppo_log_std", _numbers("ppo_log_std", self.ppo_log_std))
         check_ppo_overrides("scratch_ppo", self.scratch_ppo)
         if self.teacher not in TEACHERS:
             raise ValueError(f"teacher must be one of {TEACHERS}, got {self.teacher!r}")
         if self.teacher == "waiting_clock" and not self.env_kwargs.get("timing_scale"):
             raise ValueError("teacher 'waiting_clock' sets the timing entry: give env_kwargs a timing_scale > 0")
-        anchor = self.ppo_anchor_kl
-        if isinstance(anchor, (list, tuple)):
-            object.__setattr__(self, "ppo_anchor_kl", anchor := tuple(anchor))
-        entries = anchor if isinstance(anchor, tuple) else (anchor,)
-        if not entries or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-                                  and v >= 0 for v in entries):
-            raise ValueError(f"ppo_anchor_kl must be a finite number >= 0 or a list of them, got "
-                             f"{self.ppo_anchor_kl!r}")
+        object.__setattr__(self, "ppo_anchor_kl", _numbers("ppo_anchor_kl", self.ppo_anchor_kl, low=0.0))
         for name, value, low in (("curriculum_timesteps", self.curriculum_timesteps, 0),
                                  ("scratch_timesteps", self.scratch_timesteps, 0),
                                  ("ppo_timesteps", self.ppo_timesteps, 1)):
@@ -177,6 +177,12 @@ class TrainConfig:
             from .world import scaled_world
 
             scaled_world(self.train_world, 1.0)  # every keyword has a curriculum, checked before any training
+
+    @property
+    def anchored(self) -> bool:
+        """Whether fine-tuning runs under the anchor (some entry of ``ppo_anchor_kl`` > 0)."""
+        weights = self.ppo_anchor_kl if isinstance(self.ppo_anchor_kl, tuple) else (self.ppo_anchor_kl,)
+        return any(w > 0 for w in weights)
 
     @property
     def env_id(self) -> str:

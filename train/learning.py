@@ -237,8 +237,7 @@ def finetune(model: PPO, config, log=print) -> list:
         def learn(callbacks):
             _learn(model, remaining, callback=callbacks, reset_num_timesteps=warmup == 0, tb_log_name="finetune",
                    progress_bar=bar)
-        if any(w > 0 for w in (config.ppo_anchor_kl if isinstance(config.ppo_anchor_kl, tuple) else
-                               (config.ppo_anchor_kl,))):
+        if config.anchored:
             with anchored(model, config.ppo_anchor_kl) as anchor:
                 learn(curve + [AnchorLog(anchor)])
         else:
