@@ -215,6 +215,18 @@ class ControlConfig(_Validated):
 
 
 @dataclass(frozen=True)
+class ObservationConfig(_Validated):
+    """What the observation holds beyond the walking envs' entries (:mod:`biped_envs.observation`)."""
+
+    reference_lead: bool = field(default=False, metadata=_spec("bool", keyword="observe_reference_lead"))
+    """One more entry, last, ``reference_lead`` [m]: how far the reference hip centre has gone on along
+    x beyond the robot's since the episode's start (the hip's distance behind where its reference is,
+    the lag a clock that waits for the robot reads: :class:`biped_envs.timing.WaitingClock`); the
+    joint and torso entries are relative to the reference and say nothing of it (keyword
+    ``observe_reference_lead``)."""
+
+
+@dataclass(frozen=True)
 class ResetConfig(_Validated):
     """Where an episode starts (:mod:`biped_envs.reset`)."""
 
@@ -383,9 +395,9 @@ class RenderConfig(_Validated):
     """[pixels]"""
 
 
-GROUPS = {"sim": SimConfig, "control": ControlConfig, "reset": ResetConfig, "termination": TerminationConfig,
-          "randomization": RandomizationConfig, "push": PushConfig, "terrain": TerrainConfig,
-          "command": CommandConfig, "render": RenderConfig}
+GROUPS = {"sim": SimConfig, "control": ControlConfig, "observation": ObservationConfig, "reset": ResetConfig,
+          "termination": TerminationConfig, "randomization": RandomizationConfig, "push": PushConfig,
+          "terrain": TerrainConfig, "command": CommandConfig, "render": RenderConfig}
 """The flat groups of :class:`EnvConfig` (the reward's two are ``reward.weights``, ``reward.scales``)."""
 
 
@@ -405,6 +417,7 @@ class EnvConfig:
     """Optimal planner: imposed speed [m/s] to solve for at construction (None: free)."""
     sim: SimConfig = field(default_factory=SimConfig)
     control: ControlConfig = field(default_factory=ControlConfig)
+    observation: ObservationConfig = field(default_factory=ObservationConfig)
     reset: ResetConfig = field(default_factory=ResetConfig)
     termination: TerminationConfig = field(default_factory=TerminationConfig)
     reward: RewardConfig = field(default_factory=RewardConfig)

@@ -74,12 +74,14 @@ OBSERVATION_ENTRIES = ("joint_position", "joint_velocity", "torso_quaternion", "
 """The walking envs' observation entries, in order (:func:`walking_layout`)."""
 COMMAND_ENTRIES = ("command", "reference_speed")
 """The entries a speed-command env (a gait library's) appends."""
+LEAD_ENTRY = "reference_lead"
+"""The entry an env with ``observe_reference_lead`` appends, last."""
 
 
-def walking_layout(robot, commands: bool = False) -> ObservationLayout:
+def walking_layout(robot, commands: bool = False, lead: bool = False) -> ObservationLayout:
     """The walking envs' observation for ``robot`` (n joints: 4 n + 15 entries, + 2 with ``commands``:
-    the commanded speed and the reference's own). Every bound is finite; joint speeds are bounded at 10x
-    their limits (the divergence threshold)."""
+    the commanded speed and the reference's own, + 1 with ``lead``: the reference hip's lead). Every
+    bound is finite; joint speeds are bounded at 10x their limits (the divergence threshold)."""
     n = robot.n_joints
     vmax = 10 * np.asarray(robot.velocity_limits, dtype=float)
 
@@ -105,7 +107,11 @@ def walking_layout(robot, commands: bool = False) -> ObservationLayout:
         entry("command", 1, "m/s", "commanded forward speed of the current half step", box(1, 10.0, 0.0)),
         entry("reference_speed", 1, "m/s", "the current reference half step's own mean speed (d / Ts)",
               box(1, 10.0, 0.0)),
-    ] if commands else []))
-    if tuple(layout.slices) != OBSERVATION_ENTRIES + (COMMAND_ENTRIES if commands else ()):
+    ] if commands else []) + ([
+        entry(LEAD_ENTRY, 1, "m", "the reference hip centre's x gone on beyond the robot's since the episode's start",
+              box(1, 100.0)),
+    ] if lead else []))
+    expected = OBSERVATION_ENTRIES + (COMMAND_ENTRIES if commands else ()) + ((LEAD_ENTRY,) if lead else ())
+    if tuple(layout.slices) != expected:
         raise RuntimeError(f"walking_layout's entries {tuple(layout.slices)} differ from OBSERVATION_ENTRIES")
     return layout

@@ -1,4 +1,4 @@
-"""The reference's hip-centre height and torso upright axis in the world, tabulated over one cycle.
+"""The reference's hip centre and torso upright axis in the world, tabulated over one cycle.
 
 The fall check and the torso tracking term compare the robot with them at every control step; the
 planner's gait gives joint motion only, so they come from the forward kinematics of the placed
@@ -99,6 +99,53 @@ class ReferenceTorso:
         height = np.einsum("kj,kj->k", F[:, 2, :3], local[:, :3]) + F[:, 2, 3]
         up = np.einsum("kij,kj->ki", F[:, :3, :3], local[:, 3:])
         return np.concatenate([height[:, None], up], axis=1)
+
+    def hip_position(self, times) -> np.ndarray:
+        """(k, 3) the reference hip centre in the world [m] at reference times (k,) [s], linear between
+        rows about every physics step (a periodic gait: its first cycle's table, moved by the footprint
+        transform of the cycle each time is in; a ladder's: each half step's row placed on its footprint)."""
+        times = np.asarray(times, dtype=float)
+        gait = self.gait
+        if not gait.periodic:
+            k, t_step = gait.split(times)
+            x = t_step / self.spacing
+            i = np.minimum(x.astype(np.int64), self.local.shape[2] - 2)
+            a = (x - i)[:, None]
+            p, leg = gait.piece_of(k), k % 2
+            local = (1.0 - a) * self.local[p, leg, i, :3] + a * self.local[p, leg, i + 1, :3]
+            unique, where = np.unique(k, return_inverse=True)
+            F = np.array([gait.footprint(j) for j in unique])[where]
+            return np.einsum("kij,kj->ki", F[:, :3, :3], local) + F[:, :3, 3]
+        spacing, table = gait_table(gait, ("hip centre", self.spacing), lambda: self._build_hips(gait, self.spacing))
+        cycle = np.floor(times / gait.period)
+        x = (times - cycle * gait.period) / spacing
+        i = np.minimum(x.astype(np.int64), len(table) - 2)
+        a = (x - i)[:, None]
+        hip = (1.0 - a) * table[i] + a * table[i + 1]
+        out = np.empty_like(hip)
+        for c in np.unique(cycle):  # the cycle's rigid move: footprint(2c) footprint(0)^-1
+            M = self._cycle_move(int(c))
+            rows = cycle == c
+            out[rows] = hip[rows] @ M[:3, :3].T + M[:3, 3]
+        return out
+
+    def _cycle_move(self, c: int) -> np.ndarray:
+        moves = self.__dict__.setdefault("_moves", {})
+        if c not in moves:
+            first = self.gait.footprint(0)
+            moves[c] = self.gait.footprint(2 * c) @ np.linalg.inv(first)
+        return moves[c]
+
+    @staticmethod
+    def _build_hips(gait, spacing):
+        """(spacing, (m, 3)) the hip centre over the first cycle, at the torso table's times."""
+        robot, k = gait.robot, gait.robot.torso_link
+        times = np.linspace(0.0, gait.period, int(round(gait.period / spacing)) + 1)
+        q = gait.sample(times)[0]
+        frames = gait.root_pose(times, q)[:, None] @ forward_kinematics(robot, q)
+        hip = 0.5 * (frames[:, k, :3, 3] + frames[:, k + 1, :3, 3])
+        hip.setflags(write=False)
+        return times[1] - times[0], hip
 
     def hip_height(self, t) -> float:
         """The reference hip centre's height at time t [s] [m]."""

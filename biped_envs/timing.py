@@ -28,9 +28,6 @@ import math
 
 import numpy as np
 
-from reference.kinematics import forward_kinematics
-from reference.pose_tasks import hip_centre_pose
-
 
 class ReferenceClock:
     """The reference's time in physics ticks (a float), advanced one control step at a time.
@@ -111,23 +108,12 @@ class WaitingClock:
         if not (math.isfinite(deadband) and deadband >= 0):
             raise ValueError(f"deadband must be a finite number >= 0 [s], got {deadband!r}")
         self.lag_time, self.deadband, self.expert = float(lag_time), float(deadband), make_expert(env)
-        self._offset = None
-
-    def reference_hip_x(self, t: float) -> float:
-        """The reference hip centre's world x [m] at reference time t [s] (the stance foot on its footprint)."""
-        gait, robot = self.env.gait, self.env.robot
-        times = np.array([float(t)])
-        q = gait.sample(times)[0]
-        frames = gait.root_pose(times, q)[:, None] @ forward_kinematics(robot, q)
-        return float(hip_centre_pose(robot, frames[0])[0][0])
 
     def lag(self) -> float:
-        """[s] how far the robot's hip is behind the reference's, in time at the gait's speed."""
-        u = self.env
-        reference = self.reference_hip_x(u.t)
-        if u.tick == 0 or self._offset is None:  # an episode's start: the offset of the two
-            self._offset = u.frame.hip[0] - reference
-        return (reference + self._offset - u.frame.hip[0]) / u.gait.speed
+        """[s] how far the robot's hip is behind the reference's, in time at the gait's speed: the env's
+        reference lead (:meth:`~biped_envs.walk_env.BipedWalkEnv.reference_lead`, the observation's entry
+        with ``observe_reference_lead``) over the speed."""
+        return self.env.reference_lead() / self.env.gait.speed
 
     def __call__(self, obs) -> np.ndarray:
         action = self.expert.predict(obs)[0]

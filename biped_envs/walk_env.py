@@ -87,7 +87,10 @@ class BipedWalkEnv(gym.Env):
     the next control step (2), ``reference_joint_position`` (n) [rad] and ``reference_joint_velocity``
     (n) [rad/s] at the next control step; a speed-command env (below) appends ``command`` (1) [m/s], the
     commanded speed, and ``reference_speed`` (1) [m/s], the reference half step's own mean speed, both
-    of the half step the robot is in. Every bound is finite (joint speeds: 10x their limits); a value beyond
+    of the half step the robot is in; with ``observe_reference_lead`` the last entry is ``reference_lead``
+    (1) [m], how far the reference hip centre has gone on along x beyond the robot's since the episode's
+    start (:meth:`reference_lead`; what a timing policy needs to wait for a robot pushed behind its
+    reference). Every bound is finite (joint speeds: 10x their limits); a value beyond
     them, or a non-finite one, ends the episode as diverged and is clipped into the space.
 
     ## Rewards
@@ -131,15 +134,17 @@ class BipedWalkEnv(gym.Env):
     construction, 3-30 s, cached per process); sim ``sim_timestep`` [s], ``frame_skip``; control ``control``,
     ``residual_scale`` [rad], ``pd_frequency`` [rad/s] (registered per robot, :mod:`biped_envs.registry`),
     ``pd_damping``, ``stance_ankle_gain``, ``pd_center``, ``pd_scale`` [rad], ``feedforward``,
-    ``airborne_gains``, ``turning_foot_gains``, ``timing_scale``, ``timing_time_constant`` [s]; reset
-    ``reset_noise_scale``, ``reference_state_init``; termination ``fall_height``, ``fall_tilt`` [rad]; reward
-    weights and scales; speed commands ``command``, ``command_hold`` [half steps], ``command_speeds`` [m/s],
-    ``command_half_steps``; ``render_mode``
+    ``airborne_gains``, ``turning_foot_gains``, ``timing_scale``, ``timing_time_constant`` [s];
+    observation ``observe_reference_lead``; reset ``reset_noise_scale``, ``reference_state_init``;
+    termination ``fall_height``, ``fall_tilt`` [rad]; reward weights and scales; speed commands ``command``,
+    ``command_hold`` [half steps], ``command_speeds`` [m/s], ``command_half_steps``; ``render_mode``
     ("rgb_array", "human"), ``width``, ``height`` [pixels]. A bad value raises ValueError naming the keyword.
     ``env.set_world(**keywords)`` changes the randomisation and push keywords from the next reset on (a
     curriculum); the episodes are then those of an env made with them.
 
     ## Version history
+    * v2, revised (every episode without it bit-identical): the reference's lead in the observation
+      (``observe_reference_lead``).
     * v2, revised (every episode without it bit-identical): the timing action (``timing_scale``).
     * v2, revised (the envs of one gait bit-identical): speed commands through a gait library
       (``planner="library"``).
@@ -197,7 +202,8 @@ class BipedWalkEnv(gym.Env):
                                     math.exp(-self.dt / lag) if lag else 0.0) if config.control.timing_scale else None
         """The reference's clock under the timing action (None: the physics clock; :mod:`biped_envs.timing`)."""
         self.terrain = Terrain(config.terrain, flat_length=4 * self.gait.step_length + robot.foot_length + 0.1)
-        self.observation_layout = walking_layout(robot, commands=self.commands is not None)
+        self.observation_layout = walking_layout(robot, commands=self.commands is not None,
+                                                 lead=config.observation.reference_lead)
         self._build_world(config)
         self._latency = None
         self.observation_structure = self.observation_layout.structure
@@ -212,6 +218,9 @@ class BipedWalkEnv(gym.Env):
         self._step_reference_tick = 0
         """The reference's tick at the last step's start (the command it was taken under)."""
         self._reference_now = self._reference_next = None
+        self._lead_origin = None
+        """(reference time [s], hip x [m], reference hip x [m] or None) at the episode's first reading."""
+        self._observes_lead = config.observation.reference_lead
         self._pending_config = None
         """The config of :meth:`set_world`, taken at the next reset."""
         self.plan, self._commands_by_half_step = None, {}
@@ -307,6 +316,7 @@ class BipedWalkEnv(gym.Env):
         elif self.pushes.active:
             self.pushes.reset(self.np_random, 0.0)  # the last episode's single push is over
         self._reference_now, self._reference_next = (q_ref[0], qd_ref[0]), (q_ref[1], qd_ref[1])
+        self._lead_origin = None  # taken by the first observation's reading
         obs = self._observation()
         self._x_prev, self._needs_reset = self.frame.hip[0], False
         info = {"time": self.t, "randomization": self.world.as_info()}
@@ -376,8 +386,21 @@ class BipedWalkEnv(gym.Env):
         """The reference torso's upright axis in the world at time t [s] (unit vector)."""
         return self.torso_reference.up(t)
 
+    def reference_lead(self) -> float:
+        """[m] how far the reference hip centre has gone on along x beyond the robot's since the
+        episode's start (0 at the reset; positive: the robot behind its reference), at the reference's
+        time now and the last reading of the robot."""
+        t_start, x_start, reference_start = self._lead_origin
+        if reference_start is None:  # computed on first use: envs that never ask pay nothing
+            reference_start = float(self.torso_reference.hip_position(np.array([t_start]))[0, 0])
+            self._lead_origin = (t_start, x_start, reference_start)
+        reference = float(self.torso_reference.hip_position(np.array([self.t]))[0, 0])
+        return (reference - reference_start) - (self.frame.hip[0] - x_start)
+
     def _observation(self) -> np.ndarray:
         f = self.frame = self.sim.read()
+        if self._lead_origin is None:  # an episode's first reading
+            self._lead_origin = (self.t, f.hip[0], None)
         quat, omega, hip = f.torso_quaternion, f.torso_angular_velocity, f.hip
         if self.terrain.sloped:  # what an IMU reads: relative to gravity, not to the ground
             quat = self.terrain.quaternion_to_gravity_frame(quat)
@@ -398,6 +421,8 @@ class BipedWalkEnv(gym.Env):
             command = self._command_info(self._reference_tick())  # now: the step the action is for
             tail = (command["speed"], command["reference_speed"])
             obs = np.concatenate([f.q, f.qd, middle, q_ref, qd_ref, tail]).astype(np.float32)
+        if self._observes_lead:
+            obs = np.append(obs, np.float32(self.reference_lead()))
         # a non-finite or out-of-bounds value means the simulation diverged: the episode ends (see
         # _status) and the observation is brought back inside its space (NaN fails both comparisons)
         low, high = self.observation_space.low, self.observation_space.high
