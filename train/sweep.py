@@ -291,7 +291,8 @@ def jsonable(value):
     return value
 
 
-def main(argv=None) -> None:
+def parse_command_line(argv=None):
+    """(arguments, [RunSpec]) of the sweep's command line; exits with the parser's message on a bad one."""
     from biped_envs.registry import ROBOT_ENVS
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -307,14 +308,42 @@ def main(argv=None) -> None:
     parser.add_argument("--panel", action="store_true",
                         help="the robustness panel of each fine-tuned policy (and of the expert, once)")
     parser.add_argument("--panel-seeds", type=int, default=10, help="the panel's trials per setting")
+    parser.add_argument("--panel-factors", default=None,
+                        help="comma-separated survival factors of the panel (default: every one of "
+                             "biped_envs.robustness.FACTORS)")
+    parser.add_argument("--overrides", default=None,
+                        help='TrainConfig fields over the configs\' values, as JSON '
+                             '(e.g. \'{"ppo_timesteps": 150000}\')')
     parser.add_argument("--out", type=Path, default=Path("runs") / "sweep")
     args = parser.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     robots = tuple(ROBOT_ENVS) if args.robots == "all" else tuple(args.robots.split(","))
     panel = {"seeds": args.panel_seeds} if args.panel else None
-    specs = [RunSpec(robot, planner, seed, args.quick, variant, panel=panel) for robot in robots
+    if args.panel_factors and panel is None:
+        parser.error("--panel-factors needs --panel")
+    if panel is not None and args.panel_factors:
+        from biped_envs.robustness import EXTRA_FACTORS, FACTORS
+
+        table = {**FACTORS, **EXTRA_FACTORS}
+        names = args.panel_factors.split(",")
+        unknown = sorted(set(names) - set(table))
+        if unknown:
+            parser.error(f"--panel-factors: unknown {unknown}; the factors are {sorted(table)}")
+        panel["factors"] = {name: list(table[name]) for name in names}
+    try:
+        overrides = json.loads(args.overrides) if args.overrides else {}
+    except json.JSONDecodeError as error:
+        parser.error(f"--overrides must be a JSON object of TrainConfig fields, got {args.overrides!r} ({error})")
+    if not isinstance(overrides, dict):
+        parser.error(f"--overrides must be a JSON object of TrainConfig fields, got {args.overrides!r}")
+    specs = [RunSpec(robot, planner, seed, args.quick, variant, overrides=overrides, panel=panel) for robot in robots
              for planner in args.planners.split(",") for variant in args.variants.split(",")
              for seed in range(args.seeds)]
+    return args, specs
+
+
+def main(argv=None) -> None:
+    args, specs = parse_command_line(argv)
     if args.workers == 1 and args.address is None:
         runner = None
     else:

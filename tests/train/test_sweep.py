@@ -74,3 +74,24 @@ def test_a_sweep_on_ray_resumes_skips_and_reports(tmp_path, ray_runner):
     # started again, nothing is left to run
     again = sweep(specs[:3], tmp_path, ray_runner, say=lambda *a, **k: None)
     assert [s["ended"] for s in again[:2]] == [statuses[0]["ended"], statuses[1]["ended"]]
+
+
+def test_the_command_line_takes_panel_factors_and_overrides_and_refuses_bad_ones(capsys):
+    from train.sweep import parse_command_line
+
+    _, specs = parse_command_line(["--robots", "planar7", "--seeds", "2", "--variants", "residual_timing_lead",
+                                   "--panel", "--panel-seeds", "3", "--panel-factors", "friction_scale,mass_scale",
+                                   "--overrides", '{"ppo_timesteps": 1000}'])
+    assert [s.seed for s in specs] == [0, 1] and all(s.overrides == {"ppo_timesteps": 1000} for s in specs)
+    from biped_envs.robustness import FACTORS
+
+    assert specs[0].panel == {"seeds": 3, "factors": {"friction_scale": list(FACTORS["friction_scale"]),
+                                                      "mass_scale": list(FACTORS["mass_scale"])}}
+    _, plain = parse_command_line(["--robots", "planar7", "--seeds", "1", "--panel"])
+    assert plain[0].panel == {"seeds": 10} and plain[0].overrides == {}
+    for argv, named in ((["--panel", "--panel-factors", "gravity"], "gravity"),
+                        (["--overrides", "not json"], "--overrides"), (["--overrides", "[1, 2]"], "--overrides"),
+                        (["--panel-factors", "friction_scale"], "--panel-factors")):
+        with pytest.raises(SystemExit):
+            parse_command_line(["--robots", "planar7", *argv])
+        assert named in capsys.readouterr().err
