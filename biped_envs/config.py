@@ -224,6 +224,12 @@ class ObservationConfig(_Validated):
     the lag a clock that waits for the robot reads: :class:`biped_envs.timing.WaitingClock`); the
     joint and torso entries are relative to the reference and say nothing of it (keyword
     ``observe_reference_lead``)."""
+    reference_lead_frame: str = field(default="world", metadata=_spec("choice", choices=("world", "feet")))
+    """How the lead is counted (the entry's and :meth:`~biped_envs.walk_env.BipedWalkEnv.reference_lead`'s,
+    observed or not): ``world`` — the reference hip centre's x run since the episode's start minus the
+    robot's, which also counts every offset of the robot's footprints from the reference's; ``feet`` —
+    the hip centre's x over the midpoint of the two soles' centres, the reference's minus the robot's: a
+    lag of the pose, which forgets where the feet stand (keyword ``reference_lead_frame``)."""
 
 
 @dataclass(frozen=True)

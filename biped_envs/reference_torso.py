@@ -16,6 +16,7 @@ import numpy as np
 from reference.kinematics import forward_kinematics
 
 from .gait_tables import gait_table
+from .simulation import body_points
 
 
 class ReferenceTorso:
@@ -146,6 +147,79 @@ class ReferenceTorso:
         hip = 0.5 * (frames[:, k, :3, 3] + frames[:, k + 1, :3, 3])
         hip.setflags(write=False)
         return times[1] - times[0], hip
+
+    def hip_over_feet(self, times) -> np.ndarray:
+        """(k, 3) the reference hip centre minus the midpoint of its two soles' centres, world axes [m],
+        at reference times (k,) [s], linear between rows about every physics step: where the hip is over
+        the feet, whatever the footprints (a periodic gait: its first cycle's table turned by the
+        rotation of the cycle each time is in; a ladder's: each half step's row turned by its footprint's)."""
+        times = np.asarray(times, dtype=float)
+        gait = self.gait
+        if not gait.periodic:
+            spacing, local = gait_table(gait, ("hip over feet on footprint", self.spacing),
+                                        lambda: self._build_hip_over_feet_local(gait, self.spacing))
+            k, t_step = gait.split(times)
+            x = t_step / spacing
+            i = np.minimum(x.astype(np.int64), local.shape[2] - 2)
+            a = (x - i)[:, None]
+            p, leg = gait.piece_of(k), k % 2
+            rows = (1.0 - a) * local[p, leg, i] + a * local[p, leg, i + 1]
+            unique, where = np.unique(k, return_inverse=True)
+            R = np.array([gait.footprint(j)[:3, :3] for j in unique])[where]
+            return np.einsum("kij,kj->ki", R, rows)
+        spacing, table = gait_table(gait, ("hip over feet", self.spacing),
+                                    lambda: self._build_hip_over_feet(gait, self.spacing))
+        cycle = np.floor(times / gait.period)
+        x = (times - cycle * gait.period) / spacing
+        i = np.minimum(x.astype(np.int64), len(table) - 2)
+        a = (x - i)[:, None]
+        rows = (1.0 - a) * table[i] + a * table[i + 1]
+        out = np.empty_like(rows)
+        for c in np.unique(cycle):
+            rows_c = cycle == c
+            out[rows_c] = rows[rows_c] @ self._cycle_move(int(c))[:3, :3].T
+        return out
+
+    @staticmethod
+    def _hip_minus_feet(robot, frames):
+        """(..., 3) hip centre minus the soles' centres' midpoint, from link frames (..., n+1, 4, 4) in
+        one frame (link 0 the right foot, link n the left)."""
+        right, left = (np.asarray(c, dtype=float).mean(axis=0) for c in body_points(robot).sole_corners)
+        k = robot.torso_link
+        hip = 0.5 * (frames[..., k, :3, 3] + frames[..., k + 1, :3, 3])
+        sole_right = frames[..., 0, :3, :3] @ right + frames[..., 0, :3, 3]
+        sole_left = frames[..., -1, :3, :3] @ left + frames[..., -1, :3, 3]
+        return hip - 0.5 * (sole_right + sole_left)
+
+    @classmethod
+    def _build_hip_over_feet(cls, gait, spacing):
+        times = np.linspace(0.0, gait.period, int(round(gait.period / spacing)) + 1)
+        q = gait.sample(times)[0]
+        frames = gait.root_pose(times, q)[:, None] @ forward_kinematics(gait.robot, q)
+        table = cls._hip_minus_feet(gait.robot, frames)
+        table.setflags(write=False)
+        return times[1] - times[0], table
+
+    @classmethod
+    def _build_hip_over_feet_local(cls, gait, spacing):
+        """(spacing, (P, 2, m, 3)): per piece and stance leg, the vector in the stance footprint's axes."""
+        robot, Ts = gait.robot, gait.half_period
+        times = np.linspace(0.0, Ts, int(np.ceil(Ts / spacing)) + 1)
+        E = np.asarray(robot.leg_exchange, dtype=float)
+        tables = []
+        for piece in gait.pieces:
+            q = piece.half_step(np.minimum(times, np.nextafter(Ts, 0)))[0]
+            legs = []
+            for leg, q_physical in enumerate((q, q @ E.T)):  # right stance, left stance
+                frames = forward_kinematics(robot, q_physical)
+                if leg == 1:  # on the left foot's tip frame, its footprint
+                    tip = frames[:, -1] @ robot.swing_foot_frame
+                    frames = np.linalg.inv(tip)[:, None] @ frames
+                legs.append(cls._hip_minus_feet(robot, frames))
+            tables.append(legs)
+        table = np.array(tables)
+        table.setflags(write=False)
+        return times[1] - times[0], table
 
     def hip_height(self, t) -> float:
         """The reference hip centre's height at time t [s] [m]."""

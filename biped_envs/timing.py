@@ -86,16 +86,23 @@ class ReferenceClock:
 class WaitingClock:
     """The planner's expert with a clock that waits for the robot: the timing entry set to run the
     reference at 1 - (lag -+ ``deadband``) / ``lag_time`` beyond the deadband (1 within it), the lag [s]
-    the hip's distance behind the reference hip's (both along x, from their offset at the episode's
-    start) over the gait's speed — a hand-made timing law, the baseline a learned timing policy is
-    measured against. Reads its env's state (a controller factory's ``predict(obs)``, as
+    the env's reference lead (the hip's distance behind the reference hip's along x, counted as the
+    env's ``reference_lead_frame`` says) over the gait's speed — a hand-made timing law, the baseline a
+    learned timing policy is measured against. Reads its env's state (a controller factory's ``predict(obs)``, as
     :func:`biped_envs.robustness.expert_controller`'s).
 
     Why the deadband (20 ms): the robot tracks the reference, so the clock pulled towards the robot and
     the robot pulled towards the clock drift together. Without it planar7 walked 10 half steps at 0.90-
     1.10 x the planned speed and up to 4.2 x the expert's torque cost (3 seeds); with it at the expert's
     speed and torque cost to 0.5 %, one seed 4 % slower — and it survived backward pushes of 0.16, 0.2 and
-    0.25 m/s in 12, 12 and 11 of 12 trials (without: 10, 11, 10; the expert: 1, 0, 2; measured)."""
+    0.25 m/s in 12, 12 and 11 of 12 trials (without: 10, 11, 10; the expert: 1, 0, 2; measured).
+
+    Counted in the world (the default) the lead also holds every offset of the robot's footprints from
+    the reference's, which waiting cannot remove: on planar7 it stays after a push, and from one start of
+    seven the clock slowed to half speed and fell. Counted over the feet (``reference_lead_frame="feet"``)
+    it walks those seven starts at the expert's torque cost or below, and its critical pushes are
+    0.35 / 0.23 m/s forward / backward against 0.47 / 0.26 in the world (the expert: 0.18 / 0.12;
+    5 seeds x 4 phases a point, measured)."""
 
     def __init__(self, env, lag_time: float = 0.3, deadband: float = 0.02):
         from . import make_expert

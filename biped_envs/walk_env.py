@@ -90,7 +90,9 @@ class BipedWalkEnv(gym.Env):
     of the half step the robot is in; with ``observe_reference_lead`` the last entry is ``reference_lead``
     (1) [m], how far the reference hip centre has gone on along x beyond the robot's since the episode's
     start (:meth:`reference_lead`; what a timing policy needs to wait for a robot pushed behind its
-    reference). Every bound is finite (joint speeds: 10x their limits); a value beyond
+    reference); with ``reference_lead_frame="feet"``, the hip's x over the midpoint of its soles' centres,
+    the reference's minus the robot's instead (a lag of the pose, which forgets where the feet stand).
+    Every bound is finite (joint speeds: 10x their limits); a value beyond
     them, or a non-finite one, ends the episode as diverged and is clipped into the space.
 
     ## Rewards
@@ -135,7 +137,8 @@ class BipedWalkEnv(gym.Env):
     ``residual_scale`` [rad], ``pd_frequency`` [rad/s] (registered per robot, :mod:`biped_envs.registry`),
     ``pd_damping``, ``stance_ankle_gain``, ``pd_center``, ``pd_scale`` [rad], ``feedforward``,
     ``airborne_gains``, ``turning_foot_gains``, ``timing_scale``, ``timing_time_constant`` [s];
-    observation ``observe_reference_lead``; reset ``reset_noise_scale``, ``reference_state_init``;
+    observation ``observe_reference_lead``, ``reference_lead_frame``; reset ``reset_noise_scale``,
+    ``reference_state_init``;
     termination ``fall_height``, ``fall_tilt`` [rad]; reward weights and scales; speed commands ``command``,
     ``command_hold`` [half steps], ``command_speeds`` [m/s], ``command_half_steps``; ``render_mode``
     ("rgb_array", "human"), ``width``, ``height`` [pixels]. A bad value raises ValueError naming the keyword.
@@ -144,7 +147,7 @@ class BipedWalkEnv(gym.Env):
 
     ## Version history
     * v2, revised (every episode without it bit-identical): the reference's lead in the observation
-      (``observe_reference_lead``).
+      (``observe_reference_lead``), counted in the world or over the feet (``reference_lead_frame``).
     * v2, revised (every episode without it bit-identical): the timing action (``timing_scale``).
     * v2, revised (the envs of one gait bit-identical): speed commands through a gait library
       (``planner="library"``).
@@ -221,6 +224,7 @@ class BipedWalkEnv(gym.Env):
         self._lead_origin = None
         """(reference time [s], hip x [m], reference hip x [m] or None) at the episode's first reading."""
         self._observes_lead = config.observation.reference_lead
+        self._lead_over_feet = config.observation.reference_lead_frame == "feet"
         self._pending_config = None
         """The config of :meth:`set_world`, taken at the next reset."""
         self.plan, self._commands_by_half_step = None, {}
@@ -387,9 +391,17 @@ class BipedWalkEnv(gym.Env):
         return self.torso_reference.up(t)
 
     def reference_lead(self) -> float:
-        """[m] how far the reference hip centre has gone on along x beyond the robot's since the
-        episode's start (0 at the reset; positive: the robot behind its reference), at the reference's
-        time now and the last reading of the robot."""
+        """[m] how far the robot's hip centre is behind its reference's along x, at the reference's time
+        now and the last reading of the robot (positive: behind), counted as ``reference_lead_frame``
+        says: ``world`` — the reference's x run since the episode's start minus the hip's (0 at the
+        reset); ``feet`` — the hip's x over the midpoint of the two soles' centres, the reference's minus
+        the robot's (:meth:`~biped_envs.reference_torso.ReferenceTorso.hip_over_feet`)."""
+        if self._lead_over_feet:
+            f = self.frame
+            soles = [c for i in (0, 1) for c in f.sole_corners_xy(i)]
+            feet_x = sum(c[0] for c in soles) / len(soles)  # as many corners per foot: the centres' midpoint
+            reference = float(self.torso_reference.hip_over_feet(np.array([self.t]))[0, 0])
+            return reference - (f.hip[0] - feet_x)
         t_start, x_start, reference_start = self._lead_origin
         if reference_start is None:  # computed on first use: envs that never ask pay nothing
             reference_start = float(self.torso_reference.hip_position(np.array([t_start]))[0, 0])

@@ -100,6 +100,9 @@ def main(argv=None) -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--factors", default=None,
                         help="comma-separated factors (default: every one of FACTORS; EXTRA_FACTORS' on request)")
+    parser.add_argument("--env-kwargs", type=json.loads, default={},
+                        help='without --policy: more gym.make keywords of the env, a JSON object '
+                             '(e.g. \'{"reference_lead_frame": "feet"}\')')
     parser.add_argument("--no-pushes", action="store_true", help="the survival curves only")
     parser.add_argument("--out", type=Path, default=Path("runs/robustness"))
     args = parser.parse_args(argv)
@@ -111,6 +114,11 @@ def main(argv=None) -> None:
     base = {"planner": args.planner, "control": args.control}
     if args.timing_scale is not None:
         base["timing_scale"] = args.timing_scale
+    if not isinstance(args.env_kwargs, dict):
+        parser.error(f"--env-kwargs must be a JSON object of gym.make keywords, got {args.env_kwargs!r}")
+    if args.env_kwargs and args.policy is not None:
+        parser.error("--env-kwargs is for a controller; a policy runs in the env of its own config")
+    base.update(args.env_kwargs)
     name = args.controller
     if args.policy is not None:
         policy = Path(args.policy).with_suffix("")

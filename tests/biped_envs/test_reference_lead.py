@@ -90,3 +90,66 @@ def test_the_observation_without_the_keyword_is_unchanged_and_the_checkers_pass(
         gym.make(PLANAR7, observe_reference_lead="yes")
     plain.close()
     lead.close()
+
+
+def _hip_over_feet_by_kinematics(gait, times):
+    """Hip centre minus the soles' centres' midpoint from the placed kinematics, world [m]."""
+    robot = gait.robot
+    q = gait.sample(times)[0]
+    frames = gait.root_pose(times, q)[:, None] @ forward_kinematics(robot, q)
+    centre = np.append(np.asarray(robot.sole_corners(), dtype=float).mean(axis=0), 1.0)  # in the tip frame
+    right = (frames[:, 0] @ centre)[:, :3]
+    left = (frames[:, -1] @ np.asarray(robot.swing_foot_frame, dtype=float) @ centre)[:, :3]
+    return hip_centre_pose(robot, frames)[0] - 0.5 * (right + left)
+
+
+@pytest.mark.parametrize("env_id, kwargs", [(PLANAR7, {}), (SPEJBL, {}), (SPEJBL, {"planner": "library"})])
+def test_the_tabulated_hip_over_feet_is_the_placed_kinematics(env_id, kwargs):
+    env = gym.make(env_id, **kwargs).unwrapped
+    env.reset(seed=0)
+    gait = env.gait
+    times = np.sort(np.random.default_rng(2).uniform(0.0, 5 * gait.period if gait.periodic else 3.0, 300))
+    table = env.torso_reference.hip_over_feet(times)
+    np.testing.assert_allclose(table, _hip_over_feet_by_kinematics(gait, times), rtol=0, atol=5e-6)
+    # over the feet the hip swings within a step, it does not run away with the walk
+    assert np.ptp(table[:, 0]) < 1.5 * gait.step_length
+    env.close()
+
+
+def _walk_leads(frame, dv, seconds):
+    """The env's lead [m] at each control step of planar7's expert, pushed backward 1.2 s after the reset
+    for 0.1 s by dv [m/s]; checks the observation's entry and the robot's side against the link poses."""
+    from biped_envs.simulation import body_points
+
+    env = gym.make(PLANAR7, observe_reference_lead=True, reference_lead_frame=frame, max_episode_steps=10 ** 6)
+    u = env.unwrapped
+    obs, _ = env.reset(seed=0, options={"push": {"time": 1.2, "dv": dv, "direction": "backward", "duration": 0.1}})
+    expert, leads = make_expert(env), []
+    corners = body_points(u.robot).sole_corners  # in the feet links' frames
+    for k in range(int(round(seconds / u.dt))):
+        obs, _, terminated, _, _ = env.step(expert.predict(obs)[0])
+        assert not terminated
+        leads.append(u.reference_lead())
+        assert u.observation_layout.get(obs, "reference_lead")[0] == pytest.approx(leads[-1], abs=1e-6)
+        if frame == "feet" and k == 150:  # the robot's side, from the simulation's link poses
+            feet_x = np.mean([(u.sim.link_pose(link)[:3, :3] @ c.T)[0] + u.sim.link_pose(link)[0, 3]
+                              for link, c in zip(u.sim.foot_links, corners)])
+            reference = u.torso_reference.hip_over_feet(np.array([u.t]))[0, 0]
+            assert leads[-1] == pytest.approx(reference - (u.frame.hip[0] - feet_x), abs=1e-9)
+    env.close()
+    return np.array(leads), int(round(1.2 / u.dt))
+
+
+def test_the_lead_over_the_feet_measures_a_push_and_forgets_the_footprints():
+    nominal, k = _walk_leads("feet", 0.0, 3.6)
+    pushed, _ = _walk_leads("feet", 0.1, 3.6)
+    world, _ = _walk_leads("world", 0.1, 3.6)
+    window, later = slice(k, k + 60), slice(k + 180, None)  # the push's 0.6 s; 1.8 s on
+    assert np.abs(nominal[k:]).max() < 0.004  # the expert keeps its pose over its feet
+    assert pushed[window].max() > nominal[window].max() + 0.008  # the push puts the hip behind
+    # once the robot has its pose back the lead over the feet is gone; counted in the world it stays,
+    # the offset of the footprints the robot stepped after the push (waiting cannot remove it)
+    assert np.abs(pushed[later]).max() < 0.004
+    assert world[later].min() > 0.008
+    with pytest.raises(ValueError, match="reference_lead_frame"):
+        gym.make(PLANAR7, reference_lead_frame="hips")

@@ -155,3 +155,23 @@ def test_the_waiting_clock_runs_through_the_panel_command(tmp_path):
     with pytest.raises(ValueError, match="timing_scale"):
         main(["--robot", "planar7", "--controller", "waiting_clock", "--seeds", "1", "--workers", "1",
               "--factors", "mass_scale", "--no-pushes", "--out", str(tmp_path)])
+
+
+def test_env_keywords_reach_a_controllers_panel_and_bad_ones_are_refused(tmp_path, capsys):
+    """``--env-kwargs``: more gym.make keywords for a controller's env (the waiting clock over the feet);
+    a JSON value that is not an object, and keywords beside a policy (which runs in its own config's
+    env), are refused naming the flag."""
+    from train.robustness import main
+
+    main(["--robot", "planar7", "--controller", "waiting_clock", "--timing-scale", "0.5", "--env-kwargs",
+          '{"reference_lead_frame": "feet"}', "--seeds", "1", "--workers", "1", "--factors", "mass_scale",
+          "--no-pushes", "--out", str(tmp_path)])
+    (saved,) = tmp_path.glob("planar7_optimal_waiting_clock*.json")
+    result = json.loads(saved.read_text())
+    assert result["base"]["reference_lead_frame"] == "feet"
+    nominal = [c for c in result["curves"]["mass_scale"] if c["value"] == 1.0][0]
+    assert nominal["survival"] == 1.0
+    for bad in (["--env-kwargs", "[1]"], ["--env-kwargs", '{"timing_scale": 0.5}', "--policy", "runs/x"]):
+        with pytest.raises(SystemExit):
+            main(["--robot", "planar7", *bad, "--out", str(tmp_path)])
+        assert "--env-kwargs" in capsys.readouterr().err
