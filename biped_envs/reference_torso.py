@@ -55,12 +55,13 @@ class ReferenceTorso:
         return times[1] - times[0], table
 
     @staticmethod
-    def _build_local(gait, timestep, up_in_torso):
-        """A gait whose cycles differ (a speed ladder): the reference on each piece's footprint, placed
-        at each time by that half step's footprint (:meth:`at`)."""
+    def _ladder_table(gait, spacing, rows_of_frames):
+        """(spacing, (P, 2, m, d)) for a gait whose cycles differ (a speed ladder): per piece and stance
+        leg (right, left), ``rows_of_frames(frames)`` (m, d) of the link frames (m, n+1, 4, 4) on the
+        stance footprint, at half-step times i x spacing, i = 0..m-1 (m - 1 = Ts / spacing)."""
         robot, Ts = gait.robot, gait.half_period
-        times = np.linspace(0.0, Ts, int(np.ceil(Ts / timestep)) + 1)
-        E, k = np.asarray(robot.leg_exchange, dtype=float), robot.torso_link
+        times = np.linspace(0.0, Ts, int(np.ceil(Ts / spacing)) + 1)
+        E = np.asarray(robot.leg_exchange, dtype=float)
         tables = []
         for piece in gait.pieces:
             q = piece.half_step(np.minimum(times, np.nextafter(Ts, 0)))[0]
@@ -70,12 +71,23 @@ class ReferenceTorso:
                 if leg == 1:  # the left foot's tip frame on its footprint: the root moves
                     tip = frames[:, -1] @ robot.swing_foot_frame
                     frames = np.linalg.inv(tip)[:, None] @ frames
-                hip = 0.5 * (frames[:, k, :3, 3] + frames[:, k + 1, :3, 3])
-                legs.append(np.concatenate([hip, frames[:, k, :3, :3] @ np.asarray(up_in_torso, dtype=float)], axis=1))
+                legs.append(rows_of_frames(frames))
             tables.append(legs)
         table = np.array(tables)
         table.setflags(write=False)
         return times[1] - times[0], table
+
+    @classmethod
+    def _build_local(cls, gait, timestep, up_in_torso):
+        """A gait whose cycles differ (a speed ladder): the reference on each piece's footprint, placed
+        at each time by that half step's footprint (:meth:`at`)."""
+        k, up = gait.robot.torso_link, np.asarray(up_in_torso, dtype=float)
+
+        def rows(frames):
+            hip = 0.5 * (frames[:, k, :3, 3] + frames[:, k + 1, :3, 3])
+            return np.concatenate([hip, frames[:, k, :3, :3] @ up], axis=1)
+
+        return cls._ladder_table(gait, timestep, rows)
 
     def at(self, times) -> np.ndarray:
         """(k, 4) rows (hip height [m], upright axis (3,)) at reference times (k,) [s], linear between
@@ -88,18 +100,39 @@ class ReferenceTorso:
         return (1.0 - a) * self.table[i] + a * self.table[i + 1]
 
     def _placed(self, times) -> np.ndarray:
-        gait = self.gait
-        k, t_step = gait.split(times)
-        x = t_step / self.spacing
-        i = np.minimum(x.astype(np.int64), self.local.shape[2] - 2)
-        a = (x - i)[:, None]
-        p, leg = gait.piece_of(k), k % 2
-        local = (1.0 - a) * self.local[p, leg, i] + a * self.local[p, leg, i + 1]
-        unique, where = np.unique(k, return_inverse=True)
-        F = np.array([gait.footprint(j) for j in unique])[where]  # each half step's stance footprint
+        local, F = self._ladder_rows(self.local, self.spacing, times)  # F: each half step's stance footprint
         height = np.einsum("kj,kj->k", F[:, 2, :3], local[:, :3]) + F[:, 2, 3]
         up = np.einsum("kij,kj->ki", F[:, :3, :3], local[:, 3:])
         return np.concatenate([height[:, None], up], axis=1)
+
+    def _ladder_rows(self, local, spacing, times):
+        """A ladder's table (P, 2, m, d) — per piece and stance leg, rows at half-step times i x spacing —
+        read at reference times (k,) [s], linear between rows; and each time's stance footprint (k, 4, 4)."""
+        gait = self.gait
+        k, t_step = gait.split(times)
+        x = t_step / spacing
+        i = np.minimum(x.astype(np.int64), local.shape[2] - 2)
+        a = (x - i)[:, None]
+        p, leg = gait.piece_of(k), k % 2
+        rows = (1.0 - a) * local[p, leg, i] + a * local[p, leg, i + 1]
+        unique, where = np.unique(k, return_inverse=True)
+        return rows, np.array([gait.footprint(j) for j in unique])[where]
+
+    def _cycle_rows(self, table, spacing, times, points: bool) -> np.ndarray:
+        """A periodic gait's first-cycle table (m, 3) read at reference times (k,) [s], linear between
+        rows, moved by the rigid move of the cycle each time is in (footprint(2c) footprint(0)^-1): points
+        are turned and shifted, vectors (``points`` False) only turned."""
+        cycle = np.floor(times / self.gait.period)
+        x = (times - cycle * self.gait.period) / spacing
+        i = np.minimum(x.astype(np.int64), len(table) - 2)
+        a = (x - i)[:, None]
+        rows = (1.0 - a) * table[i] + a * table[i + 1]
+        out = np.empty_like(rows)
+        for c in np.unique(cycle):
+            M = self._cycle_move(int(c))
+            chosen = cycle == c
+            out[chosen] = rows[chosen] @ M[:3, :3].T + M[:3, 3] if points else rows[chosen] @ M[:3, :3].T
+        return out
 
     def hip_position(self, times) -> np.ndarray:
         """(k, 3) the reference hip centre in the world [m] at reference times (k,) [s], linear between
@@ -108,27 +141,10 @@ class ReferenceTorso:
         times = np.asarray(times, dtype=float)
         gait = self.gait
         if not gait.periodic:
-            k, t_step = gait.split(times)
-            x = t_step / self.spacing
-            i = np.minimum(x.astype(np.int64), self.local.shape[2] - 2)
-            a = (x - i)[:, None]
-            p, leg = gait.piece_of(k), k % 2
-            local = (1.0 - a) * self.local[p, leg, i, :3] + a * self.local[p, leg, i + 1, :3]
-            unique, where = np.unique(k, return_inverse=True)
-            F = np.array([gait.footprint(j) for j in unique])[where]
+            local, F = self._ladder_rows(self.local[..., :3], self.spacing, times)
             return np.einsum("kij,kj->ki", F[:, :3, :3], local) + F[:, :3, 3]
         spacing, table = gait_table(gait, ("hip centre", self.spacing), lambda: self._build_hips(gait, self.spacing))
-        cycle = np.floor(times / gait.period)
-        x = (times - cycle * gait.period) / spacing
-        i = np.minimum(x.astype(np.int64), len(table) - 2)
-        a = (x - i)[:, None]
-        hip = (1.0 - a) * table[i] + a * table[i + 1]
-        out = np.empty_like(hip)
-        for c in np.unique(cycle):  # the cycle's rigid move: footprint(2c) footprint(0)^-1
-            M = self._cycle_move(int(c))
-            rows = cycle == c
-            out[rows] = hip[rows] @ M[:3, :3].T + M[:3, 3]
-        return out
+        return self._cycle_rows(table, spacing, times, points=True)
 
     def _cycle_move(self, c: int) -> np.ndarray:
         moves = self.__dict__.setdefault("_moves", {})
@@ -158,27 +174,11 @@ class ReferenceTorso:
         if not gait.periodic:
             spacing, local = gait_table(gait, ("hip over feet on footprint", self.spacing),
                                         lambda: self._build_hip_over_feet_local(gait, self.spacing))
-            k, t_step = gait.split(times)
-            x = t_step / spacing
-            i = np.minimum(x.astype(np.int64), local.shape[2] - 2)
-            a = (x - i)[:, None]
-            p, leg = gait.piece_of(k), k % 2
-            rows = (1.0 - a) * local[p, leg, i] + a * local[p, leg, i + 1]
-            unique, where = np.unique(k, return_inverse=True)
-            R = np.array([gait.footprint(j)[:3, :3] for j in unique])[where]
-            return np.einsum("kij,kj->ki", R, rows)
+            rows, F = self._ladder_rows(local, spacing, times)
+            return np.einsum("kij,kj->ki", F[:, :3, :3], rows)
         spacing, table = gait_table(gait, ("hip over feet", self.spacing),
                                     lambda: self._build_hip_over_feet(gait, self.spacing))
-        cycle = np.floor(times / gait.period)
-        x = (times - cycle * gait.period) / spacing
-        i = np.minimum(x.astype(np.int64), len(table) - 2)
-        a = (x - i)[:, None]
-        rows = (1.0 - a) * table[i] + a * table[i + 1]
-        out = np.empty_like(rows)
-        for c in np.unique(cycle):
-            rows_c = cycle == c
-            out[rows_c] = rows[rows_c] @ self._cycle_move(int(c))[:3, :3].T
-        return out
+        return self._cycle_rows(table, spacing, times, points=False)
 
     @staticmethod
     def _hip_minus_feet(robot, frames):
@@ -203,23 +203,7 @@ class ReferenceTorso:
     @classmethod
     def _build_hip_over_feet_local(cls, gait, spacing):
         """(spacing, (P, 2, m, 3)): per piece and stance leg, the vector in the stance footprint's axes."""
-        robot, Ts = gait.robot, gait.half_period
-        times = np.linspace(0.0, Ts, int(np.ceil(Ts / spacing)) + 1)
-        E = np.asarray(robot.leg_exchange, dtype=float)
-        tables = []
-        for piece in gait.pieces:
-            q = piece.half_step(np.minimum(times, np.nextafter(Ts, 0)))[0]
-            legs = []
-            for leg, q_physical in enumerate((q, q @ E.T)):  # right stance, left stance
-                frames = forward_kinematics(robot, q_physical)
-                if leg == 1:  # on the left foot's tip frame, its footprint
-                    tip = frames[:, -1] @ robot.swing_foot_frame
-                    frames = np.linalg.inv(tip)[:, None] @ frames
-                legs.append(cls._hip_minus_feet(robot, frames))
-            tables.append(legs)
-        table = np.array(tables)
-        table.setflags(write=False)
-        return times[1] - times[0], table
+        return cls._ladder_table(gait, spacing, lambda frames: cls._hip_minus_feet(gait.robot, frames))
 
     def hip_height(self, t) -> float:
         """The reference hip centre's height at time t [s] [m]."""
