@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from reference.kinematics import forward_kinematics
+from reference.pose_tasks import hip_centre_pose
 
 from .gait_tables import gait_table
 from .simulation import body_points
@@ -47,9 +48,8 @@ class ReferenceTorso:
         times = np.linspace(0.0, gait.period, int(np.ceil(gait.period / timestep)) + 1)
         q = gait.sample(times)[0]
         frames = gait.root_pose(times, q)[:, None] @ forward_kinematics(robot, q)
-        k = robot.torso_link
-        hip = 0.5 * (frames[:, k, :3, 3] + frames[:, k + 1, :3, 3])
-        up = frames[:, k, :3, :3] @ np.asarray(up_in_torso, dtype=float)
+        hip, torso = hip_centre_pose(robot, frames)
+        up = torso @ np.asarray(up_in_torso, dtype=float)
         table = np.concatenate([hip[:, 2:3], up], axis=1)
         table.setflags(write=False)
         return times[1] - times[0], table
@@ -81,11 +81,11 @@ class ReferenceTorso:
     def _build_local(cls, gait, timestep, up_in_torso):
         """A gait whose cycles differ (a speed ladder): the reference on each piece's footprint, placed
         at each time by that half step's footprint (:meth:`at`)."""
-        k, up = gait.robot.torso_link, np.asarray(up_in_torso, dtype=float)
+        up = np.asarray(up_in_torso, dtype=float)
 
         def rows(frames):
-            hip = 0.5 * (frames[:, k, :3, 3] + frames[:, k + 1, :3, 3])
-            return np.concatenate([hip, frames[:, k, :3, :3] @ up], axis=1)
+            hip, torso = hip_centre_pose(gait.robot, frames)
+            return np.concatenate([hip, torso @ up], axis=1)
 
         return cls._ladder_table(gait, timestep, rows)
 
@@ -131,7 +131,8 @@ class ReferenceTorso:
         for c in np.unique(cycle):
             M = self._cycle_move(int(c))
             chosen = cycle == c
-            out[chosen] = rows[chosen] @ M[:3, :3].T + M[:3, 3] if points else rows[chosen] @ M[:3, :3].T
+            turned = rows[chosen] @ M[:3, :3].T
+            out[chosen] = turned + M[:3, 3] if points else turned
         return out
 
     def hip_position(self, times) -> np.ndarray:
@@ -154,15 +155,19 @@ class ReferenceTorso:
         return moves[c]
 
     @staticmethod
-    def _build_hips(gait, spacing):
-        """(spacing, (m, 3)) the hip centre over the first cycle, at the torso table's times."""
-        robot, k = gait.robot, gait.robot.torso_link
+    def _first_cycle(gait, spacing, rows_of_frames):
+        """(spacing, (m, d)) ``rows_of_frames(frames)`` of the placed link frames (m, n+1, 4, 4) over the
+        first cycle, at the torso table's times."""
         times = np.linspace(0.0, gait.period, int(round(gait.period / spacing)) + 1)
         q = gait.sample(times)[0]
-        frames = gait.root_pose(times, q)[:, None] @ forward_kinematics(robot, q)
-        hip = 0.5 * (frames[:, k, :3, 3] + frames[:, k + 1, :3, 3])
-        hip.setflags(write=False)
-        return times[1] - times[0], hip
+        table = rows_of_frames(gait.root_pose(times, q)[:, None] @ forward_kinematics(gait.robot, q))
+        table.setflags(write=False)
+        return times[1] - times[0], table
+
+    @classmethod
+    def _build_hips(cls, gait, spacing):
+        """(spacing, (m, 3)) the hip centre over the first cycle, at the torso table's times."""
+        return cls._first_cycle(gait, spacing, lambda frames: hip_centre_pose(gait.robot, frames)[0])
 
     def hip_over_feet(self, times) -> np.ndarray:
         """(k, 3) the reference hip centre minus the midpoint of its two soles' centres, world axes [m],
@@ -185,20 +190,14 @@ class ReferenceTorso:
         """(..., 3) hip centre minus the soles' centres' midpoint, from link frames (..., n+1, 4, 4) in
         one frame (link 0 the right foot, link n the left)."""
         right, left = (np.asarray(c, dtype=float).mean(axis=0) for c in body_points(robot).sole_corners)
-        k = robot.torso_link
-        hip = 0.5 * (frames[..., k, :3, 3] + frames[..., k + 1, :3, 3])
+        hip = hip_centre_pose(robot, frames)[0]
         sole_right = frames[..., 0, :3, :3] @ right + frames[..., 0, :3, 3]
         sole_left = frames[..., -1, :3, :3] @ left + frames[..., -1, :3, 3]
         return hip - 0.5 * (sole_right + sole_left)
 
     @classmethod
     def _build_hip_over_feet(cls, gait, spacing):
-        times = np.linspace(0.0, gait.period, int(round(gait.period / spacing)) + 1)
-        q = gait.sample(times)[0]
-        frames = gait.root_pose(times, q)[:, None] @ forward_kinematics(gait.robot, q)
-        table = cls._hip_minus_feet(gait.robot, frames)
-        table.setflags(write=False)
-        return times[1] - times[0], table
+        return cls._first_cycle(gait, spacing, lambda frames: cls._hip_minus_feet(gait.robot, frames))
 
     @classmethod
     def _build_hip_over_feet_local(cls, gait, spacing):
