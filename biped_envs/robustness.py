@@ -46,6 +46,19 @@ NOMINAL = {"mass_scale": 1.0, "friction_scale": 1.0, "motor_strength": 1.0, "act
            "slope_pitch": 0.0, "roughness": 0.0, "action_noise": 0.0}
 
 
+def select_factors(names) -> dict:
+    """{name: values} of the named factors (a comma-separated string or a sequence; None: every one of
+    FACTORS), from FACTORS and EXTRA_FACTORS; ValueError naming the unknown ones and the known."""
+    if names is None:
+        return dict(FACTORS)
+    names = names.split(",") if isinstance(names, str) else list(names)
+    table = {**FACTORS, **EXTRA_FACTORS}
+    unknown = [name for name in names if name not in table]
+    if unknown or not names:
+        raise ValueError(f"unknown factor(s) {unknown or names}; the factors are {sorted(table)}")
+    return {name: table[name] for name in names}
+
+
 @dataclass(frozen=True)
 class PanelSettings:
     """How much of the panel to run."""

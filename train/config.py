@@ -1,6 +1,7 @@
 """The training configuration: one dataclass, read from ``train/configs/<robot>.toml``."""
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
@@ -17,6 +18,22 @@ PPO_OVERRIDES = ("learning_rate", "clip_range", "target_kl", "n_epochs", "gamma"
 (``TrainConfig.scratch_ppo``)."""
 SCRATCH_PPO = {"learning_rate": 3e-4}
 """PPO from scratch's settings that a ``scratch_ppo`` table leaves out (over the fine-tuning's ``ppo_*``)."""
+
+
+def json_object(text: str | None, argument: str, of: str = "") -> dict:
+    """The JSON object ``text`` (None or empty: {}) of a command-line ``argument`` (whose entries are
+    ``of``, for the message); ValueError naming the argument and the text unless it is valid JSON of an
+    object (one parse for every such flag)."""
+    what = f" of {of}" if of else ""
+    if not text:
+        return {}
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise ValueError(f"{argument} must be a JSON object{what}, got {text!r} ({error})") from None
+    if not isinstance(value, dict):
+        raise ValueError(f"{argument} must be a JSON object{what}, got {text!r}")
+    return value
 
 
 def check_ppo_overrides(name: str, values: dict) -> None:

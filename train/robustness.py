@@ -26,17 +26,17 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 from biped_envs.gaits import PLANNERS  # noqa: E402
 from biped_envs.registry import ROBOT_ENVS  # noqa: E402
 from biped_envs.robustness import (  # noqa: E402
-    EXTRA_FACTORS,
-    FACTORS,
     Panel,
     PanelSettings,
     expert_controller,
     markdown,
     plot,
+    select_factors,
     summary,
     zero_controller,
 )
 from biped_envs.timing import waiting_clock_controller  # noqa: E402
+from train.config import json_object  # noqa: E402
 
 
 def policy_controller(path, env):
@@ -100,7 +100,7 @@ def main(argv=None) -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--factors", default=None,
                         help="comma-separated factors (default: every one of FACTORS; EXTRA_FACTORS' on request)")
-    parser.add_argument("--env-kwargs", type=json.loads, default={},
+    parser.add_argument("--env-kwargs", default=None,
                         help='without --policy: more gym.make keywords of the env, a JSON object '
                              '(e.g. \'{"reference_lead_frame": "feet"}\')')
     parser.add_argument("--no-pushes", action="store_true", help="the survival curves only")
@@ -114,11 +114,17 @@ def main(argv=None) -> None:
     base = {"planner": args.planner, "control": args.control}
     if args.timing_scale is not None:
         base["timing_scale"] = args.timing_scale
-    if not isinstance(args.env_kwargs, dict):
-        parser.error(f"--env-kwargs must be a JSON object of gym.make keywords, got {args.env_kwargs!r}")
-    if args.env_kwargs and args.policy is not None:
+    try:
+        env_kwargs = json_object(args.env_kwargs, "--env-kwargs", "gym.make keywords")
+    except ValueError as error:
+        parser.error(str(error))
+    try:
+        factors = select_factors(args.factors)
+    except ValueError as error:
+        parser.error(f"--factors: {error}")
+    if env_kwargs and args.policy is not None:
         parser.error("--env-kwargs is for a controller; a policy runs in the env of its own config")
-    base.update(args.env_kwargs)
+    base.update(env_kwargs)
     name = args.controller
     if args.policy is not None:
         policy = Path(args.policy).with_suffix("")
@@ -129,8 +135,6 @@ def main(argv=None) -> None:
     env_id = ROBOT_ENVS[args.robot].env_id
     print(f"robustness panel: {env_id} {base}, controller {name}, {args.seeds} seeds, {args.workers} workers",
           flush=True)
-    factors = dict(FACTORS) if args.factors is None else {
-        f: {**FACTORS, **EXTRA_FACTORS}.get(f, ()) for f in args.factors.split(",")}
     settings = PanelSettings(seeds=args.seeds, factors=factors, pushes=not args.no_pushes)
     result = Panel(env_id, base, factory, settings, workers=args.workers).run()
     args.out.mkdir(parents=True, exist_ok=True)

@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .config import json_object
 from .statistics import aggregate
 
 METRICS = ("return", "half steps", "falls per episode", "J_r [N^2 m s]", "ZMP margin min [mm]",
@@ -321,21 +322,17 @@ def parse_command_line(argv=None):
     panel = {"seeds": args.panel_seeds} if args.panel else None
     if args.panel_factors and panel is None:
         parser.error("--panel-factors needs --panel")
-    if panel is not None and args.panel_factors:
-        from biped_envs.robustness import EXTRA_FACTORS, FACTORS
-
-        table = {**FACTORS, **EXTRA_FACTORS}
-        names = args.panel_factors.split(",")
-        unknown = sorted(set(names) - set(table))
-        if unknown:
-            parser.error(f"--panel-factors: unknown {unknown}; the factors are {sorted(table)}")
-        panel["factors"] = {name: list(table[name]) for name in names}
     try:
-        overrides = json.loads(args.overrides) if args.overrides else {}
-    except json.JSONDecodeError as error:
-        parser.error(f"--overrides must be a JSON object of TrainConfig fields, got {args.overrides!r} ({error})")
-    if not isinstance(overrides, dict):
-        parser.error(f"--overrides must be a JSON object of TrainConfig fields, got {args.overrides!r}")
+        if panel is not None and args.panel_factors:
+            from biped_envs.robustness import select_factors
+
+            panel["factors"] = {name: list(values) for name, values in select_factors(args.panel_factors).items()}
+    except ValueError as error:
+        parser.error(f"--panel-factors: {error}")
+    try:
+        overrides = json_object(args.overrides, "--overrides", "TrainConfig fields")
+    except ValueError as error:
+        parser.error(str(error))
     specs = [RunSpec(robot, planner, seed, args.quick, variant, overrides=overrides, panel=panel) for robot in robots
              for planner in args.planners.split(",") for variant in args.variants.split(",")
              for seed in range(args.seeds)]

@@ -175,3 +175,20 @@ def test_env_keywords_reach_a_controllers_panel_and_bad_ones_are_refused(tmp_pat
         with pytest.raises(SystemExit):
             main(["--robot", "planar7", *bad, "--out", str(tmp_path)])
         assert "--env-kwargs" in capsys.readouterr().err
+
+
+def test_unknown_factors_are_refused_naming_them(capsys):
+    """``--factors`` with a name that is no factor exits naming it (it used to run an empty curve), as the
+    sweep's ``--panel-factors`` does; a known extra factor is selected with its values."""
+    from biped_envs.robustness import EXTRA_FACTORS, FACTORS, select_factors
+    from train.robustness import main
+
+    with pytest.raises(SystemExit):
+        main(["--robot", "planar7", "--factors", "mass_scale,gravity", "--seeds", "1", "--workers", "1"])
+    error = capsys.readouterr().err
+    assert "--factors" in error and "gravity" in error
+    assert select_factors("action_noise,mass_scale") == {"action_noise": EXTRA_FACTORS["action_noise"],
+                                                         "mass_scale": FACTORS["mass_scale"]}
+    assert select_factors(None) == FACTORS
+    with pytest.raises(ValueError, match="unknown"):
+        select_factors("")
