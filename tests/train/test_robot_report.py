@@ -1,0 +1,66 @@
+"""train.robot_report: the per-robot table across sweeps, from run directories written as the sweep does."""
+import json
+
+import numpy as np
+import pytest
+
+from train.robot_report import main, read_runs, robot_tables, write_report
+from train.statistics import aggregate
+
+
+def _run(directory, seed, variant, expert_cost, policy_cost, overrides=None, quick=False, panel=None,
+         scratch_cost=None):
+    summaries = {"expert": {"J_r [N^2 m s]": expert_cost, "falls per episode": 0.0, "return": 10.0},
+                 "BC+DAgger+PPO": {"J_r [N^2 m s]": policy_cost, "falls per episode": 0.0, "return": 9.0}}
+    if scratch_cost is not None:
+        summaries["PPO scratch"] = {"J_r [N^2 m s]": scratch_cost, "falls per episode": 1.0, "return": None}
+    status = {"state": "done", "seconds": 1.0, "summaries": summaries,
+              "spec": {"robot": "planar7", "planner": "optimal", "seed": seed, "quick": quick, "variant": variant,
+                       "overrides": overrides or {}, "panel": None}}
+    if panel is not None:
+        status["panels"] = {"bc_dagger_ppo": {"critical push backward [m/s]": panel}}
+    name = f"planar7_optimal_{variant}_seed{seed}" + ("_quick" if quick else "")
+    (directory / name).mkdir(parents=True)
+    (directory / name / "status.json").write_text(json.dumps(status))
+
+
+def test_rows_are_per_world_with_each_seeds_ratio_to_its_own_expert(tmp_path):
+    """J_r / expert's is taken per seed against that run's expert (not the ratio of the aggregates);
+    a world run with overrides is its own row, named; the expert is one row over every run; quick runs
+    and unfinished ones are left out; a JSON null (a NaN the sweep wrote) stays out of the aggregate."""
+    a, b = tmp_path / "a", tmp_path / "b"
+    experts, costs = [100.0, 200.0, 400.0], [110.0, 180.0, 480.0]
+    for seed, (e, c) in enumerate(zip(experts, costs)):
+        _run(a, seed, "nominal", e, c, scratch_cost=1e5, panel=(0.1, 0.11, 0.12)[seed])
+        _run(b, seed, "anchored", e, 2 * c, overrides={"ppo_timesteps": 1000})
+    _run(b, 0, "anchored", 1.0, 1.0, quick=True)
+    (b / "unfinished").mkdir()
+    (b / "unfinished" / "status.json").write_text(json.dumps({"state": "failed", "spec": {}}))
+    table = robot_tables(read_runs([a, b]))[("planar7", "optimal")]
+    assert list(table) == [("any", "expert"), ("nominal", "BC+DAgger+PPO"),
+                           ("anchored, ppo_timesteps=1000", "BC+DAgger+PPO"), ("nominal", "PPO scratch")]
+    ratios = np.array(costs) / np.array(experts)
+    assert table[("nominal", "BC+DAgger+PPO")]["J_r ratio"] == aggregate(ratios, seed=0)
+    assert table[("anchored, ppo_timesteps=1000", "BC+DAgger+PPO")]["J_r ratio"] == aggregate(2 * ratios, seed=0)
+    assert table[("any", "expert")]["runs"] == 6 and table[("any", "expert")]["J_r ratio"].iqm == 1.0
+    assert table[("nominal", "BC+DAgger+PPO")]["critical push backward [m/s]"] == aggregate([0.1, 0.11, 0.12], seed=0)
+    assert table[("anchored, ppo_timesteps=1000", "BC+DAgger+PPO")]["critical push backward [m/s]"].n == 0
+    assert table[("nominal", "PPO scratch")]["return"].n == 0
+    assert table[("nominal", "PPO scratch")]["seeds"] == [0, 1, 2]
+
+
+def test_the_command_writes_the_table_and_a_figure_and_refuses_bad_directories(tmp_path, capsys):
+    _run(tmp_path / "s", 0, "nominal", 100.0, 120.0, panel=0.2)
+    _run(tmp_path / "s", 1, "nominal", 100.0, 130.0, panel=0.3)
+    main([str(tmp_path / "s"), "--out", str(tmp_path / "out")])
+    text = (tmp_path / "out" / "robot_report.md").read_text()
+    assert "## planar7, optimal gait" in text and f"| nominal | BC+DAgger+PPO | 0,1 | {aggregate([1.2, 1.3])} |" in text
+    assert (tmp_path / "out" / "planar7_optimal.png").stat().st_size > 0
+    saved = json.loads((tmp_path / "out" / "robot_report.json").read_text())
+    assert saved["planar7/optimal"]["nominal/BC+DAgger+PPO"]["J_r ratio"]["iqm"] == pytest.approx(1.25)
+    for bad in ([str(tmp_path / "missing")], [str(tmp_path / "s"), "--quick"]):
+        with pytest.raises(SystemExit):
+            main([*bad, "--out", str(tmp_path / "out")])
+        assert "directories" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="no finished"):
+        write_report([tmp_path / "out"], tmp_path / "out2")

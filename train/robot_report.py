@@ -1,0 +1,195 @@
+"""One report table per robot and gait, across sweeps: every policy of every training world, over seeds.
+
+A sweep (:mod:`train.sweep`) reports each (robot, planner, training world) apart. The learning issue's
+table puts them side by side: the expert, BC, BC + DAgger, BC + DAgger + PPO in the nominal world and
+in each varied one, and PPO from scratch. This module reads the finished runs' ``status.json`` under any
+number of sweep directories and writes, per (robot, planner), one table whose rows are (training world,
+policy) and whose columns are the nominal evaluation's figures and the robustness panel's (where the
+run has one), each the interquartile mean [95 % bootstrap interval] over the seeds
+(:func:`train.statistics.aggregate`)::
+
+    python -m train.robot_report docs/sweep docs/sweep_anchor docs/sweep_feet --out runs/robot_report
+
+writes ``<out>/robot_report.md`` / ``.json`` and ``<out>/<robot>_<planner>.png`` (J_r against the
+expert's and the critical backward push, per row, with their intervals).
+
+J_r / expert's is taken per seed, against the expert evaluated on that run's own episodes (the same
+reset seeds), then aggregated. A training world with TrainConfig overrides (``--overrides`` of the
+sweep, e.g. a halved PPO budget) is its own row, its overrides named. Smoke-test runs (``--quick``) are
+left out unless asked for.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from .statistics import aggregate
+
+POLICIES = ("expert", "BC", "BC+DAgger", "BC+DAgger+PPO", "PPO scratch")
+"""The policies of a run's evaluation (:func:`train.pipeline`'s summaries), in the table's order."""
+PANEL_NAMES = {"expert": "expert", "BC+DAgger+PPO": "bc_dagger_ppo"}
+"""The panel's controller name of each policy it measures (:func:`train.sweep.run_panels`)."""
+COLUMNS = (
+    ("J_r / expert's", "J_r ratio"),
+    ("falls / episode", "falls per episode"),
+    ("half steps", "half steps"),
+    ("return", "return"),
+    ("ZMP margin min [mm]", "ZMP margin min [mm]"),
+    ("critical push backward [m/s]", "critical push backward [m/s]"),
+    ("critical push forward [m/s]", "critical push forward [m/s]"),
+    ("friction x 0.5: survival", "survival friction_scale 0.5"),
+)
+"""(header, metric) of the table: the nominal evaluation's, then the panel's."""
+
+
+def world_label(spec: dict) -> str:
+    """The training world of a run's spec, with the TrainConfig overrides it ran under."""
+    variant = spec.get("variant", "nominal")
+    overrides = spec.get("overrides") or {}
+    return variant + "".join(f", {key}={value}" for key, value in sorted(overrides.items()))
+
+
+def read_runs(directories, quick: bool = False) -> list:
+    """The ``status.json`` of every finished run directly under ``directories`` (those of ``--quick``
+    only if ``quick``); FileNotFoundError naming a directory that does not exist."""
+    runs = []
+    for directory in map(Path, directories):
+        if not directory.is_dir():
+            raise FileNotFoundError(f"directories: {directory} is not a directory")
+        for path in sorted(directory.glob("*/status.json")):
+            status = json.loads(path.read_text())
+            if status.get("state") == "done" and bool(status["spec"].get("quick")) == quick:
+                runs.append(status)
+    return runs
+
+
+def run_rows(status: dict) -> dict:
+    """{policy: {metric: value}} of one run: its evaluation summaries with J_r over its expert's, and the
+    panel's figures of the policies it measured."""
+    summaries = status["summaries"]
+    expert_cost = summaries["expert"]["J_r [N^2 m s]"]
+    rows = {}
+    for policy in POLICIES:
+        if policy not in summaries:
+            continue
+        row = {**summaries[policy], **status.get("panels", {}).get(PANEL_NAMES.get(policy, ""), {})}
+        row = {metric: np.nan if value is None else value for metric, value in row.items()}  # JSON's NaN
+        row["J_r ratio"] = row["J_r [N^2 m s]"] / expert_cost
+        rows[policy] = row
+    return rows
+
+
+def robot_tables(runs) -> dict:
+    """{(robot, planner): {(world, policy): {"seeds": [...], metric: Aggregate}}}; the expert is one row
+    over every run of the robot and gait (each run evaluates it on its own episodes), the others one
+    per training world. Seeds run twice (the same world in two directories) count once."""
+    per_seed = {}
+    for status in runs:
+        spec = status["spec"]
+        world = world_label(spec)
+        for policy, row in run_rows(status).items():
+            key_world = "any" if policy == "expert" else world
+            seed_key = (world, spec["seed"]) if policy == "expert" else spec["seed"]
+            per_seed.setdefault((spec["robot"], spec["planner"]), {}).setdefault(
+                (key_world, policy), {})[seed_key] = row
+    tables = {}
+    for group, rows in per_seed.items():
+        table = {}
+        for (world, policy), by_seed in sorted(rows.items(), key=lambda item: _order(*item[0])):
+            seeds = list(by_seed.values())
+            table[(world, policy)] = {"seeds": sorted({k if isinstance(k, int) else k[1] for k in by_seed}),
+                                     "runs": len(seeds)}
+            for _, metric in COLUMNS:
+                table[(world, policy)][metric] = aggregate([s.get(metric, np.nan) for s in seeds], seed=0)
+        tables[group] = table
+    return tables
+
+
+def _order(world: str, policy: str) -> tuple:
+    # the expert first, then the nominal world's policies, then each varied world's; from scratch last
+    return (policy != "expert", policy == "PPO scratch", world != "nominal", world, POLICIES.index(policy))
+
+
+def markdown(tables: dict) -> str:
+    """The tables as markdown, one section per (robot, planner)."""
+    lines = ["# Learning results per robot", "",
+             "Interquartile mean [95 % bootstrap interval] over the seeds (`python -m train.robot_report`); "
+             "nominal evaluation (3 episodes of 1200 control steps from random phases) and, where the run "
+             "has one, the robustness panel (nominal task; '—': not measured).", ""]
+    for (robot, planner), table in tables.items():
+        lines += [f"## {robot}, {planner} gait", "",
+                  "| training world | policy | seeds | " + " | ".join(h for h, _ in COLUMNS) + " |",
+                  "|---" * (len(COLUMNS) + 3) + "|"]
+        for (world, policy), row in table.items():
+            seeds = f"{row['runs']} runs" if policy == "expert" else ",".join(map(str, row["seeds"]))
+            cells = ["—" if row[m].n == 0 else str(row[m]) for _, m in COLUMNS]
+            lines.append(f"| {world} | {policy} | {seeds} | " + " | ".join(cells) + " |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def plot(table: dict, path, title: str) -> None:
+    """J_r / the expert's and the critical backward push of every row, IQM with its interval."""
+    from reference.plotting import pyplot, save_figure
+
+    plt = pyplot()
+    labels = [f"{policy}\n({world})" if policy != "expert" else "expert" for world, policy in table]
+    fig, axes = plt.subplots(1, 2, figsize=(12, 0.45 * len(labels) + 1.5), sharey=True)
+    for ax, (name, metric) in zip(axes, (("J_r / expert's (nominal)", "J_r ratio"),
+                                         ("critical backward push [m/s]", "critical push backward [m/s]"))):
+        rows = [table[key][metric] for key in table]
+        y = np.arange(len(rows))
+        centre = np.array([r.iqm for r in rows])
+        error = np.array([[r.iqm - r.low, r.high - r.iqm] for r in rows]).T
+        ax.errorbar(centre, y, xerr=error, fmt="o", capsize=3)
+        ax.set(xlabel=name)
+        ax.grid(alpha=0.3)
+        if metric == "J_r ratio":
+            ax.axvline(1.0, color="k", lw=0.8)
+            ax.set_xscale("log")
+    axes[0].set_yticks(np.arange(len(labels)), labels, fontsize=7)
+    axes[0].invert_yaxis()
+    fig.suptitle(f"{title}: IQM and 95 % bootstrap interval over seeds")
+    save_figure(fig, path, 90)
+
+
+def write_report(directories, out, quick: bool = False) -> dict:
+    """``robot_report.md`` / ``.json`` and a figure per (robot, planner) under ``out``; returns the tables."""
+    runs = read_runs(directories, quick)
+    if not runs:
+        raise ValueError(f"directories: no finished {'quick ' if quick else ''}run under {list(map(str, directories))}")
+    tables = robot_tables(runs)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "robot_report.md").write_text(markdown(tables))
+    from .sweep import jsonable
+
+    (out / "robot_report.json").write_text(json.dumps(jsonable({
+        f"{robot}/{planner}": {f"{world}/{policy}": {k: (asdict(v) if hasattr(v, "iqm") else v) for k, v in row.items()}
+                               for (world, policy), row in table.items()}
+        for (robot, planner), table in tables.items()}), indent=1))
+    for (robot, planner), table in tables.items():
+        plot(table, out / f"{robot}_{planner}.png", f"{robot}, {planner} gait")
+    return tables
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("directories", nargs="+", type=Path, help="sweep output directories (train.sweep --out)")
+    parser.add_argument("--quick", action="store_true", help="the --quick smoke-test runs instead of the full ones")
+    parser.add_argument("--out", type=Path, default=Path("runs") / "robot_report")
+    args = parser.parse_args(argv)
+    try:
+        tables = write_report(args.directories, args.out, args.quick)
+    except (FileNotFoundError, ValueError) as error:
+        parser.error(str(error))
+    print(markdown(tables))
+    print(f"written: {args.out / 'robot_report.md'}")
+
+
+if __name__ == "__main__":
+    main()
