@@ -86,11 +86,16 @@ class PanelSettings:
     pushes: bool = True
     """Measure the critical pushes (False: the survival curves only)."""
 
+    push_scan: tuple = ()
+    """Push sizes dv [m/s] at which each direction's survival is also measured (the critical push's
+    bisection assumes survival falls with dv; a scan shows whether it does)."""
+
     def __post_init__(self):
-        unknown = set(self.factors) - set(FACTORS) - set(EXTRA_FACTORS)
-        if unknown:
-            raise ValueError(f"factors: unknown {sorted(unknown)}; the factors are "
-                             f"{list(FACTORS) + list(EXTRA_FACTORS)}")
+        if self.factors:
+            select_factors(tuple(self.factors))  # ValueError naming the unknown ones
+        scan = np.asarray(self.push_scan, dtype=float)
+        if scan.ndim != 1 or not np.all(np.isfinite(scan)) or np.any(scan < 0):
+            raise ValueError(f"push_scan must be push sizes dv >= 0 [m/s], got {self.push_scan!r}")
 
 
 def factor_kwargs(name: str, value) -> dict:
@@ -206,6 +211,7 @@ class Panel:
         probe.close()
         self._pool = None
         self.trials_run = 0
+        self._push_survival = {}
 
     def _map(self, trials):
         args = [(self.env_id, self.base, self.factory, t) for t in trials]
@@ -227,7 +233,15 @@ class Panel:
         return ("forward", "backward") if self.planar else ("forward", "backward", "left", "right")
 
     def push_survival(self, direction: str, dv: float) -> float:
-        """The share of (seed, phase) trials that survive a push of dv [m/s] in ``direction``."""
+        """The share of (seed, phase) trials that survive a push of dv [m/s] in ``direction`` (measured once
+        per (direction, dv): the trials are seeded; dv = 0, the unpushed walk from the cycle's start, once
+        for every direction)."""
+        key = (direction if dv else None, float(dv))
+        if key not in self._push_survival:
+            self._push_survival[key] = self._measure_push_survival(direction, dv)
+        return self._push_survival[key]
+
+    def _measure_push_survival(self, direction: str, dv: float) -> float:
         s = self.settings
         trials = [Trial("push", ("push", direction, dv), (), seed,
                         ((s.push_after + phase) * self.half_period, dv, DIRECTIONS[direction], s.push_duration),
@@ -241,17 +255,25 @@ class Panel:
         """The largest dv [m/s] survived in >= threshold of the trials, by bisection."""
         s = self.settings
         lo, hi = 0.0, s.dv_max
-        if self.push_survival(direction, 0.0) < s.threshold:
-            return {"direction": direction, "critical_dv": 0.0, "note": "falls without a push"}
+        unpushed = self.push_survival(direction, 0.0)
+        if unpushed < s.threshold:
+            return {"direction": direction, "critical_dv": 0.0, "note": "falls without a push",
+                    "survival_unpushed": unpushed}
         if self.push_survival(direction, hi) >= s.threshold:
-            return {"direction": direction, "critical_dv": hi, "note": f">= {hi} (the bracket's end)"}
+            return {"direction": direction, "critical_dv": hi, "note": f">= {hi} (the bracket's end)",
+                    "survival_unpushed": unpushed}
         while hi - lo > s.resolution:
             mid = round(0.5 * (lo + hi), 4)
             if self.push_survival(direction, mid) >= s.threshold:
                 lo = mid
             else:
                 hi = mid
-        return {"direction": direction, "critical_dv": lo, "note": ""}
+        return {"direction": direction, "critical_dv": lo, "note": "", "survival_unpushed": unpushed}
+
+    def scan(self, direction: str) -> list:
+        """[{"dv", "survival"}] at each of the settings' ``push_scan`` sizes in ``direction``."""
+        return [{"dv": float(dv), "survival": self.push_survival(direction, float(dv))}
+                for dv in self.settings.push_scan]
 
     def curve(self, name: str) -> list:
         """Survival rate (and walking figures) at each of the factor's values."""
@@ -277,6 +299,12 @@ class Panel:
             pushes.append(self.critical_push(direction))
             self.log(f"  critical push {direction}: {pushes[-1]['critical_dv']:.2f} m/s {pushes[-1]['note']} "
                      f"({time.perf_counter() - start:.0f} s, {self.trials_run} trials)", flush=True)
+        scans = {}
+        for direction in self.directions() if self.settings.push_scan else ():
+            scans[direction] = self.scan(direction)
+            rates = ", ".join(f"{p['dv']:g}: {p['survival']:.0%}" for p in scans[direction])
+            self.log(f"  push survival {direction} by dv [m/s]: {rates} ({time.perf_counter() - start:.0f} s)",
+                     flush=True)
         curves = {}
         for name in self.settings.factors:
             curves[name] = self.curve(name)
@@ -284,7 +312,7 @@ class Panel:
             self.log(f"  survival vs {name}: {rates} ({time.perf_counter() - start:.0f} s)", flush=True)
         self.close()
         return {"env_id": self.env_id, "base": dict(self.base), "settings": asdict(self.settings),
-                "pushes": pushes, "curves": curves, "trials": self.trials_run,
+                "pushes": pushes, "push_scan": scans, "curves": curves, "trials": self.trials_run,
                 "seconds": time.perf_counter() - start}
 
 
@@ -302,7 +330,14 @@ def markdown(result: dict, name: str) -> str:
         lines += ["| critical push | " + " | ".join(p["direction"] for p in result["pushes"]) + " |",
                   "|---|" + "---|" * len(result["pushes"]),
                   "| dv [m/s] | " + " | ".join(f"{p['critical_dv']:.2f}" + (f" ({p['note']})" if p["note"] else "")
-                                            for p in result["pushes"]) + " |", ""]
+                                            for p in result["pushes"]) + " |"]
+        if all("survival_unpushed" in p for p in result["pushes"]):
+            lines.append("| survival unpushed (the push trials' start) | "
+                         + " | ".join(f"{p['survival_unpushed']:.0%}" for p in result["pushes"]) + " |")
+        lines.append("")
+    for direction, points in result.get("push_scan", {}).items():
+        cells = ", ".join(f"{p['dv']:g} m/s: {p['survival']:.0%}" for p in points)
+        lines += [f"Push survival {direction}: {cells}", ""]
     lines += ["| factor | survival at each value |", "|---|---|"]
     for curve in result["curves"].values():
         cells = ", ".join(f"{c['value']}: {c['survival']:.0%}" for c in curve)

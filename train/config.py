@@ -36,6 +36,18 @@ def json_object(text: str | None, argument: str, of: str = "") -> dict:
     return value
 
 
+def comma_floats(text: str, argument: str) -> tuple:
+    """The numbers of a comma-separated command-line ``argument`` ("0,0.05,0.1"); ValueError naming the
+    argument and the text unless each is a finite number."""
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise ValueError(f"{argument} must be comma-separated numbers, got {text!r}") from None
+    if not all(math.isfinite(v) for v in values):
+        raise ValueError(f"{argument} must be finite numbers, got {text!r}")
+    return values
+
+
 def check_ppo_overrides(name: str, values: dict) -> None:
     """ValueError naming ``name`` and the entry unless every entry of ``values`` is a PPO override of a
     valid value: a positive learning rate and clip range, a positive integer of epochs, gamma and

@@ -42,6 +42,7 @@ COLUMNS = (
     ("critical push backward [m/s]", "critical push backward [m/s]"),
     ("critical push forward [m/s]", "critical push forward [m/s]"),
     ("friction x 0.5: survival", "survival friction_scale 0.5"),
+    ("unpushed from the cycle's start: survival", "survival unpushed"),
 )
 """(header, metric) of the table: the nominal evaluation's, then the panel's."""
 

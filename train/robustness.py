@@ -36,7 +36,7 @@ from biped_envs.robustness import (  # noqa: E402
     zero_controller,
 )
 from biped_envs.timing import waiting_clock_controller  # noqa: E402
-from train.config import json_object  # noqa: E402
+from train.config import comma_floats, json_object  # noqa: E402
 
 
 def policy_controller(path, env):
@@ -104,6 +104,9 @@ def main(argv=None) -> None:
                         help='without --policy: more gym.make keywords of the env, a JSON object '
                              '(e.g. \'{"reference_lead_frame": "feet"}\')')
     parser.add_argument("--no-pushes", action="store_true", help="the survival curves only")
+    parser.add_argument("--push-scan", default=None,
+                        help="comma-separated push sizes dv [m/s] at which each direction's survival is also "
+                             "measured (e.g. 0,0.05,0.1,0.15,0.2)")
     parser.add_argument("--out", type=Path, default=Path("runs/robustness"))
     args = parser.parse_args(argv)
     if args.summary is not None:
@@ -135,7 +138,14 @@ def main(argv=None) -> None:
     env_id = ROBOT_ENVS[args.robot].env_id
     print(f"robustness panel: {env_id} {base}, controller {name}, {args.seeds} seeds, {args.workers} workers",
           flush=True)
-    settings = PanelSettings(seeds=args.seeds, factors=factors, pushes=not args.no_pushes)
+    try:
+        scan = () if args.push_scan is None else comma_floats(args.push_scan, "--push-scan")
+    except ValueError as error:
+        parser.error(str(error))
+    try:
+        settings = PanelSettings(seeds=args.seeds, factors=factors, pushes=not args.no_pushes, push_scan=scan)
+    except ValueError as error:
+        parser.error(f"--push-scan: {error}")
     result = Panel(env_id, base, factory, settings, workers=args.workers).run()
     args.out.mkdir(parents=True, exist_ok=True)
     # a partial panel (some factors, or no pushes) is saved apart from the full one --summary reads

@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import json_object
+from .config import comma_floats, json_object
 from .statistics import aggregate
 
 METRICS = ("return", "half steps", "falls per episode", "J_r [N^2 m s]", "ZMP margin min [mm]",
@@ -153,6 +153,11 @@ def panel_metrics(result: dict) -> dict:
     """A panel's figures the report aggregates: the critical push per direction [m/s] and the survival at
     each factor's values (``survival <factor> <value>``)."""
     metrics = {f"critical push {p['direction']} [m/s]": p["critical_dv"] for p in result["pushes"]}
+    if result["pushes"] and "survival_unpushed" in result["pushes"][0]:  # the same trials for every direction
+        metrics["survival unpushed"] = result["pushes"][0]["survival_unpushed"]
+    for direction, points in result.get("push_scan", {}).items():
+        for point in points:
+            metrics[f"push survival {direction} {point['dv']}"] = point["survival"]
     for name, curve in result["curves"].items():
         for point in curve:
             metrics[f"survival {name} {point['value']}"] = point["survival"]
@@ -312,6 +317,9 @@ def parse_command_line(argv=None):
     parser.add_argument("--panel-factors", default=None,
                         help="comma-separated survival factors of the panel (default: every one of "
                              "biped_envs.robustness.FACTORS)")
+    parser.add_argument("--panel-push-scan", default=None,
+                        help="comma-separated push sizes dv [m/s] at which the panel also measures each direction's "
+                             "survival (e.g. 0,0.05,0.1,0.15,0.2)")
     parser.add_argument("--overrides", default=None,
                         help='TrainConfig fields over the configs\' values, as JSON '
                              '(e.g. \'{"ppo_timesteps": 150000}\')')
@@ -329,6 +337,20 @@ def parse_command_line(argv=None):
             panel["factors"] = {name: list(values) for name, values in select_factors(args.panel_factors).items()}
     except ValueError as error:
         parser.error(f"--panel-factors: {error}")
+    if args.panel_push_scan and panel is None:
+        parser.error("--panel-push-scan needs --panel")
+    if args.panel_push_scan:
+        from biped_envs.robustness import PanelSettings
+
+        try:
+            scan = comma_floats(args.panel_push_scan, "--panel-push-scan")
+        except ValueError as error:
+            parser.error(str(error))
+        try:
+            PanelSettings(push_scan=scan, factors={})  # its check of the sizes
+        except ValueError as error:
+            parser.error(f"--panel-push-scan: {error}")
+        panel["push_scan"] = list(scan)
     try:
         overrides = json_object(args.overrides, "--overrides", "TrainConfig fields")
     except ValueError as error:

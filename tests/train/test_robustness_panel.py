@@ -192,3 +192,28 @@ def test_unknown_factors_are_refused_naming_them(capsys):
     assert select_factors(None) == FACTORS
     with pytest.raises(ValueError, match="unknown"):
         select_factors("")
+
+
+def test_the_push_scan_and_the_unpushed_survival_are_measured_once_and_reported():
+    """The unpushed walk from the push trials' start is measured once for every direction and recorded
+    with each critical push; the scan's sizes the bisection already ran are not run again; a push of
+    1.5 m/s topples the expert where it walks unpushed; the report shows both."""
+    settings = PanelSettings(seeds=2, push_phases=(0.0, 0.5), resolution=0.04, factors={}, push_scan=(0.0, 1.5))
+    panel = Panel(DANY, {"planner": "cubic"}, expert_controller, settings, workers=1, log=lambda *a, **k: None)
+    try:
+        forward = panel.critical_push("forward")
+        after_forward = panel.trials_run
+        assert panel.push_survival("backward", 0.0) == forward["survival_unpushed"] == 1.0
+        assert panel.trials_run == after_forward  # the unpushed trials are every direction's
+        assert panel.scan("forward") == [{"dv": 0.0, "survival": 1.0}, {"dv": 1.5, "survival": 0.0}]
+        assert panel.trials_run == after_forward  # 1.5 m/s is the bisection's upper end, already run
+        assert panel.push_survival("forward", forward["critical_dv"]) >= settings.threshold
+    finally:
+        panel.close()
+    result = {"pushes": [forward], "push_scan": {"forward": panel.scan("forward")}, "curves": {}, "trials": 0,
+              "seconds": 0.0}
+    text = markdown(result, "dany")
+    assert "| survival unpushed (the push trials' start) | 100% |" in text
+    assert "Push survival forward: 0 m/s: 100%, 1.5 m/s: 0%" in text
+    with pytest.raises(ValueError, match="push_scan"):
+        PanelSettings(push_scan=(0.1, -0.1))

@@ -81,17 +81,35 @@ def test_the_command_line_takes_panel_factors_and_overrides_and_refuses_bad_ones
 
     _, specs = parse_command_line(["--robots", "planar7", "--seeds", "2", "--variants", "residual_timing_lead",
                                    "--panel", "--panel-seeds", "3", "--panel-factors", "friction_scale,mass_scale",
-                                   "--overrides", '{"ppo_timesteps": 1000}'])
+                                   "--overrides", '{"ppo_timesteps": 1000}', "--panel-push-scan", "0,0.1"])
     assert [s.seed for s in specs] == [0, 1] and all(s.overrides == {"ppo_timesteps": 1000} for s in specs)
     from biped_envs.robustness import FACTORS
 
     assert specs[0].panel == {"seeds": 3, "factors": {"friction_scale": list(FACTORS["friction_scale"]),
-                                                      "mass_scale": list(FACTORS["mass_scale"])}}
+                                                      "mass_scale": list(FACTORS["mass_scale"])},
+                              "push_scan": [0.0, 0.1]}
     _, plain = parse_command_line(["--robots", "planar7", "--seeds", "1", "--panel"])
     assert plain[0].panel == {"seeds": 10} and plain[0].overrides == {}
     for argv, named in ((["--panel", "--panel-factors", "gravity"], "gravity"),
                         (["--overrides", "not json"], "--overrides"), (["--overrides", "[1, 2]"], "--overrides"),
-                        (["--panel-factors", "friction_scale"], "--panel-factors")):
+                        (["--panel-factors", "friction_scale"], "--panel-factors"),
+                        (["--panel", "--panel-push-scan", "0,x"], "--panel-push-scan"),
+                        (["--panel", "--panel-push-scan", "-0.1"], "--panel-push-scan"),
+                        (["--panel-push-scan", "0.1"], "--panel-push-scan")):
         with pytest.raises(SystemExit):
             parse_command_line(["--robots", "planar7", *argv])
         assert named in capsys.readouterr().err
+
+
+def test_panel_metrics_carry_the_unpushed_survival_and_the_push_scan():
+    from train.sweep import panel_metrics
+
+    result = {"pushes": [{"direction": "forward", "critical_dv": 0.2, "survival_unpushed": 0.8},
+                         {"direction": "backward", "critical_dv": 0.1, "survival_unpushed": 0.8}],
+              "push_scan": {"forward": [{"dv": 0.0, "survival": 0.8}, {"dv": 0.1, "survival": 0.55}]},
+              "curves": {"friction_scale": [{"value": 0.5, "survival": 1.0}]}}
+    assert panel_metrics(result) == {"critical push forward [m/s]": 0.2, "critical push backward [m/s]": 0.1,
+                                     "survival unpushed": 0.8, "push survival forward 0.0": 0.8,
+                                     "push survival forward 0.1": 0.55, "survival friction_scale 0.5": 1.0}
+    older = {"pushes": [{"direction": "forward", "critical_dv": 0.2}], "curves": {}}  # a panel of before
+    assert panel_metrics(older) == {"critical push forward [m/s]": 0.2}
