@@ -96,6 +96,9 @@ class PanelSettings:
         scan = np.asarray(self.push_scan, dtype=float)
         if scan.ndim != 1 or not np.all(np.isfinite(scan)) or np.any(scan < 0):
             raise ValueError(f"push_scan must be push sizes dv >= 0 [m/s], got {self.push_scan!r}")
+        phases = np.asarray(self.push_phases, dtype=float)
+        if phases.ndim != 1 or phases.size == 0 or not np.all((phases >= 0) & (phases < 1)):
+            raise ValueError(f"push_phases must be phases of the half step in [0, 1), got {self.push_phases!r}")
 
 
 def factor_kwargs(name: str, value) -> dict:
@@ -391,20 +394,30 @@ def summary(results: dict, threshold: float = 0.8) -> str:
 
 
 def plot(results: dict, path) -> None:
-    """Survival curves (one panel per factor, one line per controller) and the critical pushes."""
+    """Survival curves (one panel per factor, one line per controller), the critical pushes and, where
+    measured, the survival by push size."""
     from reference.plotting import pyplot, save_figure
 
     plt = pyplot()
     factors = list(next(iter(results.values()))["curves"])
-    fig, axes = plt.subplots(1, len(factors) + 1, figsize=(3.0 * (len(factors) + 1), 3.2))
+    scanned = any(result.get("push_scan") for result in results.values())
+    n = len(factors) + 1 + scanned
+    fig, axes = plt.subplots(1, n, figsize=(3.0 * n, 3.2), squeeze=False)
+    axes = axes[0]
+    pushes_ax = axes[len(factors)]
     for name, result in results.items():
         for ax, factor in zip(axes, factors):
             curve = result["curves"][factor]
             ax.plot([c["value"] for c in curve], [c["survival"] for c in curve], "o-", label=name)
             ax.set(xlabel=factor, ylim=(-0.05, 1.05))
-        axes[-1].plot([p["direction"] for p in result["pushes"]], [p["critical_dv"] for p in result["pushes"]],
-                      "o-", label=name)
+        pushes_ax.plot([p["direction"] for p in result["pushes"]], [p["critical_dv"] for p in result["pushes"]],
+                       "o-", label=name)
+        for direction, points in result.get("push_scan", {}).items():
+            axes[-1].plot([q["dv"] for q in points], [q["survival"] for q in points], "o-", label=f"{name} {direction}")
+    if scanned:
+        axes[-1].set(xlabel="push dv [m/s]", ylabel="survival", ylim=(-0.05, 1.05))
+        axes[-1].legend(fontsize=7)
     axes[0].set_ylabel("survival")
-    axes[-1].set(ylabel="critical push dv [m/s]")
+    pushes_ax.set(ylabel="critical push dv [m/s]")
     axes[0].legend(fontsize=7)
     save_figure(fig, path)

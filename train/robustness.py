@@ -104,6 +104,10 @@ def main(argv=None) -> None:
                         help='without --policy: more gym.make keywords of the env, a JSON object '
                              '(e.g. \'{"reference_lead_frame": "feet"}\')')
     parser.add_argument("--no-pushes", action="store_true", help="the survival curves only")
+    parser.add_argument("--no-curves", action="store_true", help="no survival curves (the pushes, or the scan, only)")
+    parser.add_argument("--push-phases", default=None,
+                        help="comma-separated phases of the half step the push trials start their push at "
+                             "(default: PanelSettings', 0,0.25,0.5,0.75)")
     parser.add_argument("--push-scan", default=None,
                         help="comma-separated push sizes dv [m/s] at which each direction's survival is also "
                              "measured (e.g. 0,0.05,0.1,0.15,0.2)")
@@ -121,8 +125,10 @@ def main(argv=None) -> None:
         env_kwargs = json_object(args.env_kwargs, "--env-kwargs", "gym.make keywords")
     except ValueError as error:
         parser.error(str(error))
+    if args.no_curves and args.factors is not None:
+        parser.error("--no-curves runs no factor's curve: leave out --factors")
     try:
-        factors = select_factors(args.factors)
+        factors = {} if args.no_curves else select_factors(args.factors)
     except ValueError as error:
         parser.error(f"--factors: {error}")
     if env_kwargs and args.policy is not None:
@@ -140,18 +146,22 @@ def main(argv=None) -> None:
           flush=True)
     try:
         scan = () if args.push_scan is None else comma_floats(args.push_scan, "--push-scan")
+        phases = {} if args.push_phases is None else {"push_phases": comma_floats(args.push_phases, "--push-phases")}
     except ValueError as error:
         parser.error(str(error))
+    if not (factors or scan or not args.no_pushes):
+        parser.error("--no-pushes with --no-curves measures nothing: give --push-scan")
     try:
-        settings = PanelSettings(seeds=args.seeds, factors=factors, pushes=not args.no_pushes, push_scan=scan)
+        settings = PanelSettings(seeds=args.seeds, factors=factors, pushes=not args.no_pushes, push_scan=scan, **phases)
     except ValueError as error:
-        parser.error(f"--push-scan: {error}")
+        parser.error(f"{error} (--push-scan, --push-phases)")
     result = Panel(env_id, base, factory, settings, workers=args.workers).run()
     args.out.mkdir(parents=True, exist_ok=True)
     # a partial panel (some factors, or no pushes) is saved apart from the full one --summary reads
     stem = args.out / (f"{args.robot}_{base['planner']}_{name}"
                        + ("" if args.factors is None else "_" + "_".join(factors))
-                       + ("_nopushes" if args.no_pushes and args.factors is None else ""))
+                       + ("_nopushes" if args.no_pushes and args.factors is None else "")
+                       + ("_nocurves" if args.no_curves else "") + ("_scan" if scan else ""))
     stem.with_suffix(".json").write_text(json.dumps(result, indent=1, default=str))
     table = markdown(result, f"{args.robot} / {base['planner']} / {name}")
     stem.with_suffix(".md").write_text(table + "\n")

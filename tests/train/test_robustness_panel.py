@@ -217,3 +217,23 @@ def test_the_push_scan_and_the_unpushed_survival_are_measured_once_and_reported(
     assert "Push survival forward: 0 m/s: 100%, 1.5 m/s: 0%" in text
     with pytest.raises(ValueError, match="push_scan"):
         PanelSettings(push_scan=(0.1, -0.1))
+
+
+def test_the_command_scans_the_unpushed_start_alone_and_refuses_empty_or_bad_panels(tmp_path, capsys):
+    """``--no-pushes --no-curves --push-scan 0 --push-phases 0``: only the unpushed walks from the cycle's
+    start, one trial per seed for both directions; panels measuring nothing or with phases outside
+    [0, 1) are refused naming the flags."""
+    from train.robustness import main
+
+    main(["--robot", "planar7", "--seeds", "2", "--workers", "1", "--no-pushes", "--no-curves", "--push-scan", "0",
+          "--push-phases", "0", "--out", str(tmp_path)])
+    (saved,) = tmp_path.glob("planar7_optimal_expert_nopushes_nocurves_scan.json")
+    result = json.loads(saved.read_text())
+    assert result["trials"] == 2 and result["curves"] == {} and result["pushes"] == []
+    unpushed = [{"dv": 0.0, "survival": 1.0}]
+    assert result["push_scan"] == {"forward": unpushed, "backward": unpushed}
+    for bad, named in ((["--no-pushes", "--no-curves"], "--push-scan"), (["--no-curves", "--factors", "mass_scale"],
+                       "--factors"), (["--push-scan", "0", "--push-phases", "1"], "push_phases")):
+        with pytest.raises(SystemExit):
+            main(["--robot", "planar7", *bad, "--out", str(tmp_path)])
+        assert named in capsys.readouterr().err
