@@ -10,8 +10,9 @@ run has one), each the interquartile mean [95 % bootstrap interval] over the see
 
     python -m train.robot_report docs/sweep docs/sweep_anchor docs/sweep_feet --out runs/robot_report
 
-writes ``<out>/robot_report.md`` / ``.json`` and ``<out>/<robot>_<planner>.png`` (J_r against the
-expert's and the critical backward push, per row, with their intervals).
+writes ``<out>/robot_report.md`` / ``.json``, ``<out>/<robot>_<planner>.png`` (J_r against the
+expert's and the critical backward push, per row, with their intervals) and the learning curves of each
+training world with their bands (``<robot>_<planner>_<world>_curves.png``, :func:`train.sweep.plot_learning_curves`).
 
 J_r / expert's is taken per seed, against the expert evaluated on that run's own episodes (the same
 reset seeds), then aggregated. A training world with TrainConfig overrides (``--overrides`` of the
@@ -64,7 +65,7 @@ def read_runs(directories, quick: bool = False) -> list:
         for path in sorted(directory.glob("*/status.json")):
             status = json.loads(path.read_text())
             if status.get("state") == "done" and bool(status["spec"].get("quick")) == quick:
-                runs.append(status)
+                runs.append({**status, "directory": str(path.parent)})
     return runs
 
 
@@ -175,6 +176,16 @@ def write_report(directories, out, quick: bool = False) -> dict:
         for (robot, planner), table in tables.items()}), indent=1))
     for (robot, planner), table in tables.items():
         plot(table, out / f"{robot}_{planner}.png", f"{robot}, {planner} gait")
+    from .sweep import plot_learning_curves
+
+    worlds = {}
+    for status in runs:
+        spec = status["spec"]
+        worlds.setdefault((spec["robot"], spec["planner"], world_label(spec)), {})[spec["seed"]] = status["directory"]
+    for (robot, planner, world), directories in worlds.items():
+        name = world.replace(", ", "_").replace("=", "")
+        plot_learning_curves(list(directories.values()), out / f"{robot}_{planner}_{name}_curves.png",
+                             f"{robot}, {planner}, {world}")
     return tables
 
 

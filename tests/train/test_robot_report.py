@@ -52,7 +52,12 @@ def test_rows_are_per_world_with_each_seeds_ratio_to_its_own_expert(tmp_path):
 def test_the_command_writes_the_table_and_a_figure_and_refuses_bad_directories(tmp_path, capsys):
     _run(tmp_path / "s", 0, "nominal", 100.0, 120.0, panel=0.2)
     _run(tmp_path / "s", 1, "nominal", 100.0, 130.0, panel=0.3)
+    for seed in (0, 1):  # the training curves of each run, as the pipeline writes them
+        rows = "".join(f"BC+DAgger+PPO,{k * 2048},{10.0 + k + seed},1000.0\n" for k in range(1, 4))
+        (tmp_path / "s" / f"planar7_optimal_nominal_seed{seed}" / "learning_curves.csv").write_text(
+            "run,timesteps,episode return,episode length\n" + rows)
     main([str(tmp_path / "s"), "--out", str(tmp_path / "out")])
+    assert (tmp_path / "out" / "planar7_optimal_nominal_curves.png").stat().st_size > 0
     text = (tmp_path / "out" / "robot_report.md").read_text()
     assert "## planar7, optimal gait" in text and f"| nominal | BC+DAgger+PPO | 0,1 | {aggregate([1.2, 1.3])} |" in text
     assert (tmp_path / "out" / "planar7_optimal.png").stat().st_size > 0
