@@ -36,6 +36,11 @@ def json_object(text: str | None, argument: str, of: str = "") -> dict:
     return value
 
 
+PUSH_SCAN_HELP = ("comma-separated push sizes dv [m/s] at which each direction's survival is also measured "
+                  "(e.g. 0,0.05,0.1,0.15,0.2)")
+"""The help of the panel's push-scan flag (train.robustness --push-scan, train.sweep --panel-push-scan)."""
+
+
 def comma_floats(text: str, argument: str) -> tuple:
     """The numbers of a comma-separated command-line ``argument`` ("0,0.05,0.1"); ValueError naming the
     argument and the text unless each is a finite number."""

@@ -36,7 +36,7 @@ from biped_envs.robustness import (  # noqa: E402
     zero_controller,
 )
 from biped_envs.timing import waiting_clock_controller  # noqa: E402
-from train.config import comma_floats, json_object  # noqa: E402
+from train.config import PUSH_SCAN_HELP, comma_floats, json_object  # noqa: E402
 
 
 def policy_controller(path, env):
@@ -108,9 +108,7 @@ def main(argv=None) -> None:
     parser.add_argument("--push-phases", default=None,
                         help="comma-separated phases of the half step the push trials start their push at "
                              "(default: PanelSettings', 0,0.25,0.5,0.75)")
-    parser.add_argument("--push-scan", default=None,
-                        help="comma-separated push sizes dv [m/s] at which each direction's survival is also "
-                             "measured (e.g. 0,0.05,0.1,0.15,0.2)")
+    parser.add_argument("--push-scan", default=None, help=PUSH_SCAN_HELP)
     parser.add_argument("--out", type=Path, default=Path("runs/robustness"))
     args = parser.parse_args(argv)
     if args.summary is not None:

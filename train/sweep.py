@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import comma_floats, json_object
+from .config import PUSH_SCAN_HELP, comma_floats, json_object
 from .statistics import aggregate
 
 METRICS = ("return", "half steps", "falls per episode", "J_r [N^2 m s]", "ZMP margin min [mm]",
@@ -317,9 +317,7 @@ def parse_command_line(argv=None):
     parser.add_argument("--panel-factors", default=None,
                         help="comma-separated survival factors of the panel (default: every one of "
                              "biped_envs.robustness.FACTORS)")
-    parser.add_argument("--panel-push-scan", default=None,
-                        help="comma-separated push sizes dv [m/s] at which the panel also measures each direction's "
-                             "survival (e.g. 0,0.05,0.1,0.15,0.2)")
+    parser.add_argument("--panel-push-scan", default=None, help="with --panel: " + PUSH_SCAN_HELP)
     parser.add_argument("--overrides", default=None,
                         help='TrainConfig fields over the configs\' values, as JSON '
                              '(e.g. \'{"ppo_timesteps": 150000}\')')
