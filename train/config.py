@@ -8,6 +8,7 @@ from pathlib import Path
 
 import tomllib
 
+from biped_envs.config import CONTROL_MODES
 from biped_envs.registry import ENV_IDS
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
@@ -172,6 +173,10 @@ class TrainConfig:
     """Task keywords of PPO from scratch on top of ``env_kwargs``: its ``pd`` action centred on the
     nominal pose (q_nominal + pd_scale a), the legged-locomotion convention — the middle of the joint
     ranges, where a fresh policy's actions start, is a crouch no robot stands in (biped_envs.control)."""
+    scratch_control: str | None = None
+    """PPO from scratch's control mode (None: ``control``): ``pd`` where the students' ``control`` hands
+    the policy a reference to correct (residual), which a run from scratch must not have — its action
+    then sets joint targets about the nominal pose (``scratch_env_kwargs``)."""
     scratch_timesteps: int | None = None
     """PPO from scratch's budget [env steps] (None: ``ppo_timesteps``, the fine-tuning's, the fair
     comparison; 0: the stage skipped, for fine-tuning experiments)."""
@@ -195,6 +200,8 @@ class TrainConfig:
         object.__setattr__(self, "scratch_ppo", {**SCRATCH_PPO, **dict(self.scratch_ppo)})
         object.__setattr__(self, "ppo_log_std", _numbers("ppo_log_std", self.ppo_log_std))
         check_ppo_overrides("scratch_ppo", self.scratch_ppo)
+        if self.scratch_control is not None and self.scratch_control not in CONTROL_MODES:
+            raise ValueError(f"scratch_control must be None or one of {CONTROL_MODES}, got {self.scratch_control!r}")
         if self.teacher not in TEACHERS:
             raise ValueError(f"teacher must be one of {TEACHERS}, got {self.teacher!r}")
         if self.teacher == "waiting_clock" and not self.env_kwargs.get("timing_scale"):
@@ -228,8 +235,11 @@ class TrainConfig:
         return self.ppo_timesteps if self.scratch_timesteps is None else self.scratch_timesteps
 
     def scratch(self) -> "TrainConfig":
-        """The config of PPO from scratch: its task keywords (``scratch_env_kwargs``) in ``env_kwargs``."""
-        return replace(self, env_kwargs={**self.env_kwargs, **self.scratch_env_kwargs}, scratch_env_kwargs={})
+        """The config of PPO from scratch: its control mode (``scratch_control``) and task keywords
+        (``scratch_env_kwargs``, over ``env_kwargs``)."""
+        return replace(self, control=self.scratch_control or self.control,
+                       env_kwargs={**self.env_kwargs, **self.scratch_env_kwargs}, scratch_env_kwargs={},
+                       scratch_control=None)
 
     def to_dict(self) -> dict:
         d = asdict(self)

@@ -233,3 +233,19 @@ def test_a_per_joint_exploration_std_reaches_the_policy_and_bad_ones_are_refused
     for bad in ([], [-3.0, float("nan")], "low"):
         with pytest.raises(ValueError, match="ppo_log_std"):
             load_config("spejbl", ppo_log_std=bad)
+
+
+def test_planar7s_scratch_run_acts_in_pd_about_the_nominal_pose_where_its_students_act_in_residual():
+    from biped_envs.control import nominal_pose
+
+    config = load_config("planar7", variant="residual_nominal", quick=True)
+    scratch = config.scratch()
+    assert config.control == "residual" and scratch.control == "pd" and scratch.scratch_control is None
+    env = make_env(scratch).unwrapped
+    assert env.controller.mode == "pd"
+    # a zero action holds the nominal pose, +-0.5 rad about it: not the mid-range crouch, not the reference
+    assert np.allclose(env.controller.pd_target(np.zeros(env.action_space.shape)), nominal_pose(env.gait))
+    assert np.allclose(env.controller.pd_half_range, 0.5)
+    env.close()
+    with pytest.raises(ValueError, match="scratch_control"):
+        load_config("planar7", scratch_control="velocity")
