@@ -107,8 +107,23 @@ def robot_tables(runs) -> dict:
                                      "runs": len(seeds)}
             for _, metric in COLUMNS:
                 table[(world, policy)][metric] = aggregate([s.get(metric, np.nan) for s in seeds], seed=0)
+            table[(world, policy)]["curves"] = {
+                factor: [(value, aggregate([s.get(f"survival {factor} {value}", np.nan) for s in seeds], seed=0))
+                         for value in values] for factor, values in survival_curves(seeds).items()}
         tables[group] = table
     return tables
+
+
+def survival_curves(rows) -> dict:
+    """{factor: [values, sorted]} of the panel's survival curves in any of ``rows`` (metrics named
+    ``survival <factor> <value>``, :func:`train.sweep.panel_metrics`)."""
+    curves = {}
+    for row in rows:
+        for metric in row:
+            parts = metric.split(" ")
+            if len(parts) == 3 and parts[0] == "survival":
+                curves.setdefault(parts[1], set()).add(parts[2])
+    return {factor: sorted(values, key=float) for factor, values in sorted(curves.items())}
 
 
 def _order(world: str, policy: str) -> tuple:
@@ -131,7 +146,33 @@ def markdown(tables: dict) -> str:
             cells = ["—" if row[m].n == 0 else str(row[m]) for _, m in COLUMNS]
             lines.append(f"| {world} | {policy} | {seeds} | " + " | ".join(cells) + " |")
         lines.append("")
+        factors = {}
+        for row in table.values():
+            for factor, points in row["curves"].items():
+                factors.setdefault(factor, set()).update(value for value, _ in points)
+        if factors:
+            factors = {f: sorted(values, key=float) for f, values in sorted(factors.items())}
+            lines += ["Survival [%] of the panel's trials at each value of a factor (IQM over the seeds; the "
+                      "intervals in robot_report.json; '—': not measured):", "",
+                      "| training world | policy | " + " | ".join(f"{f} ({' / '.join(v)})" for f, v in factors.items())
+                      + " |", "|---" * (len(factors) + 2) + "|"]
+            for (world, policy), row in table.items():
+                cells = []
+                for factor, values in factors.items():
+                    points = dict(row["curves"].get(factor, []))
+                    cells.append(" / ".join("—" if value not in points or points[value].n == 0
+                                            else f"{100 * points[value].iqm:.0f}" for value in values))
+                lines.append(f"| {world} | {policy} | " + " | ".join(cells) + " |")
+            lines.append("")
     return "\n".join(lines)
+
+
+def _jsonable_cell(value):
+    if hasattr(value, "iqm"):
+        return asdict(value)
+    if isinstance(value, dict):  # the survival curves: {factor: {value: aggregate}}
+        return {factor: {v: asdict(a) for v, a in points} for factor, points in value.items()}
+    return value
 
 
 def plot(table: dict, path, title: str) -> None:
@@ -171,7 +212,7 @@ def write_report(directories, out, quick: bool = False) -> dict:
     from .sweep import jsonable
 
     (out / "robot_report.json").write_text(json.dumps(jsonable({
-        f"{robot}/{planner}": {f"{world}/{policy}": {k: (asdict(v) if hasattr(v, "iqm") else v) for k, v in row.items()}
+        f"{robot}/{planner}": {f"{world}/{policy}": {k: _jsonable_cell(v) for k, v in row.items()}
                                for (world, policy), row in table.items()}
         for (robot, planner), table in tables.items()}), indent=1))
     for (robot, planner), table in tables.items():

@@ -69,3 +69,31 @@ def test_the_command_writes_the_table_and_a_figure_and_refuses_bad_directories(t
         assert "directories" in capsys.readouterr().err
     with pytest.raises(ValueError, match="no finished"):
         write_report([tmp_path / "out"], tmp_path / "out2")
+
+
+def test_the_panels_survival_curves_are_aggregated_per_value_and_tabled(tmp_path):
+    """Each ``survival <factor> <value>`` of the runs' panels is aggregated per row over the seeds that
+    measured it (a seed without it stays out), values in numeric order; the markdown tables them."""
+    for seed, (light, heavy) in enumerate(((1.0, 0.6), (1.0, 0.2), (0.8, 0.4))):
+        _run(tmp_path, seed, "nominal", 100.0, 110.0, panel=0.1)
+        path = tmp_path / f"planar7_optimal_nominal_seed{seed}" / "status.json"
+        status = json.loads(path.read_text())
+        status["panels"]["bc_dagger_ppo"].update({"survival mass_scale 1.4": heavy, "survival mass_scale 0.6": light,
+                                                 "survival unpushed": 1.0, "push survival backward 0.1": 0.5})
+        if seed == 2:
+            status["panels"]["bc_dagger_ppo"]["survival action_latency 4"] = 0.0
+        path.write_text(json.dumps(status))
+    table = robot_tables(read_runs([tmp_path]))[("planar7", "optimal")]
+    curves = table[("nominal", "BC+DAgger+PPO")]["curves"]
+    assert list(curves) == ["action_latency", "mass_scale"]
+    assert [v for v, _ in curves["mass_scale"]] == ["0.6", "1.4"]
+    assert dict(curves["mass_scale"])["1.4"] == aggregate([0.6, 0.2, 0.4], seed=0)
+    assert dict(curves["action_latency"])["4"].n == 1
+    assert table[("any", "expert")]["curves"] == {}
+    write_report([tmp_path], tmp_path / "out")
+    text = (tmp_path / "out" / "robot_report.md").read_text()
+    assert "| action_latency (4) | mass_scale (0.6 / 1.4) |" in text
+    light, heavy = (100 * aggregate(v, seed=0).iqm for v in ([1.0, 1.0, 0.8], [0.6, 0.2, 0.4]))
+    assert f"| nominal | BC+DAgger+PPO | 0 | {light:.0f} / {heavy:.0f} |" in text
+    saved = json.loads((tmp_path / "out" / "robot_report.json").read_text())
+    assert saved["planar7/optimal"]["nominal/BC+DAgger+PPO"]["curves"]["mass_scale"]["1.4"]["n"] == 3
