@@ -6,7 +6,8 @@ Both envs run residual control with the zero action (the expert's law) from seed
 on a fall (untimed: ``env.step`` alone is timed), alternating every 100 steps (a shared machine's speed
 drifts by more than the differences measured); medians of ``--repeats`` runs; the episodes column
 counts nominal / varied episodes in one run. "on": masses, centre-of-mass offsets, friction,
-motor strength, PD gains, latency up to 2 steps, observation noise and a push every 0.5-1 s; then the
+motor strength, PD gains, latency up to 2 steps, observation noise and a push every 0.5-1 s; then parts
+of it (the centre-of-mass offsets at 1e-9 m: their code alone, the walk and its contacts unchanged), the
 slope and the heightfield alone.
 """
 from __future__ import annotations
@@ -28,6 +29,9 @@ WORLD = dict(mass_scale=(0.9, 1.1), com_offset=0.005, friction_scale=(0.8, 1.2),
              push_interval=(0.5, 1.0), push_dv=(0.02, 0.05))
 PARTS = {"everything": WORLD, "pushes only": {k: v for k, v in WORLD.items() if k.startswith("push")},
          "no centre-of-mass offset": {k: v for k, v in WORLD.items() if k != "com_offset"},
+         # the offsets' code at a size that leaves the walk (and its contacts) the nominal one: what the
+         # mechanism costs, apart from what a 5 mm offset's different walk costs the physics
+         "centre-of-mass offset 1e-9 m": {"com_offset": 1e-9}, "centre-of-mass offset 5 mm": {"com_offset": 0.005},
          "slope 0.1 rad": {"slope_pitch": 0.1}, "rough ground 1 cm": {"roughness": 0.01}}
 
 
@@ -75,14 +79,14 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=2000)
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
-    print(f"{'env':<32} {'world':<26} {'nominal steps/s':>16} {'varied steps/s':>15} {'ratio':>7} "
+    print(f"{'env':<32} {'world':<30} {'nominal steps/s':>16} {'varied steps/s':>15} {'ratio':>7} "
           f"{'episodes':>9}")
     for env_id in ENV_IDS.values():
         nominal = gym.make(env_id).unwrapped
         for name, kwargs in PARTS.items():
             varied = gym.make(env_id, **kwargs).unwrapped
             a, b, r, episodes = compare(nominal, varied, args.steps, args.repeats)
-            print(f"{env_id:<32} {name:<26} {a:>16.0f} {b:>15.0f} {r:>7.2f} {episodes:>9}")
+            print(f"{env_id:<32} {name:<30} {a:>16.0f} {b:>15.0f} {r:>7.2f} {episodes:>9}")
             varied.close()
         nominal.close()
 
