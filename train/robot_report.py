@@ -153,10 +153,12 @@ def markdown(tables: dict) -> str:
         if factors:
             factors = {f: sorted(values, key=float) for f, values in sorted(factors.items())}
             lines += ["Survival [%] of the panel's trials at each value of a factor (IQM over the seeds; the "
-                      "intervals in robot_report.json; '—': not measured):", "",
+                      "intervals in robot_report.json; '—': not measured; rows of the policies a panel measured):", "",
                       "| training world | policy | " + " | ".join(f"{f} ({' / '.join(v)})" for f, v in factors.items())
                       + " |", "|---" * (len(factors) + 2) + "|"]
             for (world, policy), row in table.items():
+                if not any(a.n for points in row["curves"].values() for _, a in points):
+                    continue  # a policy no panel measured (the clones)
                 cells = []
                 for factor, values in factors.items():
                     points = dict(row["curves"].get(factor, []))

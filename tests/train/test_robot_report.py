@@ -95,5 +95,6 @@ def test_the_panels_survival_curves_are_aggregated_per_value_and_tabled(tmp_path
     assert "| action_latency (4) | mass_scale (0.6 / 1.4) |" in text
     light, heavy = (100 * aggregate(v, seed=0).iqm for v in ([1.0, 1.0, 0.8], [0.6, 0.2, 0.4]))
     assert f"| nominal | BC+DAgger+PPO | 0 | {light:.0f} / {heavy:.0f} |" in text
+    assert "| any | expert | — |" not in text  # no panel measured the expert here: no row of dashes
     saved = json.loads((tmp_path / "out" / "robot_report.json").read_text())
     assert saved["planar7/optimal"]["nominal/BC+DAgger+PPO"]["curves"]["mass_scale"]["1.4"]["n"] == 3
