@@ -37,20 +37,22 @@ def run_directories(sweep_directory) -> list:
             if d.is_dir() and (read_status(d) or {}).get("state") == "done"]
 
 
-def controllers_of(directory) -> list:
+def controllers_of(directory, expert: bool = False) -> list:
     """The controllers whose panel a run measures: the fine-tuned policy, and the expert where the run's
-    panel measured it (the sweep's seed 0) or a ``panel_expert.json`` is there."""
+    panel measured it (the sweep's seed 0), a ``panel_expert.json`` is there, or ``expert`` asks."""
     directory = Path(directory)
     measured = set((read_status(directory) or {}).get("panels", {}))
     names = [name for name in PANEL_POLICIES if (directory / f"{name}.zip").is_file()]
-    if "expert" in measured or (directory / "panel_expert.json").is_file():
+    if expert or "expert" in measured or (directory / "panel_expert.json").is_file():
         names = ["expert", *names]
     return names
 
 
-def extend_run(directory, factors: dict, seeds: int | None = None, workers: int = 1, log=print) -> dict:
+def extend_run(directory, factors: dict, seeds: int | None = None, workers: int = 1, log=print,
+               expert: bool = False) -> dict:
     """Add the survival curves of ``factors`` ({name: values}) to each of the run's panels (see the
-    module docstring); returns {controller: seconds spent} (0 where nothing was missing)."""
+    module docstring), the expert's too if ``expert``; returns {controller: seconds spent} (0 where
+    nothing was missing)."""
     from biped_envs.robustness import Panel, PanelSettings, expert_controller
 
     from .config import TrainConfig
@@ -63,7 +65,7 @@ def extend_run(directory, factors: dict, seeds: int | None = None, workers: int 
     config = TrainConfig.from_dict(json.loads((directory / "config.json").read_text()))
     base = {"planner": config.planner, "control": config.control, **config.env_kwargs}
     spent = {}
-    for name in controllers_of(directory):
+    for name in controllers_of(directory, expert):
         path = directory / f"panel_{name}.json"
         panel = json.loads(path.read_text()) if path.is_file() else None
         trials = seeds if seeds is not None else (panel["settings"]["seeds"] if panel else None)
@@ -99,17 +101,31 @@ def extend_run(directory, factors: dict, seeds: int | None = None, workers: int 
     return spent
 
 
-def extend_sweep(sweep_directory, factors: dict, seeds: int | None = None, workers: int = 1, log=print) -> dict:
+def extend_sweep(sweep_directory, factors: dict, seeds: int | None = None, workers: int = 1, log=print,
+                 expert: bool = False) -> dict:
     """:func:`extend_run` on every finished run under ``sweep_directory``, then its report written again;
-    returns {run name: {controller: seconds}}."""
+    ``expert``: the expert's curves too, in the first run of each (robot, planner, training world) whose
+    sweep measured no expert (as the sweep's panel does at seed 0); returns {run name: {controller: seconds}}."""
     sweep_directory = Path(sweep_directory)
-    spent = {}
-    for directory in run_directories(sweep_directory):
-        spent[directory.name] = extend_run(directory, factors, seeds, workers, log)
+    spent, has_expert = {}, set()
+    directories = run_directories(sweep_directory)
+    for directory in directories:
+        if "expert" in controllers_of(directory):
+            has_expert.add(_group(directory))
+    for directory in directories:
+        add_expert = expert and _group(directory) not in has_expert
+        spent[directory.name] = extend_run(directory, factors, seeds, workers, log, expert=add_expert)
+        if add_expert:
+            has_expert.add(_group(directory))
     statuses = [read_status(d) for d in run_directories(sweep_directory)]
     if statuses:
         aggregate_report(statuses, sweep_directory)
     return spent
+
+
+def _group(directory) -> tuple:
+    spec = read_status(directory)["spec"]
+    return spec["robot"], spec["planner"], spec.get("variant", "nominal"), bool(spec.get("quick"))
 
 
 def main(argv=None) -> None:
@@ -122,6 +138,8 @@ def main(argv=None) -> None:
     parser.add_argument("--seeds", type=int, default=None,
                         help="trials per value (default: each panel's own; a run without a panel needs it)")
     parser.add_argument("--workers", type=int, default=1, help="processes of each panel's trials")
+    parser.add_argument("--expert", action="store_true",
+                        help="the expert's curves too, in one run of each configuration whose sweep measured none")
     args = parser.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     try:
@@ -133,7 +151,7 @@ def main(argv=None) -> None:
     start = time.perf_counter()
     for sweep_directory in args.sweeps:
         try:
-            spent = extend_sweep(sweep_directory, factors, args.seeds, args.workers)
+            spent = extend_sweep(sweep_directory, factors, args.seeds, args.workers, expert=args.expert)
         except ValueError as error:
             parser.error(str(error))
         total = sum(s for run in spent.values() for s in run.values())

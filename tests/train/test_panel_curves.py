@@ -65,3 +65,21 @@ def test_a_panels_trial_count_is_kept_and_bad_arguments_are_refused(finished_swe
         with pytest.raises(SystemExit):
             main(argv)
         assert message in capsys.readouterr().err
+
+
+def test_a_run_without_a_panel_gets_one_of_curves_and_the_expert_once_per_configuration(tmp_path):
+    specs = [RunSpec("spejbl", "optimal", seed, quick=True, overrides=SHORT) for seed in (0, 1)]
+    statuses = sweep(specs, tmp_path, say=lambda *a, **k: None)
+    assert all(s["state"] == "done" and "panels" not in s for s in statuses)
+    with pytest.raises(ValueError, match="give seeds"):
+        extend_sweep(tmp_path, {"mass_scale": (1.0,)}, log=lambda *a, **k: None)
+    spent = extend_sweep(tmp_path, {"mass_scale": (1.0,)}, seeds=2, expert=True, log=lambda *a, **k: None)
+    assert set(spent[specs[0].name]) == {"expert", "bc_dagger_ppo"} and set(spent[specs[1].name]) == {"bc_dagger_ppo"}
+    panel = json.loads((tmp_path / specs[0].name / "panel_expert.json").read_text())
+    assert panel["pushes"] == [] and panel["settings"]["seeds"] == 2 and panel["trials"] == 2
+    assert panel["curves"]["mass_scale"][0]["survival"] == 1.0  # the expert walks its nominal world's 10 half steps
+    second = read_status(tmp_path / specs[1].name)["panels"]["bc_dagger_ppo"]
+    assert second["survival mass_scale 1.0"] in (0.0, 0.5, 1.0)  # two trials
+    # asked again, the expert is not measured a second time in the other run
+    assert extend_sweep(tmp_path, {"mass_scale": (1.0,)}, expert=True, log=lambda *a, **k: None) == \
+        {specs[0].name: {"expert": 0.0, "bc_dagger_ppo": 0.0}, specs[1].name: {"bc_dagger_ppo": 0.0}}
