@@ -69,6 +69,15 @@ def read_runs(directories, quick: bool = False) -> list:
     return runs
 
 
+def expert_world(status: dict) -> str:
+    """The expert's row of a run: one over every training world, apart per control mode (its law, and
+    so its panel, differs between pd and residual control), read from the run's ``config.json``."""
+    config = Path(status.get("directory", "")) / "config.json"
+    if not status.get("directory") or not config.is_file():
+        return "any"
+    return f"any, {json.loads(config.read_text())['control']} control"
+
+
 def run_rows(status: dict) -> dict:
     """{policy: {metric: value}} of one run: its evaluation summaries with J_r over its expert's, and the
     panel's figures of the policies it measured."""
@@ -87,14 +96,15 @@ def run_rows(status: dict) -> dict:
 
 def robot_tables(runs) -> dict:
     """{(robot, planner): {(world, policy): {"seeds": [...], metric: Aggregate}}}; the expert is one row
-    over every run of the robot and gait (each run evaluates it on its own episodes), the others one
-    per training world. Seeds run twice (the same world in two directories) count once."""
+    over every run of the robot and gait per control mode (each run evaluates it on its own episodes;
+    :func:`expert_world`), the others one per training world. Seeds run twice (the same world in two
+    directories) count once."""
     per_seed = {}
     for status in runs:
         spec = status["spec"]
         world = world_label(spec)
         for policy, row in run_rows(status).items():
-            key_world = "any" if policy == "expert" else world
+            key_world = expert_world(status) if policy == "expert" else world
             seed_key = (world, spec["seed"]) if policy == "expert" else spec["seed"]
             per_seed.setdefault((spec["robot"], spec["planner"]), {}).setdefault(
                 (key_world, policy), {})[seed_key] = row

@@ -98,3 +98,15 @@ def test_the_panels_survival_curves_are_aggregated_per_value_and_tabled(tmp_path
     assert "| any | expert | — |" not in text  # no panel measured the expert here: no row of dashes
     saved = json.loads((tmp_path / "out" / "robot_report.json").read_text())
     assert saved["planar7/optimal"]["nominal/BC+DAgger+PPO"]["curves"]["mass_scale"]["1.4"]["n"] == 3
+
+
+def test_the_expert_has_a_row_per_control_mode_its_runs_used(tmp_path):
+    """pd and residual control are two laws of the expert (their panels differ): one row each."""
+    for seed, control in enumerate(("pd", "pd", "residual")):
+        _run(tmp_path, seed, "nominal" if control == "pd" else "anchored", 100.0, 110.0)
+        name = f"planar7_optimal_{'nominal' if control == 'pd' else 'anchored'}_seed{seed}"
+        (tmp_path / name / "config.json").write_text(json.dumps({"control": control}))
+    table = robot_tables(read_runs([tmp_path]))[("planar7", "optimal")]
+    assert [key for key in table if key[1] == "expert"] == [("any, pd control", "expert"),
+                                                            ("any, residual control", "expert")]
+    assert table[("any, pd control", "expert")]["runs"] == 2
