@@ -230,6 +230,12 @@ class TrainConfig:
         return ENV_IDS[self.robot]
 
     @property
+    def task_kwargs(self) -> dict:
+        """The nominal task's gym.make keywords (planner, control, ``env_kwargs``): the env the
+        evaluations and the robustness panel judge a policy of this config in."""
+        return {"planner": self.planner, "control": self.control, **self.env_kwargs}
+
+    @property
     def scratch_budget(self) -> int:
         """PPO from scratch's env steps: ``scratch_timesteps``, or the fine-tuning's ``ppo_timesteps``."""
         return self.ppo_timesteps if self.scratch_timesteps is None else self.scratch_timesteps

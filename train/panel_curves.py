@@ -63,7 +63,7 @@ def extend_run(directory, factors: dict, seeds: int | None = None, workers: int 
     if status is None or status.get("state") != "done":
         raise ValueError(f"run {str(directory)!r} has not finished (no status.json with state 'done')")
     config = TrainConfig.from_dict(json.loads((directory / "config.json").read_text()))
-    base = {"planner": config.planner, "control": config.control, **config.env_kwargs}
+    base = config.task_kwargs
     spent = {}
     for name in controllers_of(directory, expert):
         path = directory / f"panel_{name}.json"

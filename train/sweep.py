@@ -118,7 +118,7 @@ def run_panels(config, directory, settings: dict, with_expert: bool, log=print) 
     values = {k: ({f: tuple(v) for f, v in val.items()} if k == "factors" else
                   tuple(val) if isinstance(val, list) else val) for k, val in settings.items()}
     panel_settings = PanelSettings(**values)
-    base = {"planner": config.planner, "control": config.control, **config.env_kwargs}
+    base = config.task_kwargs
     controllers = {name: partial(policy_controller, str(Path(directory) / name)) for name in PANEL_POLICIES}
     if with_expert:
         controllers = {"expert": expert_controller, **controllers}
