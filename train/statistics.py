@@ -36,6 +36,8 @@ class Aggregate:
     """Seeds (finite values) aggregated."""
 
     def __str__(self) -> str:
+        if self.n == 0:  # no seed measured it (a metric newer than some runs): a table says so
+            return "—"
         return f"{self.iqm:.4g} [{self.low:.4g}, {self.high:.4g}]" if self.n > 1 else f"{self.iqm:.4g}"
 
 

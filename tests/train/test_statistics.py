@@ -30,6 +30,7 @@ def test_nan_seeds_are_left_out_and_one_seed_has_no_interval():
     a = aggregate([np.nan, 2.0, np.nan])
     assert (a.iqm, a.low, a.high, a.n) == (2.0, 2.0, 2.0, 1)
     assert np.isnan(aggregate([np.nan, np.nan]).iqm)
+    assert (str(a), str(aggregate([np.nan, np.nan]))) == ("2", "—")  # a table says "not measured", not "nan"
     with pytest.raises(ValueError, match="confidence"):
         aggregate([1.0, 2.0], confidence=1.5)
 
