@@ -173,12 +173,14 @@ def run_trial(env_id: str, base_kwargs: tuple, factory, trial: Trial) -> dict:
         options = {"push": {"time": t, "dv": dv, "direction": heading, "duration": duration}}
     obs, _ = env.reset(seed=trial.seed, options=options)
     steps = int(math.ceil(trial.half_steps * u.gait.half_period / u.dt))
-    x0, margins, square = u.frame.hip[0], [], 0.0
+    x0, margins, square, planned = u.frame.hip[0], [], 0.0, 0.0
     terminated = False
     for k in range(steps):
         obs, _, terminated, _, info = env.step(predict(obs))
         margins.append(info["zmp_margin"])
         square += info["torque_square_integral"]
+        # the reference's own distance [m]: a library env's speed follows its commands, one gait's is its own
+        planned += (info["command"]["reference_speed"] if "command" in info else u.gait.speed) * u.dt
         if terminated:
             break
     walked = (k + 1) * u.dt
@@ -186,7 +188,7 @@ def run_trial(env_id: str, base_kwargs: tuple, factory, trial: Trial) -> dict:
     margins = np.array(margins, dtype=float)
     return {"key": trial.key, "seed": trial.seed, "survived": not terminated,
             "half_steps": walked / u.gait.half_period,
-            "speed_ratio": distance / walked / u.gait.speed,
+            "speed_ratio": distance / planned,
             "margin_mean": float(np.nanmean(margins)) if np.isfinite(margins).any() else math.nan,
             "margin_min": float(np.nanmin(margins)) if np.isfinite(margins).any() else math.nan,
             "J_r": square / distance if distance > 1e-3 else math.nan}

@@ -237,3 +237,22 @@ def test_the_command_scans_the_unpushed_start_alone_and_refuses_empty_or_bad_pan
         with pytest.raises(SystemExit):
             main(["--robot", "planar7", *bad, "--out", str(tmp_path)])
         assert named in capsys.readouterr().err
+
+
+def test_a_library_trials_speed_is_measured_against_its_commanded_reference():
+    """A library env's reference walks at its commands, not at one gait's speed: the expert walking a
+    constant command (the slowest commandable speed, far from the library gait the env reports as its
+    own) keeps to it, so its speed ratio is near 1."""
+    from biped_envs.robustness import Trial, run_trial
+
+    env_id = ENV_IDS["planar7"]
+    settings = (("control", "residual"), ("feedforward", True), ("planner", "library"))
+    import gymnasium as gym
+
+    env = gym.make(env_id, **dict(settings))
+    slowest, own = float(env.unwrapped.commands.speeds[0]), env.unwrapped.gait.speed
+    env.close()
+    assert slowest < 0.6 * own  # the case that tells the two reference speeds apart
+    trial = Trial("curve", ("curve", "command", slowest), (("command", slowest),), 0, None, 4)
+    result = run_trial(env_id, settings, expert_controller, trial)
+    assert result["survived"] and 0.9 < result["speed_ratio"] < 1.1, result
