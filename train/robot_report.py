@@ -44,8 +44,11 @@ COLUMNS = (
     ("critical push forward [m/s]", "critical push forward [m/s]"),
     ("friction x 0.5: survival", "survival friction_scale 0.5"),
     ("unpushed from the cycle's start: survival", "survival unpushed"),
+    ("speed commands: worst error", "command worst speed error"),
+    ("speed commands: every grid speed tracked", "command tracks every speed"),
 )
-"""(header, metric) of the table: the nominal evaluation's, then the panel's."""
+"""(header, metric) of the table: the nominal evaluation's, then the panel's (a table shows the columns
+some row of it measured: the speed commands' only on a library gait's)."""
 
 
 def world_label(spec: dict) -> str:
@@ -148,12 +151,13 @@ def markdown(tables: dict) -> str:
              "nominal evaluation (3 episodes of 1200 control steps from random phases) and, where the run "
              "has one, the robustness panel (nominal task; '—': not measured).", ""]
     for (robot, planner), table in tables.items():
+        columns = [(h, m) for h, m in COLUMNS if any(row[m].n for row in table.values())]
         lines += [f"## {robot}, {planner} gait", "",
-                  "| training world | policy | seeds | " + " | ".join(h for h, _ in COLUMNS) + " |",
-                  "|---" * (len(COLUMNS) + 3) + "|"]
+                  "| training world | policy | seeds | " + " | ".join(h for h, _ in columns) + " |",
+                  "|---" * (len(columns) + 3) + "|"]
         for (world, policy), row in table.items():
             seeds = f"{row['runs']} runs" if policy == "expert" else ",".join(map(str, row["seeds"]))
-            cells = ["—" if row[m].n == 0 else str(row[m]) for _, m in COLUMNS]
+            cells = ["—" if row[m].n == 0 else str(row[m]) for _, m in columns]
             lines.append(f"| {world} | {policy} | {seeds} | " + " | ".join(cells) + " |")
         lines.append("")
         factors = {}

@@ -110,3 +110,25 @@ def test_the_expert_has_a_row_per_control_mode_its_runs_used(tmp_path):
     assert [key for key in table if key[1] == "expert"] == [("any, pd control", "expert"),
                                                             ("any, residual control", "expert")]
     assert table[("any, pd control", "expert")]["runs"] == 2
+
+
+def test_a_table_shows_the_columns_its_rows_measured(tmp_path):
+    """The speed commands' columns appear in a group whose panels measured them (a library gait's) with
+    the seeds' aggregate, and not in one whose panels did not."""
+    for seed in range(3):
+        _run(tmp_path / "s", seed, "nominal", 100.0, 100.0, panel=0.2)
+    for seed, error in enumerate((0.01, 0.02, 0.04)):
+        name = f"planar7_library_nominal_seed{seed}"
+        (tmp_path / "s" / name).mkdir()
+        status = json.loads((tmp_path / "s" / f"planar7_optimal_nominal_seed{seed}" / "status.json").read_text())
+        status["spec"]["planner"] = "library"
+        status["panels"]["bc_dagger_ppo"].update({"command worst speed error": error,
+                                                  "command tracks every speed": 1.0})
+        (tmp_path / "s" / name / "status.json").write_text(json.dumps(status))
+    main([str(tmp_path / "s"), "--out", str(tmp_path / "out")])
+    text = (tmp_path / "out" / "robot_report.md").read_text()
+    sections = {part.split("\n")[0]: part for part in text.split("## ")[1:]}
+    optimal, library = sections["planar7, optimal gait"], sections["planar7, library gait"]
+    assert "speed commands" not in optimal and "half steps" not in optimal  # no row measured them
+    assert "| speed commands: worst error | speed commands: every grid speed tracked |" in library
+    assert f"| {aggregate([0.01, 0.02, 0.04])} | 1 [1, 1] |" in library
