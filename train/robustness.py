@@ -88,7 +88,9 @@ def main(argv=None) -> None:
                         help="tabulate the expert panels saved in this directory instead of running one")
     parser.add_argument("--plot-robot", default="spejbl", choices=list(ROBOT_ENVS),
                         help="with --summary: the robot whose three experts are plotted together")
-    parser.add_argument("--planner", default="optimal", choices=("optimal", "lipm", "cubic"))
+    parser.add_argument("--planner", default="optimal", choices=(*PLANNERS, "library"),
+                        help="the reference: a planner, or the robot's gait library (speed commands, the env's "
+                             "default schedule unless --env-kwargs gives a command)")
     parser.add_argument("--controller", default="expert", choices=("expert", "zero", "waiting_clock"),
                         help="without --policy: the planner's expert, the zero action (PD on the reference), or "
                              "the expert with a clock that waits for the robot (needs --timing-scale)")

@@ -256,3 +256,17 @@ def test_a_library_trials_speed_is_measured_against_its_commanded_reference():
     trial = Trial("curve", ("curve", "command", slowest), (("command", slowest),), 0, None, 4)
     result = run_trial(env_id, settings, expert_controller, trial)
     assert result["survived"] and 0.9 < result["speed_ratio"] < 1.1, result
+
+
+def test_the_command_runs_a_library_experts_panel(tmp_path):
+    """``--planner library``: the library env's expert through the panel's trials, its speed against its
+    commanded reference."""
+    from train.robustness import main
+
+    main(["--robot", "dany_walker", "--planner", "library", "--seeds", "1", "--workers", "1", "--factors",
+          "mass_scale", "--no-pushes", "--out", str(tmp_path)])
+    (saved,) = tmp_path.glob("dany_walker_library_expert*.json")
+    result = json.loads(saved.read_text())
+    assert result["base"]["planner"] == "library"
+    nominal = [c for c in result["curves"]["mass_scale"] if c["value"] == 1.0][0]
+    assert nominal["survival"] == 1.0 and 0.9 < nominal["speed_ratio"] < 1.1
