@@ -212,7 +212,9 @@ def finetune(model: PPO, config, log=print) -> list:
     critic warmed up alone for ``critic_warmup_timesteps`` (actor frozen), then PPO on everything for the
     rest of the budget — with ``ppo_anchor_kl``, under the KL penalty to the cloned policy
     (:mod:`train.anchor`, logged as ``train/anchor_kl``); with ``curriculum_timesteps``, the training
-    world widened from the nominal over those steps."""
+    world widened from the nominal over those steps. Returns the learning curve's rows (timesteps,
+    episode return, episode length, anchor KL [nat]): the KL is the mean over the minibatches of the
+    update before that rollout, nan where no anchored update ran (warm-up, or no anchor)."""
     with torch.no_grad():
         log_std = model.policy.log_std
         if isinstance(config.ppo_log_std, tuple) and len(config.ppo_log_std) != log_std.numel():
@@ -233,29 +235,35 @@ def finetune(model: PPO, config, log=print) -> list:
     for p in actor:
         p.requires_grad_(True)
     remaining = config.ppo_timesteps - model.num_timesteps
+    kl = {}
     if remaining > 0:
         def learn(callbacks):
             _learn(model, remaining, callback=callbacks, reset_num_timesteps=warmup == 0, tb_log_name="finetune",
                    progress_bar=bar)
         if config.anchored:
             with anchored(model, config.ppo_anchor_kl) as anchor:
-                learn(curve + [AnchorLog(anchor)])
+                anchor_log = AnchorLog(anchor)
+                learn(curve + [anchor_log])
+            for steps, value in anchor_log.rows:  # the first at a step count: the update before that rollout
+                kl.setdefault(steps, value)
         else:
             learn(curve)
-    return curve[0].rows
+    return [(*row, kl.get(row[0], float("nan"))) for row in curve[0].rows]
 
 
 class AnchorLog(BaseCallback):
     """The anchor's mean KL [nat] over each update's minibatches, as ``train/anchor_kl`` beside SB3's
-    ``train/`` scalars of the same update."""
+    ``train/`` scalars of the same update, and in ``rows``: (timesteps, mean KL) at each record."""
 
     def __init__(self, anchor):
         super().__init__()
         self.anchor = anchor
+        self.rows = []
 
     def _record(self) -> None:
         if self.anchor.mean_kl == self.anchor.mean_kl:  # an update has run since the last record
             self.logger.record("train/anchor_kl", self.anchor.mean_kl)
+            self.rows.append((int(self.model.num_timesteps), self.anchor.mean_kl))
         self.anchor.reset_stats()
 
     def _on_rollout_end(self) -> None:

@@ -194,14 +194,36 @@ def report_only(config, out: Path, log=print) -> dict:
     return {name: r["summary"] for name, r in results.items()}
 
 
+def anchor_kl_second_half(rows) -> float:
+    """The mean anchor KL [nat] of a fine-tuning curve's rows (:func:`read_learning_curves`') over the
+    second half of its steps — where the policy has settled — or nan when no row there has one."""
+    if not rows:
+        return float("nan")
+    last = rows[-1][0]
+    values = [row[3] for row in rows if len(row) > 3 and row[0] >= last / 2 and np.isfinite(row[3])]
+    return float(np.mean(values)) if values else float("nan")
+
+
 def read_learning_curves(path) -> dict:
-    """{run name: [(timesteps, episode return, episode length), ...]} of a ``learning_curves.csv``
-    (:func:`write_report`'s)."""
+    """{run name: [(timesteps, episode return, episode length, anchor KL [nat]), ...]} of a
+    ``learning_curves.csv`` (:func:`write_report`'s; a file of before the KL column has rows of three)."""
     curves = {}
     with open(path) as f:
         for row in list(csv.reader(f))[1:]:
             curves.setdefault(row[0], []).append(tuple(float(v) for v in row[1:]))
     return curves
+
+
+def write_learning_curves(path, curves: dict) -> None:
+    """``learning_curves.csv``: a row per rollout of each run in ``curves`` ({run name: rows of
+    (timesteps, episode return, episode length[, anchor KL [nat]])}), the KL nan where no anchor acted
+    (:func:`train.learning.finetune`)."""
+    with open(path, "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["run", "timesteps", "episode return", "episode length", "anchor KL [nat]"])
+        for name, rows in curves.items():
+            for row in rows:
+                writer.writerow([name, *row, *[float("nan")] * (4 - len(row))])
 
 
 def write_report(out: Path, config, results: dict, curves: dict) -> None:
@@ -227,12 +249,7 @@ def write_report(out: Path, config, results: dict, curves: dict) -> None:
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     (out / "evaluation.md").write_text("\n".join(lines) + "\n")
 
-    with open(out / "learning_curves.csv", "w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(["run", "timesteps", "episode return", "episode length"])
-        for name, rows in curves.items():
-            for row in rows:
-                writer.writerow([name, *row])
+    write_learning_curves(out / "learning_curves.csv", curves)
     fig, ax = plt.subplots(figsize=(7, 4))
     for name, rows in curves.items():
         if rows:

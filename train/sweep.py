@@ -8,7 +8,8 @@ Each run is :func:`train.pipeline.run` of its robot's config (``train/configs/<r
 planner, training world (``nominal``, or a ``[variants.<name>]`` table: ``randomised``) and seed, in its
 own directory ``<out>/<robot>_<planner>_<variant>_seed<k>[_quick]/`` — self-contained:
 config, dataset, checkpoints, evaluation, TensorBoard events, ``log.txt`` (its progress lines) and
-``status.json`` (``done`` with its evaluation summaries and wall time, or ``failed`` with the error).
+``status.json`` (``done`` with its evaluation summaries, wall time and, if anchored, the fine-tuning's
+mean KL to its clone over its second half; or ``failed`` with the error).
 A run whose status is ``done`` is skipped when the sweep is started again; any other — failed, or
 killed before it finished (no status) — is run again from its start. A run that raises is reported
 with its error and the others go on.
@@ -73,7 +74,7 @@ def run_one(spec: dict, directory: str) -> dict:
     import torch
 
     from .config import load_config
-    from .pipeline import run
+    from .pipeline import anchor_kl_second_half, read_learning_curves, run
 
     torch.set_num_threads(1)
     directory = Path(directory)
@@ -89,6 +90,9 @@ def run_one(spec: dict, directory: str) -> dict:
                                  seed=spec["seed"], **spec["overrides"])
             summaries = run(config, directory, log=log)
             status = {"state": "done", "summaries": summaries}
+            kl = anchor_kl_second_half(read_learning_curves(directory / "learning_curves.csv").get("BC+DAgger+PPO", []))
+            if np.isfinite(kl):  # an anchored fine-tuning: how far it moved from the clone
+                status["anchor KL [nat]"] = kl
             if spec.get("panel") is not None:
                 status["panels"] = run_panels(config, directory, spec["panel"], spec["seed"] == 0, log)
         except Exception as err:  # reported, never lost: the other runs go on
@@ -227,6 +231,10 @@ def aggregate_report(statuses, out) -> dict:
                 row = {m: aggregate(metrics.get(m, [np.nan]), seed=0) for m in names}
                 table["panel"][controller] = {m: asdict(a) for m, a in row.items()}
                 lines.append(f"| {controller} | " + " | ".join(str(row[m]) for m in names) + " |")
+        kl = {r["spec"]["seed"]: r["anchor KL [nat]"] for r in done if "anchor KL [nat]" in r}
+        if kl:
+            lines += ["", f"Anchor KL of BC+DAgger+PPO to its clone, mean over the second half of fine-tuning [nat]: "
+                          f"{aggregate(list(kl.values()), seed=0)} (seeds {sorted(kl)})"]
         figure = plot_learning_curves([out / RunSpec(**_spec_fields(r["spec"])).name for r in done],
                                       out / f"{robot}_{planner}_{variant}_curves.png", f"{robot}, {planner}, {variant}")
         if figure is not None:
@@ -238,6 +246,7 @@ def aggregate_report(statuses, out) -> dict:
         lines += ["", f"compute: {seconds / 3600:.2f} CPU-hours of runs (wall time of each run summed)", ""]
         report[f"{robot}/{planner}/{variant}"] = {
             "seeds": seeds, "policies": table, "seconds": seconds,
+            "anchor KL [nat]": asdict(aggregate(list(kl.values()), seed=0)) if kl else None,
             "failed": [{"seed": r["spec"]["seed"], "error": r.get("error")} for r in failed]}
     out.mkdir(parents=True, exist_ok=True)
     (out / "report.json").write_text(json.dumps(jsonable(report), indent=1))

@@ -249,3 +249,35 @@ def test_planar7s_scratch_run_acts_in_pd_about_the_nominal_pose_where_its_studen
     env.close()
     with pytest.raises(ValueError, match="scratch_control"):
         load_config("planar7", scratch_control="velocity")
+
+
+def test_an_anchored_fine_tuning_records_its_kl_per_rollout_and_an_unanchored_one_none(tmp_path):
+    from dataclasses import replace
+
+    from train.learning import finetune
+    from train.pipeline import anchor_kl_second_half, read_learning_curves, write_learning_curves
+
+    base = replace(load_config("spejbl", quick=True), ppo_timesteps=2048, critic_warmup_timesteps=512)
+    data = collect(base, 1, 60, 0.01, seed=0, log=lambda *a: None)
+    normalizer = Normalizer.fit(data["obs"])
+    curves = {}
+    for name, config in (("anchored", replace(base, ppo_anchor_kl=0.1)), ("free", base)):
+        model, vec = _clone(config, data, normalizer)
+        curves[name] = finetune(model, config, log=lambda *a: None)
+        vec.close()
+    anchored, free = np.array(curves["anchored"]), np.array(curves["free"])
+    assert anchored.shape[1] == 4 and np.isnan(free[:, 3]).all()
+    warm = anchored[:, 0] <= 512
+    assert np.isnan(anchored[warm, 3]).all()  # the warm-up's rollouts: no anchored update before them
+    after = anchored[~warm & np.isfinite(anchored[:, 3]), 3]
+    assert len(after) >= 1 and (after >= 0).all() and after.max() > 0  # PPO moved the actor off its clone
+    # the curves' file keeps the KL, and the second half's mean is read from it
+    write_learning_curves(tmp_path / "learning_curves.csv",
+                          {"BC+DAgger+PPO": curves["anchored"], "PPO scratch": [(512, 1.0, 2.0)]})
+    read = read_learning_curves(tmp_path / "learning_curves.csv")
+    np.testing.assert_array_equal(np.array(read["BC+DAgger+PPO"]), anchored)
+    assert np.isnan(read["PPO scratch"][0][3])
+    half = anchored[(anchored[:, 0] >= anchored[-1, 0] / 2) & np.isfinite(anchored[:, 3]), 3]
+    assert anchor_kl_second_half(read["BC+DAgger+PPO"]) == pytest.approx(half.mean())
+    assert np.isnan(anchor_kl_second_half(read["PPO scratch"])) and np.isnan(anchor_kl_second_half([]))
+    assert np.isnan(anchor_kl_second_half([(1.0, 2.0, 3.0)]))  # a file of before the KL column

@@ -24,8 +24,10 @@ def ray_runner():
 
 
 def test_a_sweep_on_ray_resumes_skips_and_reports(tmp_path, ray_runner):
-    specs = [RunSpec("spejbl", "optimal", seed, quick=True, overrides=SHORT, panel=PANEL if seed == 0 else None)
-             for seed in range(3)]
+    # seed 1 fine-tunes under the anchor: its status carries the KL to its clone
+    anchored = {**SHORT, "ppo_anchor_kl": 0.1}
+    specs = [RunSpec("spejbl", "optimal", seed, quick=True, overrides=anchored if seed == 1 else SHORT,
+                     panel=PANEL if seed == 0 else None) for seed in range(3)]
     specs.append(RunSpec("spejbl", "no_such_planner", 0, quick=True, overrides=SHORT))
     # seed 2 finished in an earlier sitting: its status says so (and its numbers are these)
     done = tmp_path / specs[2].name
@@ -60,6 +62,7 @@ def test_a_sweep_on_ray_resumes_skips_and_reports(tmp_path, ray_runner):
         assert 0.0 <= metrics["critical push backward [m/s]"] <= 0.2
     assert json.loads((tmp_path / specs[0].name / "panel_expert.json").read_text())["base"]["control"] == "pd"
     assert "panels" not in statuses[1]
+    assert statuses[1]["anchor KL [nat]"] >= 0 and "anchor KL [nat]" not in statuses[0]
     # one report: the three seeds aggregated, the failure listed with its error
     report = aggregate_report(statuses, tmp_path)
     assert report["spejbl/optimal/nominal"]["seeds"] == [0, 1, 2]
@@ -68,6 +71,9 @@ def test_a_sweep_on_ray_resumes_skips_and_reports(tmp_path, ray_runner):
     text = (tmp_path / "report.md").read_text()
     assert "3 of 3 runs" in text and "0 of 1 runs" in text and "no_such_planner" in text
     assert "Robustness panel" in text and "| bc_dagger_ppo |" in text
+    kl = report["spejbl/optimal/nominal"]["anchor KL [nat]"]
+    assert kl["n"] == 1 and kl["iqm"] == pytest.approx(statuses[1]["anchor KL [nat]"])
+    assert "mean over the second half of fine-tuning [nat]" in text and "(seeds [1])" in text
     # the learning curves of the two runs that left them (seed 2's status is an earlier sitting's)
     assert (tmp_path / "spejbl_optimal_nominal_curves.png").stat().st_size > 0 and "curves.png" in text
     assert not (tmp_path / "spejbl_no_such_planner_nominal_curves.png").exists()
