@@ -203,7 +203,9 @@ def plot(table: dict, path, title: str) -> None:
         rows = [table[key][metric] for key in table]
         y = np.arange(len(rows))
         centre = np.array([r.iqm for r in rows])
-        error = np.array([[r.iqm - r.low, r.high - r.iqm] for r in rows]).T
+        # the IQM can lie outside its percentile-bootstrap interval (by a rounding, as five equal pushes'
+        # 0.3925 under a low end of 0.39250000000000007, or by skew): that side's bar is then empty
+        error = np.maximum(np.array([[r.iqm - r.low, r.high - r.iqm] for r in rows]).T, 0.0)
         ax.errorbar(centre, y, xerr=error, fmt="o", capsize=3)
         ax.set(xlabel=name)
         ax.grid(alpha=0.3)

@@ -132,3 +132,15 @@ def test_a_table_shows_the_columns_its_rows_measured(tmp_path):
     assert "speed commands" not in optimal and "half steps" not in optimal  # no row measured them
     assert "| speed commands: worst error | speed commands: every grid speed tracked |" in library
     assert f"| {aggregate([0.01, 0.02, 0.04])} | 1 [1, 1] |" in library
+
+
+def test_the_figure_draws_an_iqm_that_lies_outside_its_interval(tmp_path):
+    from train.robot_report import plot
+    from train.statistics import Aggregate
+
+    outside = Aggregate(0.3925, 0.39250000000000007, 0.4043, 5)  # measured: five equal pushes' bootstrap
+    inside = Aggregate(1.0, 0.99, 1.01, 5)
+    table = {("any", "expert"): {"J_r ratio": inside, "critical push backward [m/s]": outside},
+             ("randomised", "BC+DAgger+PPO"): {"J_r ratio": inside, "critical push backward [m/s]": inside}}
+    plot(table, tmp_path / "figure.png", "a robot")
+    assert (tmp_path / "figure.png").stat().st_size > 0
