@@ -327,6 +327,8 @@ def parse_command_line(argv=None):
                         help="comma-separated survival factors of the panel (default: every one of "
                              "biped_envs.robustness.FACTORS)")
     parser.add_argument("--panel-push-scan", default=None, help="with --panel: " + PUSH_SCAN_HELP)
+    parser.add_argument("--panel-half-steps", type=int, default=None,
+                        help="with --panel: half steps a survival-curve trial walks (the panel's default: 10)")
     parser.add_argument("--overrides", default=None,
                         help='TrainConfig fields over the configs\' values, as JSON '
                              '(e.g. \'{"ppo_timesteps": 150000}\')')
@@ -344,6 +346,12 @@ def parse_command_line(argv=None):
             panel["factors"] = {name: list(values) for name, values in select_factors(args.panel_factors).items()}
     except ValueError as error:
         parser.error(f"--panel-factors: {error}")
+    if args.panel_half_steps is not None:
+        if panel is None:
+            parser.error("--panel-half-steps needs --panel")
+        if args.panel_half_steps < 1:
+            parser.error(f"--panel-half-steps must be at least 1, got {args.panel_half_steps}")
+        panel["curve_half_steps"] = args.panel_half_steps
     if args.panel_push_scan and panel is None:
         parser.error("--panel-push-scan needs --panel")
     if args.panel_push_scan:

@@ -96,11 +96,18 @@ def test_the_command_line_takes_panel_factors_and_overrides_and_refuses_bad_ones
                               "push_scan": [0.0, 0.1]}
     _, plain = parse_command_line(["--robots", "planar7", "--seeds", "1", "--panel"])
     assert plain[0].panel == {"seeds": 10} and plain[0].overrides == {}
+    _, longer = parse_command_line(["--robots", "planar7", "--seeds", "1", "--panel", "--panel-half-steps", "20"])
+    assert longer[0].panel == {"seeds": 10, "curve_half_steps": 20}
+    from biped_envs.robustness import PanelSettings
+
+    assert PanelSettings(**longer[0].panel).curve_half_steps == 20  # as run_panels builds it
     for argv, named in ((["--panel", "--panel-factors", "gravity"], "gravity"),
                         (["--overrides", "not json"], "--overrides"), (["--overrides", "[1, 2]"], "--overrides"),
                         (["--panel-factors", "friction_scale"], "--panel-factors"),
                         (["--panel", "--panel-push-scan", "0,x"], "--panel-push-scan"),
                         (["--panel", "--panel-push-scan", "-0.1"], "--panel-push-scan"),
+                        (["--panel-half-steps", "20"], "--panel-half-steps"),
+                        (["--panel", "--panel-half-steps", "0"], "--panel-half-steps"),
                         (["--panel-push-scan", "0.1"], "--panel-push-scan")):
         with pytest.raises(SystemExit):
             parse_command_line(["--robots", "planar7", *argv])
