@@ -232,9 +232,10 @@ def aggregate_report(statuses, out) -> dict:
                 table["panel"][controller] = {m: asdict(a) for m, a in row.items()}
                 lines.append(f"| {controller} | " + " | ".join(str(row[m]) for m in names) + " |")
         kl = {r["spec"]["seed"]: r["anchor KL [nat]"] for r in done if "anchor KL [nat]" in r}
+        kl_aggregate = aggregate(list(kl.values()), seed=0) if kl else None
         if kl:
             lines += ["", f"Anchor KL of BC+DAgger+PPO to its clone, mean over the second half of fine-tuning [nat]: "
-                          f"{aggregate(list(kl.values()), seed=0)} (seeds {sorted(kl)})"]
+                          f"{kl_aggregate} (seeds {sorted(kl)})"]
         figure = plot_learning_curves([out / RunSpec(**_spec_fields(r["spec"])).name for r in done],
                                       out / f"{robot}_{planner}_{variant}_curves.png", f"{robot}, {planner}, {variant}")
         if figure is not None:
@@ -246,7 +247,7 @@ def aggregate_report(statuses, out) -> dict:
         lines += ["", f"compute: {seconds / 3600:.2f} CPU-hours of runs (wall time of each run summed)", ""]
         report[f"{robot}/{planner}/{variant}"] = {
             "seeds": seeds, "policies": table, "seconds": seconds,
-            "anchor KL [nat]": asdict(aggregate(list(kl.values()), seed=0)) if kl else None,
+            "anchor KL [nat]": asdict(kl_aggregate) if kl_aggregate is not None else None,
             "failed": [{"seed": r["spec"]["seed"], "error": r.get("error")} for r in failed]}
     out.mkdir(parents=True, exist_ok=True)
     (out / "report.json").write_text(json.dumps(jsonable(report), indent=1))
