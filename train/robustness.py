@@ -111,6 +111,9 @@ def main(argv=None) -> None:
                         help="comma-separated phases of the half step the push trials start their push at "
                              "(default: PanelSettings', 0,0.25,0.5,0.75)")
     parser.add_argument("--push-scan", default=None, help=PUSH_SCAN_HELP)
+    parser.add_argument("--curve-half-steps", type=int, default=None,
+                        help="half steps a survival-curve trial walks (default: PanelSettings', 10); the saved "
+                             "panel's name ends in _<N>hs when given")
     parser.add_argument("--out", type=Path, default=Path("runs/robustness"))
     args = parser.parse_args(argv)
     if args.summary is not None:
@@ -146,13 +149,20 @@ def main(argv=None) -> None:
           flush=True)
     try:
         scan = () if args.push_scan is None else comma_floats(args.push_scan, "--push-scan")
-        phases = {} if args.push_phases is None else {"push_phases": comma_floats(args.push_phases, "--push-phases")}
+        options = {} if args.push_phases is None else {"push_phases": comma_floats(args.push_phases, "--push-phases")}
     except ValueError as error:
         parser.error(str(error))
+    if args.curve_half_steps is not None:
+        if args.curve_half_steps < 1:
+            parser.error(f"--curve-half-steps must be at least 1, got {args.curve_half_steps}")
+        if not factors:
+            parser.error("--curve-half-steps sets the survival curves' trials: it needs curves (no --no-curves)")
+        options["curve_half_steps"] = args.curve_half_steps
     if not (factors or scan or not args.no_pushes):
         parser.error("--no-pushes with --no-curves measures nothing: give --push-scan")
     try:
-        settings = PanelSettings(seeds=args.seeds, factors=factors, pushes=not args.no_pushes, push_scan=scan, **phases)
+        settings = PanelSettings(seeds=args.seeds, factors=factors, pushes=not args.no_pushes, push_scan=scan,
+                                 **options)
     except ValueError as error:
         parser.error(f"{error} (--push-scan, --push-phases)")
     result = Panel(env_id, base, factory, settings, workers=args.workers).run()
@@ -161,7 +171,8 @@ def main(argv=None) -> None:
     stem = args.out / (f"{args.robot}_{base['planner']}_{name}"
                        + ("" if args.factors is None else "_" + "_".join(factors))
                        + ("_nopushes" if args.no_pushes and args.factors is None else "")
-                       + ("_nocurves" if args.no_curves else "") + ("_scan" if scan else ""))
+                       + ("_nocurves" if args.no_curves else "") + ("_scan" if scan else "")
+                       + ("" if args.curve_half_steps is None else f"_{args.curve_half_steps}hs"))
     stem.with_suffix(".json").write_text(json.dumps(result, indent=1, default=str))
     table = markdown(result, f"{args.robot} / {base['planner']} / {name}")
     stem.with_suffix(".md").write_text(table + "\n")

@@ -270,3 +270,21 @@ def test_the_command_runs_a_library_experts_panel(tmp_path):
     assert result["base"]["planner"] == "library"
     nominal = [c for c in result["curves"]["mass_scale"] if c["value"] == 1.0][0]
     assert nominal["survival"] == 1.0 and 0.9 < nominal["speed_ratio"] < 1.1
+
+
+def test_the_command_sets_the_curve_trials_half_steps_and_refuses_a_bad_count(tmp_path, capsys):
+    """``--curve-half-steps N`` reaches the panel's settings (its trials walk N half steps), the panel is
+    saved under its own name beside the default one; 0 half steps is refused naming the flag."""
+    from train.robustness import main
+
+    main(["--robot", "planar7", "--seeds", "1", "--workers", "1", "--factors", "friction_scale",
+          "--no-pushes", "--curve-half-steps", "1", "--out", str(tmp_path)])
+    (saved,) = tmp_path.glob("*.json")
+    assert saved.name == "planar7_optimal_expert_friction_scale_1hs.json"
+    result = json.loads(saved.read_text())
+    assert result["settings"]["curve_half_steps"] == 1
+    nominal = [c for c in result["curves"]["friction_scale"] if c["value"] == 1.0][0]
+    assert nominal["survival"] == 1.0
+    with pytest.raises(SystemExit):
+        main(["--robot", "planar7", "--factors", "friction_scale", "--curve-half-steps", "0", "--out", str(tmp_path)])
+    assert "--curve-half-steps" in capsys.readouterr().err
