@@ -10,7 +10,8 @@ own directory ``<out>/<robot>_<planner>_<variant>_seed<k>[_quick]/`` — self-co
 config, dataset, checkpoints, evaluation, TensorBoard events, ``log.txt`` (its progress lines) and
 ``status.json`` (``done`` with its evaluation summaries, wall time and, if anchored, the fine-tuning's
 mean KL to its clone over its second half; or ``failed`` with the error).
-A run whose status is ``done`` is skipped when the sweep is started again; any other — failed, or
+A run whose status is ``done`` is skipped when the sweep is started again (a ``ValueError`` if it was made
+with other settings than those asked, before anything runs); any other — failed, or
 killed before it finished (no status) — is run again from its start. A run that raises is reported
 with its error and the others go on.
 
@@ -179,6 +180,7 @@ def sweep(specs, out, runner=None, say=print) -> list:
     for spec in specs:
         status = read_status(out / spec.name)
         if status is not None and status.get("state") == "done":
+            _check_same_spec(status, spec, out / spec.name)
             statuses[spec.name] = status
         else:
             todo.append(spec)
@@ -191,6 +193,20 @@ def sweep(specs, out, runner=None, say=print) -> list:
             + (f" — {status['error']}" if status["state"] == "failed" else ""), flush=True)
     say(f"sweep: {len(todo)} runs in {time.perf_counter() - t0:.0f} s", flush=True)
     return [statuses[spec.name] for spec in specs]
+
+
+def _check_same_spec(status: dict, spec: RunSpec, directory: Path) -> None:
+    """A finished run is reused only if it ran the spec asked for: a run of the same name made with other
+    settings (a panel's other trial length, other overrides) would otherwise pass for this one."""
+    def plain(value):
+        return json.loads(json.dumps(jsonable(value)))
+
+    done, asked = plain(asdict(RunSpec(**_spec_fields(status["spec"])))), plain(asdict(spec))
+    differ = {k: (done[k], asked[k]) for k in asked if done[k] != asked[k]}
+    if differ:
+        fields = "; ".join(f"{k}: {a!r} there, {b!r} asked" for k, (a, b) in differ.items())
+        raise ValueError(f"the finished run {directory} was made with other settings ({fields}): give the sweep "
+                         "another --out, or remove that run to run it again")
 
 
 def aggregate_report(statuses, out) -> dict:

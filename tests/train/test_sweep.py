@@ -32,7 +32,8 @@ def test_a_sweep_on_ray_resumes_skips_and_reports(tmp_path, ray_runner):
     # seed 2 finished in an earlier sitting: its status says so (and its numbers are these)
     done = tmp_path / specs[2].name
     done.mkdir()
-    earlier = {"state": "done", "spec": {"robot": "spejbl", "planner": "optimal", "seed": 2, "variant": "nominal"},
+    earlier = {"state": "done", "spec": {"robot": "spejbl", "planner": "optimal", "seed": 2, "variant": "nominal",
+                                         "quick": True, "overrides": SHORT},
                "seconds": 5.0,
                "summaries": {"expert": {"return": 100.0, "half steps": 3.0, "falls per episode": 0.0}}}
     (done / "status.json").write_text(json.dumps(earlier))
@@ -126,3 +127,28 @@ def test_panel_metrics_carry_the_unpushed_survival_and_the_push_scan():
                                      "push survival forward 0.1": 0.55, "survival friction_scale 0.5": 1.0}
     older = {"pushes": [{"direction": "forward", "critical_dv": 0.2}], "curves": {}}  # a panel of before
     assert panel_metrics(older) == {"critical push forward [m/s]": 0.2}
+
+
+def test_a_finished_run_made_with_other_settings_is_refused_not_reused(tmp_path):
+    """A finished run of the same name whose spec differs (here its panel's trials walked 10 half steps, 20
+    are asked) stops the sweep before anything runs, naming the run and the field; the same spec is
+    skipped; a field the earlier status leaves out counts as its default."""
+    spec = RunSpec("planar7", "optimal", 0, panel={"seeds": 5, "curve_half_steps": 20})
+    directory = tmp_path / spec.name
+    directory.mkdir()
+    earlier = {"state": "done", "seconds": 1.0, "summaries": {},
+               "spec": {"robot": "planar7", "planner": "optimal", "seed": 0, "panel": {"seeds": 5}}}
+    (directory / "status.json").write_text(json.dumps(earlier))
+
+    class NoRuns:
+        def map(self, function, items):
+            if items:
+                raise AssertionError(f"ran {items}")
+            return []
+
+    with pytest.raises(ValueError, match=r"curve_half_steps.*panel|panel.*curve_half_steps"):
+        sweep([spec], tmp_path, NoRuns(), say=lambda *a, **k: None)
+    earlier["spec"]["panel"]["curve_half_steps"] = 20
+    (directory / "status.json").write_text(json.dumps(earlier))
+    (status,) = sweep([spec], tmp_path, NoRuns(), say=lambda *a, **k: None)
+    assert status == earlier
