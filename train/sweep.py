@@ -240,7 +240,12 @@ def aggregate_report(statuses, out) -> dict:
                     panels.setdefault(controller, {}).setdefault(metric, []).append(value)
         if panels:
             names = list(dict.fromkeys(m for metrics in panels.values() for m in metrics))
-            lines += ["", "Robustness panel (nominal task; the expert's once):", "",
+            from biped_envs.robustness import PanelSettings
+
+            lengths = sorted({(r["spec"].get("panel") or {}).get("curve_half_steps", PanelSettings.curve_half_steps)
+                              for r in done if r.get("panels")})
+            lines += ["", f"Robustness panel (nominal task; the expert's once; each survival-curve trial walks "
+                          f"{' or '.join(map(str, lengths))} half steps):", "",
                       "| controller | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
             table["panel"] = {}
             for controller, metrics in panels.items():

@@ -72,6 +72,7 @@ def test_a_sweep_on_ray_resumes_skips_and_reports(tmp_path, ray_runner):
     text = (tmp_path / "report.md").read_text()
     assert "3 of 3 runs" in text and "0 of 1 runs" in text and "no_such_planner" in text
     assert "Robustness panel" in text and "| bc_dagger_ppo |" in text
+    assert "each survival-curve trial walks 2 half steps" in text  # PANEL's curve_half_steps
     kl = report["spejbl/optimal/nominal"]["anchor KL [nat]"]
     assert kl["n"] == 1 and kl["iqm"] == pytest.approx(statuses[1]["anchor KL [nat]"])
     assert "mean over the second half of fine-tuning [nat]" in text and "(seeds [1])" in text
