@@ -99,6 +99,9 @@ class PanelSettings:
         phases = np.asarray(self.push_phases, dtype=float)
         if phases.ndim != 1 or phases.size == 0 or not np.all((phases >= 0) & (phases < 1)):
             raise ValueError(f"push_phases must be phases of the half step in [0, 1), got {self.push_phases!r}")
+        half_steps = self.curve_half_steps
+        if isinstance(half_steps, bool) or not isinstance(half_steps, (int, np.integer)) or half_steps < 1:
+            raise ValueError(f"curve_half_steps must be a whole number of half steps >= 1, got {half_steps!r}")
 
 
 def factor_kwargs(name: str, value) -> dict:

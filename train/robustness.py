@@ -153,8 +153,6 @@ def main(argv=None) -> None:
     except ValueError as error:
         parser.error(str(error))
     if args.curve_half_steps is not None:
-        if args.curve_half_steps < 1:
-            parser.error(f"--curve-half-steps must be at least 1, got {args.curve_half_steps}")
         if not factors:
             parser.error("--curve-half-steps sets the survival curves' trials: it needs curves (no --no-curves)")
         options["curve_half_steps"] = args.curve_half_steps
@@ -164,7 +162,7 @@ def main(argv=None) -> None:
         settings = PanelSettings(seeds=args.seeds, factors=factors, pushes=not args.no_pushes, push_scan=scan,
                                  **options)
     except ValueError as error:
-        parser.error(f"{error} (--push-scan, --push-phases)")
+        parser.error(f"{error} (--push-scan, --push-phases, --curve-half-steps)")
     result = Panel(env_id, base, factory, settings, workers=args.workers).run()
     args.out.mkdir(parents=True, exist_ok=True)
     # a partial panel (some factors, or no pushes) is saved apart from the full one --summary reads

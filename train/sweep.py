@@ -371,8 +371,12 @@ def parse_command_line(argv=None):
     if args.panel_half_steps is not None:
         if panel is None:
             parser.error("--panel-half-steps needs --panel")
-        if args.panel_half_steps < 1:
-            parser.error(f"--panel-half-steps must be at least 1, got {args.panel_half_steps}")
+        from biped_envs.robustness import PanelSettings
+
+        try:
+            PanelSettings(curve_half_steps=args.panel_half_steps, factors={})  # its check of the count
+        except ValueError as error:
+            parser.error(f"--panel-half-steps: {error}")
         panel["curve_half_steps"] = args.panel_half_steps
     if args.panel_push_scan and panel is None:
         parser.error("--panel-push-scan needs --panel")

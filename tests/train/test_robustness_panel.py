@@ -217,6 +217,9 @@ def test_the_push_scan_and_the_unpushed_survival_are_measured_once_and_reported(
     assert "Push survival forward: 0 m/s: 100%, 1.5 m/s: 0%" in text
     with pytest.raises(ValueError, match="push_scan"):
         PanelSettings(push_scan=(0.1, -0.1))
+    for bad in (0, 2.5, True):  # the curve trials' length: whole half steps, at least one
+        with pytest.raises(ValueError, match="curve_half_steps"):
+            PanelSettings(curve_half_steps=bad)
 
 
 def test_the_command_scans_the_unpushed_start_alone_and_refuses_empty_or_bad_panels(tmp_path, capsys):
