@@ -38,11 +38,16 @@ def run_directories(sweep_directory) -> list:
 
 
 def controllers_of(directory, expert: bool = False) -> list:
-    """The controllers whose panel a run measures: the fine-tuned policy, and the expert where the run's
-    panel measured it (the sweep's seed 0), a ``panel_expert.json`` is there, or ``expert`` asks."""
+    """The controllers whose panel a run measures: the fine-tuned policy, the clones whose panel
+    :mod:`train.panel_stages` measured (their curves must stay the fine-tuned policy's), and the expert
+    where the run's panel measured it (the sweep's seed 0), a ``panel_expert.json`` is there, or
+    ``expert`` asks."""
+    from .panel_stages import STAGES
+
     directory = Path(directory)
     measured = set((read_status(directory) or {}).get("panels", {}))
     names = [name for name in PANEL_POLICIES if (directory / f"{name}.zip").is_file()]
+    names += [name for name in STAGES if (directory / f"panel_{name}.json").is_file()]
     if expert or "expert" in measured or (directory / "panel_expert.json").is_file():
         names = ["expert", *names]
     return names

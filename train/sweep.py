@@ -248,7 +248,7 @@ def aggregate_report(statuses, out) -> dict:
                           f"{' or '.join(map(str, lengths))} half steps):", "",
                       "| controller | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
             table["panel"] = {}
-            for controller, metrics in panels.items():
+            for controller, metrics in sorted(panels.items(), key=lambda item: _PANEL_ORDER.get(item[0], 99)):
                 row = {m: aggregate(metrics.get(m, [np.nan]), seed=0) for m in names}
                 table["panel"][controller] = {m: asdict(a) for m, a in row.items()}
                 lines.append(f"| {controller} | " + " | ".join(str(row[m]) for m in names) + " |")
@@ -274,6 +274,10 @@ def aggregate_report(statuses, out) -> dict:
     (out / "report.json").write_text(json.dumps(jsonable(report), indent=1))
     (out / "report.md").write_text("\n".join(lines) + "\n")
     return report
+
+
+_PANEL_ORDER = {name: k for k, name in enumerate(("expert", "bc", "bc_dagger", *PANEL_POLICIES))}
+"""The panel table's rows: the expert, then the pipeline's checkpoints in the order it makes them."""
 
 
 def _spec_fields(spec: dict) -> dict:
