@@ -32,8 +32,9 @@ from .statistics import aggregate
 
 POLICIES = ("expert", "BC", "BC+DAgger", "BC+DAgger+PPO", "PPO scratch")
 """The policies of a run's evaluation (:func:`train.pipeline`'s summaries), in the table's order."""
-PANEL_NAMES = {"expert": "expert", "BC+DAgger+PPO": "bc_dagger_ppo"}
-"""The panel's controller name of each policy it measures (:func:`train.sweep.run_panels`)."""
+PANEL_NAMES = {"expert": "expert", "BC": "bc", "BC+DAgger": "bc_dagger", "BC+DAgger+PPO": "bc_dagger_ppo"}
+"""The panel's controller name of each policy (:func:`train.sweep.run_panels`; the clones'
+:mod:`train.panel_stages`)."""
 COLUMNS = (
     ("J_r / expert's", "J_r ratio"),
     ("falls / episode", "falls per episode"),
@@ -101,7 +102,8 @@ def robot_tables(runs) -> dict:
     """{(robot, planner): {(world, policy): {"seeds": [...], metric: Aggregate}}}; the expert is one row
     over every run of the robot and gait per control mode (each run evaluates it on its own episodes;
     :func:`expert_world`), the others one per training world. Seeds run twice (the same world in two
-    directories) count once."""
+    directories) count once, their figures merged: the later directory's where both have one (a re-run
+    with a panel adds its pushes to the first run's survival curves)."""
     per_seed = {}
     for status in runs:
         spec = status["spec"]
@@ -109,8 +111,8 @@ def robot_tables(runs) -> dict:
         for policy, row in run_rows(status).items():
             key_world = expert_world(status) if policy == "expert" else world
             seed_key = (world, spec["seed"]) if policy == "expert" else spec["seed"]
-            per_seed.setdefault((spec["robot"], spec["planner"]), {}).setdefault(
-                (key_world, policy), {})[seed_key] = row
+            runs_of_seed = per_seed.setdefault((spec["robot"], spec["planner"]), {}).setdefault((key_world, policy), {})
+            runs_of_seed[seed_key] = {**runs_of_seed.get(seed_key, {}), **row}
     tables = {}
     for group, rows in per_seed.items():
         table = {}
@@ -172,7 +174,7 @@ def markdown(tables: dict) -> str:
                       + " |", "|---" * (len(factors) + 2) + "|"]
             for (world, policy), row in table.items():
                 if not any(a.n for points in row["curves"].values() for _, a in points):
-                    continue  # a policy no panel measured (the clones)
+                    continue  # a policy no panel measured
                 cells = []
                 for factor, values in factors.items():
                     points = dict(row["curves"].get(factor, []))

@@ -144,3 +144,29 @@ def test_the_figure_draws_an_iqm_that_lies_outside_its_interval(tmp_path):
              ("randomised", "BC+DAgger+PPO"): {"J_r ratio": inside, "critical push backward [m/s]": inside}}
     plot(table, tmp_path / "figure.png", "a robot")
     assert (tmp_path / "figure.png").stat().st_size > 0
+
+
+def test_a_seed_run_twice_merges_its_figures_and_the_clones_panels_reach_their_rows(tmp_path):
+    """A re-run of the same seed and world in another directory (with a panel) adds its figures to the
+    first run's (its survival curves) rather than replacing the row; the later directory wins where
+    both measured; the clones' panels (train.panel_stages: ``bc``, ``bc_dagger``) fill their own rows."""
+    first, again = tmp_path / "first", tmp_path / "again"
+    for seed, push in ((0, 0.3), (1, 0.4)):
+        _run(first, seed, "nominal", 100.0, 110.0)
+        _run(again, seed, "nominal", 100.0, 120.0, panel=push)
+        path = first / f"planar7_optimal_nominal_seed{seed}" / "status.json"
+        status = json.loads(path.read_text())
+        status["panels"] = {"bc_dagger_ppo": {"survival mass_scale 0.6": 0.2 + 0.2 * seed}}
+        path.write_text(json.dumps(status))
+        path = again / f"planar7_optimal_nominal_seed{seed}" / "status.json"
+        status = json.loads(path.read_text())
+        status["summaries"]["BC"] = {"J_r [N^2 m s]": 105.0, "falls per episode": 0.0, "return": 9.5}
+        status["panels"]["bc"] = {"critical push backward [m/s]": push / 2}
+        path.write_text(json.dumps(status))
+    table = robot_tables(read_runs([first, again]))[("planar7", "optimal")]
+    tuned, clone = table[("nominal", "BC+DAgger+PPO")], table[("nominal", "BC")]
+    assert tuned["seeds"] == [0, 1] and tuned["J_r ratio"] == aggregate([1.2, 1.2], seed=0)  # the later run's
+    assert tuned["critical push backward [m/s]"] == aggregate([0.3, 0.4], seed=0)
+    assert dict(tuned["curves"]["mass_scale"])["0.6"] == aggregate([0.2, 0.4], seed=0)  # kept from the first
+    assert clone["critical push backward [m/s]"] == aggregate([0.15, 0.2], seed=0)
+    assert clone["J_r ratio"] == aggregate([1.05, 1.05], seed=0)
