@@ -198,7 +198,7 @@ def plot(table: dict, path, title: str) -> None:
     from reference.plotting import pyplot, save_figure
 
     plt = pyplot()
-    labels = [f"{policy}\n({world})" if policy != "expert" else "expert" for world, policy in table]
+    labels = [f"{policy}\n({world})" for world, policy in table]  # the expert: one row per control mode
     fig, axes = plt.subplots(1, 2, figsize=(12, 0.45 * len(labels) + 1.5), sharey=True)
     for ax, (name, metric) in zip(axes, (("J_r / expert's (nominal)", "J_r ratio"),
                                          ("critical backward push [m/s]", "critical push backward [m/s]"))):
