@@ -153,15 +153,22 @@ def main(argv=None) -> None:
         parser.error(f"--factors: {error}")
     if args.seeds is not None and args.seeds < 1:
         parser.error(f"--seeds must be >= 1, got {args.seeds}")
+    each_sweep(parser, args.sweeps, partial(extend_sweep, factors=factors, seeds=args.seeds, workers=args.workers,
+                                            expert=args.expert), "panel curves")
+
+
+def each_sweep(parser, sweeps, measure, name: str) -> None:
+    """``measure(sweep directory)`` -> {run: {controller: seconds}} on each of ``sweeps``, each's panel
+    seconds printed; a ValueError ends the command naming it (``parser.error``)."""
     start = time.perf_counter()
-    for sweep_directory in args.sweeps:
+    for sweep_directory in sweeps:
         try:
-            spent = extend_sweep(sweep_directory, factors, args.seeds, args.workers, expert=args.expert)
+            spent = measure(sweep_directory)
         except ValueError as error:
             parser.error(str(error))
         total = sum(s for run in spent.values() for s in run.values())
         print(f"{sweep_directory}: {len(spent)} runs, {total:.0f} s of panels", flush=True)
-    print(f"panel curves: {time.perf_counter() - start:.0f} s", flush=True)
+    print(f"{name}: {time.perf_counter() - start:.0f} s", flush=True)
 
 
 if __name__ == "__main__":

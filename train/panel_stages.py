@@ -21,11 +21,10 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import time
 from functools import partial
 from pathlib import Path
 
-from .panel_curves import run_directories
+from .panel_curves import each_sweep, run_directories
 from .sweep import PANEL_POLICIES, aggregate_report, jsonable, panel_metrics, read_status
 
 STAGES = ("bc", "bc_dagger")
@@ -110,15 +109,7 @@ def main(argv=None) -> None:
                      f"policy {PANEL_POLICIES[0]!r} has its panel from the sweep)")
     if args.workers < 1:
         parser.error(f"--workers must be >= 1, got {args.workers}")
-    start = time.perf_counter()
-    for sweep_directory in args.sweeps:
-        try:
-            spent = stage_sweep(sweep_directory, stages, args.workers)
-        except ValueError as error:
-            parser.error(str(error))
-        total = sum(s for run in spent.values() for s in run.values())
-        print(f"{sweep_directory}: {len(spent)} runs, {total:.0f} s of panels", flush=True)
-    print(f"panel stages: {time.perf_counter() - start:.0f} s", flush=True)
+    each_sweep(parser, args.sweeps, partial(stage_sweep, stages=stages, workers=args.workers), "panel stages")
 
 
 if __name__ == "__main__":

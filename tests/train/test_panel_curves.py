@@ -7,19 +7,7 @@ import pytest
 from train.panel_curves import extend_sweep, main
 from train.sweep import RunSpec, jsonable, read_status, sweep
 
-SHORT = {"ppo_n_envs": 1, "ppo_timesteps": 1024, "ppo_n_steps": 512, "critic_warmup_timesteps": 512,
-         "dataset_steps": 100, "dagger_steps": 100, "bc_epochs": 4, "eval_steps": 60, "scratch_timesteps": 0}
-PANEL = {"seeds": 2, "push_phases": [0.0], "dv_max": 0.2, "resolution": 0.1, "survive_after": 1,
-         "curve_half_steps": 2, "factors": {"friction_scale": [0.2, 1.0]}}
-
-
-@pytest.fixture(scope="module")
-def finished_sweep(tmp_path_factory):
-    out = tmp_path_factory.mktemp("sweep")
-    spec = RunSpec("spejbl", "optimal", 0, quick=True, overrides=SHORT, panel=PANEL)
-    (status,) = sweep([spec], out, say=lambda *a, **k: None)
-    assert status["state"] == "done", status.get("error")
-    return out, out / spec.name
+from .short_runs import SHORT
 
 
 def test_curves_are_added_to_every_panel_of_a_finished_run_and_its_report(finished_sweep):

@@ -9,20 +9,9 @@ from train.panel_curves import controllers_of
 from train.panel_stages import main, stage_sweep
 from train.sweep import RunSpec, jsonable, read_status, sweep
 
-SHORT = {"ppo_n_envs": 1, "ppo_timesteps": 1024, "ppo_n_steps": 512, "critic_warmup_timesteps": 512,
-         "dataset_steps": 100, "dagger_steps": 100, "bc_epochs": 4, "eval_steps": 60, "scratch_timesteps": 0}
-PANEL = {"seeds": 2, "push_phases": [0.0], "dv_max": 0.2, "resolution": 0.1, "survive_after": 1,
-         "curve_half_steps": 2, "factors": {"friction_scale": [0.2, 1.0]}}
+from .short_runs import SHORT
+
 QUIET = {"log": lambda *a, **k: None}
-
-
-@pytest.fixture(scope="module")
-def finished_sweep(tmp_path_factory):
-    out = tmp_path_factory.mktemp("sweep")
-    spec = RunSpec("spejbl", "optimal", 0, quick=True, overrides=SHORT, panel=PANEL)
-    (status,) = sweep([spec], out, say=lambda *a, **k: None)
-    assert status["state"] == "done", status.get("error")
-    return out, out / spec.name
 
 
 def test_the_clones_panels_run_the_fine_tuned_policys_trials_and_join_the_report(finished_sweep):
