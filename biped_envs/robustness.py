@@ -90,6 +90,16 @@ class PanelSettings:
     """Push sizes dv [m/s] at which each direction's survival is also measured (the critical push's
     bisection assumes survival falls with dv; a scan shows whether it does)."""
 
+    @classmethod
+    def from_dict(cls, values: dict) -> "PanelSettings":
+        """The settings of a JSON dict (a sweep spec's ``panel``, a saved panel's ``settings``): its lists
+        as tuples, each factor's values too; a key that is no field is refused, naming it."""
+        unknown = sorted(set(values) - set(cls.__dataclass_fields__))
+        if unknown:
+            raise ValueError(f"panel settings have no field {', '.join(map(repr, unknown))}")
+        return cls(**{k: ({f: tuple(v) for f, v in val.items()} if k == "factors" else
+                          tuple(val) if isinstance(val, list) else val) for k, val in values.items()})
+
     def __post_init__(self):
         if self.factors:
             select_factors(tuple(self.factors))  # ValueError naming the unknown ones

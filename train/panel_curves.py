@@ -22,10 +22,11 @@ import argparse
 import json
 import os
 import time
+from dataclasses import replace
 from functools import partial
 from pathlib import Path
 
-from .sweep import PANEL_POLICIES, aggregate_report, jsonable, panel_metrics, read_status
+from .sweep import CLONE_POLICIES, PANEL_POLICIES, aggregate_report, jsonable, panel_metrics, read_status
 
 
 def run_directories(sweep_directory) -> list:
@@ -42,12 +43,10 @@ def controllers_of(directory, expert: bool = False) -> list:
     :mod:`train.panel_stages` measured (their curves must stay the fine-tuned policy's), and the expert
     where the run's panel measured it (the sweep's seed 0), a ``panel_expert.json`` is there, or
     ``expert`` asks."""
-    from .panel_stages import STAGES
-
     directory = Path(directory)
     measured = set((read_status(directory) or {}).get("panels", {}))
     names = [name for name in PANEL_POLICIES if (directory / f"{name}.zip").is_file()]
-    names += [name for name in STAGES if (directory / f"panel_{name}.json").is_file()]
+    names += [name for name in CLONE_POLICIES if (directory / f"panel_{name}.json").is_file()]
     if expert or "expert" in measured or (directory / "panel_expert.json").is_file():
         names = ["expert", *names]
     return names
@@ -86,9 +85,8 @@ def extend_run(directory, factors: dict, seeds: int | None = None, workers: int 
         log(f"== {directory.name}: {name}, curves of {', '.join(missing)} ({trials} trials a value)", flush=True)
         factory = expert_controller if name == "expert" else partial(policy_controller, str(directory / name))
         # the trials as the panel's own (their length above all), the pushes and the scan left out
-        kept = {k: tuple(v) if isinstance(v, list) else v for k, v in (panel or {}).get("settings", {}).items()
-                if k in PanelSettings.__dataclass_fields__ and k not in ("factors", "pushes", "push_scan", "seeds")}
-        settings = PanelSettings(**kept, seeds=trials, factors=missing, pushes=False)
+        own = PanelSettings.from_dict(panel["settings"]) if panel is not None else PanelSettings()
+        settings = replace(own, seeds=trials, factors=missing, pushes=False, push_scan=())
         result = Panel(config.env_id, base, factory, settings, workers=workers, log=log).run()
         if panel is None:
             panel = {**result, "extensions": []}
@@ -122,7 +120,7 @@ def extend_sweep(sweep_directory, factors: dict, seeds: int | None = None, worke
         spent[directory.name] = extend_run(directory, factors, seeds, workers, log, expert=add_expert)
         if add_expert:
             has_expert.add(_group(directory))
-    statuses = [read_status(d) for d in run_directories(sweep_directory)]
+    statuses = [read_status(d) for d in directories]
     if statuses:
         aggregate_report(statuses, sweep_directory)
     return spent

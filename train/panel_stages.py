@@ -25,27 +25,14 @@ from functools import partial
 from pathlib import Path
 
 from .panel_curves import each_sweep, run_directories
-from .sweep import PANEL_POLICIES, aggregate_report, jsonable, panel_metrics, read_status
-
-STAGES = ("bc", "bc_dagger")
-"""The pipeline's checkpoints before PPO (:mod:`train.pipeline`), in the order it makes them."""
+from .sweep import CLONE_POLICIES, PANEL_POLICIES, aggregate_report, jsonable, panel_metrics, read_status
 
 
-def panel_settings_of(panel: dict):
-    """The :class:`~biped_envs.robustness.PanelSettings` a saved panel (``panel_<name>.json``) was run with."""
-    from biped_envs.robustness import PanelSettings
-
-    saved = panel["settings"]
-    values = {k: tuple(v) if isinstance(v, list) else v for k, v in saved.items()
-              if k in PanelSettings.__dataclass_fields__ and k != "factors"}
-    return PanelSettings(**values, factors={f: tuple(v) for f, v in saved["factors"].items()})
-
-
-def stage_run(directory, stages=STAGES, workers: int = 1, log=print) -> dict:
+def stage_run(directory, stages=CLONE_POLICIES, workers: int = 1, log=print) -> dict:
     """The panel of each of ``stages`` (checkpoint names) in the finished run ``directory``, on the trials of
     its fine-tuned policy's panel (see the module docstring); returns {stage: seconds spent} (0 where the
     stage's panel was there already)."""
-    from biped_envs.robustness import Panel
+    from biped_envs.robustness import Panel, PanelSettings
 
     from .config import TrainConfig
     from .robustness import policy_controller
@@ -59,7 +46,7 @@ def stage_run(directory, stages=STAGES, workers: int = 1, log=print) -> dict:
         raise ValueError(f"run {str(directory)!r} has no panel of {PANEL_POLICIES[0]!r} to take the trials from "
                          "(train.sweep --panel)")
     reference_panel = json.loads(reference.read_text())
-    settings = panel_settings_of(reference_panel)
+    settings = PanelSettings.from_dict(reference_panel["settings"])
     config = TrainConfig.from_dict(json.loads((directory / "config.json").read_text()))
     spent = {}
     for stage in stages:
@@ -83,12 +70,13 @@ def stage_run(directory, stages=STAGES, workers: int = 1, log=print) -> dict:
     return spent
 
 
-def stage_sweep(sweep_directory, stages=STAGES, workers: int = 1, log=print) -> dict:
+def stage_sweep(sweep_directory, stages=CLONE_POLICIES, workers: int = 1, log=print) -> dict:
     """:func:`stage_run` on every finished run under ``sweep_directory``, then its report written again;
     returns {run name: {stage: seconds}}."""
     sweep_directory = Path(sweep_directory)
-    spent = {d.name: stage_run(d, stages, workers, log) for d in run_directories(sweep_directory)}
-    statuses = [read_status(d) for d in run_directories(sweep_directory)]
+    directories = run_directories(sweep_directory)
+    spent = {d.name: stage_run(d, stages, workers, log) for d in directories}
+    statuses = [read_status(d) for d in directories]
     if statuses:
         aggregate_report(statuses, sweep_directory)
     return spent
@@ -97,15 +85,15 @@ def stage_sweep(sweep_directory, stages=STAGES, workers: int = 1, log=print) -> 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("sweeps", nargs="+", type=Path, help="sweep directories (train.sweep --panel --out)")
-    parser.add_argument("--stages", default=",".join(STAGES),
-                        help=f"comma-separated checkpoints to measure (default: {','.join(STAGES)})")
+    parser.add_argument("--stages", default=",".join(CLONE_POLICIES),
+                        help=f"comma-separated checkpoints to measure (default: {','.join(CLONE_POLICIES)})")
     parser.add_argument("--workers", type=int, default=1, help="processes of each panel's trials")
     args = parser.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     stages = tuple(s.strip() for s in args.stages.split(",") if s.strip())
-    unknown = [s for s in stages if s not in STAGES]
+    unknown = [s for s in stages if s not in CLONE_POLICIES]
     if not stages or unknown:
-        parser.error(f"--stages: {args.stages!r}: each must be one of {', '.join(STAGES)} (the fine-tuned "
+        parser.error(f"--stages: {args.stages!r}: each must be one of {', '.join(CLONE_POLICIES)} (the fine-tuned "
                      f"policy {PANEL_POLICIES[0]!r} has its panel from the sweep)")
     if args.workers < 1:
         parser.error(f"--workers must be >= 1, got {args.workers}")

@@ -106,6 +106,9 @@ def run_one(spec: dict, directory: str) -> dict:
 
 PANEL_POLICIES = ("bc_dagger_ppo",)
 """The checkpoints of a run whose robustness panel the sweep measures (beside the expert's)."""
+CLONE_POLICIES = ("bc", "bc_dagger")
+"""The pipeline's checkpoints before PPO (:mod:`train.pipeline`), in the order it makes them: their
+panels are :mod:`train.panel_stages`'s."""
 
 
 def run_panels(config, directory, settings: dict, with_expert: bool, log=print) -> dict:
@@ -120,9 +123,7 @@ def run_panels(config, directory, settings: dict, with_expert: bool, log=print) 
 
     from .robustness import policy_controller
 
-    values = {k: ({f: tuple(v) for f, v in val.items()} if k == "factors" else
-                  tuple(val) if isinstance(val, list) else val) for k, val in settings.items()}
-    panel_settings = PanelSettings(**values)
+    panel_settings = PanelSettings.from_dict(settings)
     base = config.task_kwargs
     controllers = {name: partial(policy_controller, str(Path(directory) / name)) for name in PANEL_POLICIES}
     if with_expert:
@@ -276,7 +277,7 @@ def aggregate_report(statuses, out) -> dict:
     return report
 
 
-_PANEL_ORDER = {name: k for k, name in enumerate(("expert", "bc", "bc_dagger", *PANEL_POLICIES))}
+_PANEL_ORDER = {name: k for k, name in enumerate(("expert", *CLONE_POLICIES, *PANEL_POLICIES))}
 """The panel table's rows: the expert, then the pipeline's checkpoints in the order it makes them."""
 
 

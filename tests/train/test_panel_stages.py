@@ -15,8 +15,7 @@ QUIET = {"log": lambda *a, **k: None}
 
 
 def test_the_clones_panels_run_the_fine_tuned_policys_trials_and_join_the_report(finished_sweep):
-    from biped_envs.robustness import Panel
-    from train.panel_stages import panel_settings_of
+    from biped_envs.robustness import Panel, PanelSettings
     from train.robustness import policy_controller
 
     out, run = finished_sweep
@@ -33,7 +32,7 @@ def test_the_clones_panels_run_the_fine_tuned_policys_trials_and_join_the_report
         assert status["panels"][stage]["survival friction_scale 0.2"] == friction[0]["survival"]
     # the bc row is bc's checkpoint: a panel of that checkpoint on the same settings finds the same, bit for bit
     fresh = Panel("biped_envs/SpejblWalk-v2", tuned["base"], partial(policy_controller, str(run / "bc")),
-                  panel_settings_of(tuned), workers=1, **QUIET).run()
+                  PanelSettings.from_dict(tuned["settings"]), workers=1, **QUIET).run()
     saved = json.loads((run / "panel_bc.json").read_text())
     assert json.loads(json.dumps(jsonable(fresh["pushes"]))) == saved["pushes"]
     assert json.loads(json.dumps(jsonable(fresh["curves"]))) == saved["curves"]

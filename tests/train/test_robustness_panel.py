@@ -291,3 +291,13 @@ def test_the_command_sets_the_curve_trials_half_steps_and_refuses_a_bad_count(tm
     with pytest.raises(SystemExit):
         main(["--robot", "planar7", "--factors", "friction_scale", "--curve-half-steps", "0", "--out", str(tmp_path)])
     assert "--curve-half-steps" in capsys.readouterr().err
+
+
+def test_panel_settings_come_back_from_their_json_and_an_unknown_key_is_named():
+    from dataclasses import asdict
+
+    settings = PanelSettings(seeds=3, push_phases=(0.0, 0.5), curve_half_steps=20, push_scan=(0.1, 0.2),
+                             factors={"friction_scale": (0.5, 1.0), "mass_scale": (0.8,)})
+    assert PanelSettings.from_dict(json.loads(json.dumps(asdict(settings)))) == settings
+    with pytest.raises(ValueError, match="no field 'trials'"):
+        PanelSettings.from_dict({"seeds": 3, "trials": 4})
