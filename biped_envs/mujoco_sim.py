@@ -372,8 +372,10 @@ class MujocoSim(Simulation):
         forces, cop, other = self._contacts()
         w, x, y, z = d.xquat[b].tolist()
         right, left = self.foot_bodies
-        feet = ((tuple(d.xpos[right].tolist()), tuple(d.xquat[right, [1, 2, 3, 0]].tolist())),
-                (tuple(d.xpos[left].tolist()), tuple(d.xquat[left, [1, 2, 3, 0]].tolist())))
+        w_r, x_r, y_r, z_r = d.xquat[right].tolist()
+        w_l, x_l, y_l, z_l = d.xquat[left].tolist()
+        feet = ((tuple(d.xpos[right].tolist()), (x_r, y_r, z_r, w_r)),
+                (tuple(d.xpos[left].tolist()), (x_l, y_l, z_l, w_l)))
         return SimFrame(d.qpos[self._joint_qpos].copy(), d.qvel[self._joint_dofs].copy(), (x, y, z, w),
                         (wx, wy, wz), hip, hip_velocity, tuple((R @ self._up_in_torso).tolist()),
                         base_velocity, forces, cop, other, feet, self._sole_corners)

@@ -226,6 +226,12 @@ class BulletSim(Simulation):
         self._nominal_dynamics = {link: pb.getDynamicsInfo(self.body, link, physicsClientId=c)[:3:2]
                                   for link in self._robot_links}
         self._offsets = None  # the centre-of-mass offsets' precomputed terms (set_com_offsets), or None
+        # with offsets, read takes every robot link's state in its one getLinkStates call: the snapshot's
+        # links first, then the others; _offset_read_order: where links 1.. n-1 are in it
+        self._offset_read_links = self._snapshot_links + [link for link in self._robot_links[1:]
+                                                          if link not in self._snapshot_links]
+        self._offset_read_order = [self._offset_read_links.index(link) for link in self._robot_links[1:]]
+        self._offset_quaternions = None  # the robot links' quaternions read at the current state (read), or None
         # each robot link's URDF frame axes in its centre-of-mass frame (link rotation = R_com @ this)
         self._com_to_link = np.stack([self._frame_in_com[link][:3, :3] for link in self._robot_links])
         self._disable_motors()
@@ -264,6 +270,7 @@ class BulletSim(Simulation):
         # loaded one is thrown by its torques: sink the robot by CONTACT_SINK so every resting sole touches
         root_pose = np.array(root_pose, dtype=float)
         root_pose[2, 3] -= CONTACT_SINK
+        self._offset_quaternions = None
         pb.restoreState(self._baseline, physicsClientId=c)
         # restoreState keeps the contact manifolds (and their warm-start impulses) of the last episode:
         # lift the robot away and let the broadphase drop them, so that every episode starts alike
@@ -306,9 +313,9 @@ class BulletSim(Simulation):
         during the step."""
         limit = self.torque_limits
         tau = np.minimum(np.maximum(torques, -limit), limit)
-        applied, couple = tau, None
+        applied, couple, quaternions = tau, None, self._read_quaternions()
         if self._offsets is not None:
-            joints, couple = self.offset_loads()
+            joints, couple = self.offset_loads(quaternions)
             applied = tau + joints  # the offsets' load is the world's, not the motors': not clipped
         pb.setJointMotorControlArray(self.body, self.joints, pb.TORQUE_CONTROL, forces=applied.tolist(),
                                      physicsClientId=self.client)
@@ -332,9 +339,10 @@ class BulletSim(Simulation):
         low, high = self._negative_torque_limits, self.torque_limits
         taus = np.empty(np.shape(bias))
         single = np.ndim(gains) == 2
-        offsets = self._offsets is not None
+        offsets, quaternions = self._offsets is not None, self._read_quaternions()
+        pushes = None if external is None else np.asarray(external, dtype=float).tolist()
         if offsets:  # the offsets' load, once per call: the links turn little in a control step
-            offset_joints, couple = self.offset_loads()
+            offset_joints, couple = self.offset_loads(quaternions)
             root, world = self._root_id, pb.WORLD_FRAME
             # the offsets' load is the world's, not the motors': it is added after the clipping, as
             # clip(b - Gx, low, high) + o = clip(b + o - Gx, low + o, high + o), shifted once here
@@ -344,16 +352,22 @@ class BulletSim(Simulation):
             x = np.array([s[0] for s in states] + [s[1] for s in states])
             applied = np.minimum(np.maximum(b - (gains if single else gains[k]) @ x, low), high)
             pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=applied.tolist(), physicsClientId=c)
-            if offsets:  # the external loads last one physics step: renewed at each
-                pb.applyExternalTorque(body, root, couple, world, physicsClientId=c)
-            if external is not None:
-                self.apply_loads(external[k])
+            if offsets:  # the external loads last one physics step: renewed at each (the client id
+                pb.applyExternalTorque(body, root, couple, world, c)  # positional: a third cheaper a call)
+            if pushes is not None:
+                self._push(pushes[k])
             pb.stepSimulation(physicsClientId=c)
             taus[k] = applied
         if offsets:  # the motors' share, inside their limits
             taus = np.minimum(np.maximum(taus - offset_joints, self._negative_torque_limits), self.torque_limits)
         self.last_torques = taus[-1]
         return taus
+
+    def _read_quaternions(self):
+        """The links' quaternions :meth:`read` took at this state (None if it did not), taken by every
+        step whether it uses them or not: the step moves the state on."""
+        quaternions, self._offset_quaternions = self._offset_quaternions, None
+        return quaternions
 
     def apply_loads(self, force=None, offset_couple=None) -> None:
         """The external loads of the coming physics step (PyBullet clears them after it): the couple of
@@ -362,12 +376,17 @@ class BulletSim(Simulation):
         c, body = self.client, self.body
         if offset_couple is not None:
             pb.applyExternalTorque(body, self._root_id, offset_couple, pb.WORLD_FRAME, physicsClientId=c)
-        if force is not None and (force[0] or force[1] or force[2]):
-            centre = pb.getLinkState(body, self._torso_id, physicsClientId=c)[0]
-            pb.applyExternalForce(body, self._torso_id, list(map(float, force)), centre, pb.WORLD_FRAME,
-                                  physicsClientId=c)
+        if force is not None:
+            self._push(list(map(float, force)))
 
-    def offset_loads(self):
+    def _push(self, force) -> None:
+        """``force`` [N] (3 floats) on the torso's centre of mass (where it is now) in the coming step."""
+        if force[0] or force[1] or force[2]:
+            c, body, torso = self.client, self.body, self._torso_id
+            centre = pb.getLinkState(body, torso, physicsClientId=c)[0]
+            pb.applyExternalForce(body, torso, force, centre, pb.WORLD_FRAME, physicsClientId=c)
+
+    def offset_loads(self, quaternions=None):
         """The generalised forces of the centre-of-mass offsets' weights now: each offset delta_i moves
         link i's weight m_i g, which adds the couple T_i = (R_i delta_i) x m_i g; a couple on link i acts
         on every joint j between the root and it as z_j . T_i and on the root as T_i. Returns (joint
@@ -375,19 +394,21 @@ class BulletSim(Simulation):
         per control step in the PD modes (:meth:`step_pd`: the links turn little in one), at every
         physics step in torque control (:meth:`step`).
 
-        R_i v is a quadratic form in link i's quaternion, so both T_i and z_i are one precomputed
-        tensor (n, 6, 16) contracted with the quaternions' outer products (see :meth:`set_com_offsets`)."""
-        tensor, beyond_of_r = self._offsets
-        c, body = self.client, self.body
-        links = pb.getLinkStates(body, self._robot_links[1:], physicsClientId=c)
-        root = pb.getBasePositionAndOrientation(body, physicsClientId=c) if self._root_id == -1 else \
-            pb.getLinkState(body, self._root_id, physicsClientId=c)
-        quaternions = np.fromiter(chain(root[1], *[state[1] for state in links]), float, 4 * len(tensor))
-        quaternions = quaternions.reshape(-1, 4, 1)
-        couples_axes = (tensor @ (quaternions * quaternions.reshape(-1, 1, 4)).reshape(-1, 16, 1))[:, :, 0]
-        beyond = beyond_of_r @ couples_axes[:, :3]  # sum over links i >= j of T_i
-        joints = (couples_axes[1:, 3:] * beyond[1:]).sum(axis=1)  # joint j turns about z of frame j
-        return joints, beyond[0].tolist()
+        R_i v is a quadratic form in link i's quaternion, so every sum_{i >= j} T_i and z_j is one
+        precomputed matrix (see :meth:`set_com_offsets`) times the quaternions' outer products:
+        ``quaternions`` (4 n,) (x, y, z, w) of the robot's links, the description's order, read from
+        PyBullet now if None (the stepping methods pass those :meth:`read` took at this state)."""
+        if quaternions is None:
+            c, body = self.client, self.body
+            links = pb.getLinkStates(body, self._robot_links[1:], physicsClientId=c)
+            root = pb.getBasePositionAndOrientation(body, physicsClientId=c) if self._root_id == -1 else \
+                pb.getLinkState(body, self._root_id, physicsClientId=c)
+            quaternions = np.fromiter(chain(root[1], *[state[1] for state in links]), float, 4 * len(links) + 4)
+        matrix, k = self._offsets, 3 * len(self._robot_links)
+        q = quaternions.reshape(-1, 4, 1)
+        beyond_axes = matrix @ (q * q.reshape(-1, 1, 4)).ravel()
+        terms = beyond_axes[3:k] * beyond_axes[k + 3:]  # z_j . sum_{i >= j} T_i, j >= 1, per axis
+        return terms[0::3] + terms[1::3] + terms[2::3], beyond_axes[:3].tolist()
 
     # ------------------------------------------------------------------ the ground
     HEIGHT_BOUND = 0.1
@@ -451,8 +472,14 @@ class BulletSim(Simulation):
         gx, gy, gz = self.gravity  # r x g = -[g]x r
         minus_g_cross = -np.array([[0.0, -gz, gy], [gz, 0.0, -gx], [-gy, gx, 0.0]])
         couples = masses[:, None, None] * np.einsum("kl,nlm->nkm", minus_g_cross, _rotation_quadratic(offsets))
-        self._offsets = (np.concatenate((couples, _rotation_quadratic(axes)), axis=1),
-                         np.triu(np.ones((len(masses), len(masses)))))  # row j: the links i >= j
+        axes = _rotation_quadratic(axes)
+        # one matrix (6 n, 16 n) from the links' quaternions' outer products to [sum_{i >= j} T_i; z_j]
+        n = len(masses)
+        matrix = np.zeros((6 * n, 16 * n))
+        for j in range(n):
+            matrix[3 * j:3 * j + 3, 16 * j:] = couples[j:].transpose(1, 0, 2).reshape(3, -1)
+            matrix[3 * (n + j):3 * (n + j) + 3, 16 * j:16 * j + 16] = axes[j]
+        self._offsets = matrix
 
     def set_friction_scale(self, scale: float) -> None:
         """The soles' friction coefficient = nominal x ``scale``."""
@@ -533,14 +560,18 @@ class BulletSim(Simulation):
         states = pb.getJointStates(body, self.joints, physicsClientId=c)
         q = np.array([s[0] for s in states])
         qd = np.array([s[1] for s in states])
-        links = pb.getLinkStates(body, self._snapshot_links, computeLinkVelocity=1, computeForwardKinematics=1,
-                                 physicsClientId=c)
+        offsets = self._offsets is not None  # then every link, for the next step's offset loads
+        links = pb.getLinkStates(body, self._offset_read_links if offsets else self._snapshot_links,
+                                 computeLinkVelocity=1, computeForwardKinematics=1, physicsClientId=c)
         if self._root_id == -1:
             root = pb.getBasePositionAndOrientation(body, physicsClientId=c)
             root_velocity = pb.getBaseVelocity(body, physicsClientId=c)
         else:
             root = (links[2][0], links[2][1])
             root_velocity = (links[2][6], links[2][7])
+        if offsets:
+            self._offset_quaternions = np.fromiter(chain(root[1], *[links[i][1] for i in self._offset_read_order]),
+                                                   float, 4 * len(self._robot_links))
         pts = pb.getContactPoints(bodyA=body, bodyB=self.plane, physicsClientId=c)
         return q, qd, links, root, root_velocity, pts
 

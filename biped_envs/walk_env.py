@@ -442,8 +442,10 @@ class BipedWalkEnv(gym.Env):
         if self._nonfinite:
             obs = np.clip(np.nan_to_num(obs, nan=0.0), low, high)
         if self._noise_std is not None:  # the sensors' noise, on the true state's observation
-            obs = np.clip(obs + (self.np_random.standard_normal(obs.shape) * self._noise_std).astype(np.float32),
-                          low, high)
+            noise = self.np_random.standard_normal(obs.shape)
+            noise *= self._noise_std
+            obs += noise.astype(np.float32)
+            np.minimum(np.maximum(obs, low, out=obs), high, out=obs)  # np.clip's result, without its wrapper
         return obs
 
     def _status(self) -> dict:

@@ -277,6 +277,37 @@ def test_the_offsets_generalised_forces_equal_the_couples_on_their_links():
     env.close()
 
 
+def _link_quaternions(sim) -> np.ndarray:
+    """PyBullet's quaternions of the robot's links now, the description's order (the root first)."""
+    c = sim.client
+    root = pb.getBasePositionAndOrientation(sim.body, physicsClientId=c) if sim._root_id == -1 else \
+        pb.getLinkState(sim.body, sim._root_id, physicsClientId=c)
+    links = pb.getLinkStates(sim.body, sim._robot_links[1:], physicsClientId=c)
+    return np.array([v for state in [root, *links] for v in state[1]])
+
+
+@pytest.mark.parametrize("env_id", [SPEJBL, PLANAR7, DANY])
+def test_a_step_takes_the_offsets_quaternions_from_the_observations_read_of_the_same_state(env_id):
+    """The PD step's offset loads use the link quaternions the last observation's read took: they equal
+    PyBullet's of every link now bit for bit (planar7's root is a link, the others' the base), so the
+    loads are a fresh read's; a physics step consumes them (the state moved on), a reset's read renews."""
+    env = gym.make(env_id, com_offset=0.01).unwrapped
+    env.reset(seed=2)
+    sim = env.sim
+    for _ in range(5):
+        env.step(np.zeros(env.action_space.shape))
+    stashed = sim._offset_quaternions
+    assert np.array_equal(stashed, _link_quaternions(sim))
+    joints, couple = sim.offset_loads(stashed)
+    fresh_joints, fresh_couple = sim.offset_loads()
+    assert np.array_equal(joints, fresh_joints) and couple == fresh_couple and np.any(joints != 0.0)
+    sim.step(np.zeros(env.robot.n_joints))
+    assert sim._offset_quaternions is None
+    env.reset(seed=3)
+    assert np.array_equal(sim._offset_quaternions, _link_quaternions(sim))
+    env.close()
+
+
 def test_the_rotation_quadratic_form_rotates_like_the_quaternion_matrix():
     """offset_loads rotates each offset and joint axis as a quadratic form in the link's quaternion:
     K (q q^T) equals R(q) v for random unit quaternions and vectors (to float noise), and a wrong
