@@ -10,7 +10,9 @@ counts nominal / varied episodes in one run, the contacts column the ground cont
 centre-of-mass offsets, friction, motor strength, PD gains, latency up to 2 steps, observation noise and
 a push every 0.5-1 s; "everything, walk unchanged": the same mechanisms at sizes that leave the walk the
 nominal one (spreads, offsets and pushes of 1e-9; the latency and the noise do not act on the walk
-under the zero action): what the code costs, apart from what a different walk costs the physics; then
+under the zero action): what the code costs, apart from what a different walk costs the physics (its
+first episode's walk: the noise's draws move the env's generator on, so a reset after a fall starts
+elsewhere — the episodes column shows whether one came); then
 parts of it (the centre-of-mass offsets at 1e-9 m: their code alone), the slope and the heightfield
 alone; and a second nominal env, the measurement's own spread.
 """

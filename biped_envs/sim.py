@@ -249,7 +249,8 @@ class BulletSim(Simulation):
     @property
     def snapshot_links(self) -> list:
         """The PyBullet links :meth:`snapshot` reads in one ``getLinkStates`` call (torso, left foot,
-        the root unless it is the base)."""
+        the root unless it is the base; with centre-of-mass offsets on, every other robot link after
+        them, for the offsets' loads)."""
         return list(self._snapshot_links)
 
     def link_id(self, j: int) -> int:
@@ -353,7 +354,7 @@ class BulletSim(Simulation):
             applied = np.minimum(np.maximum(b - (gains if single else gains[k]) @ x, low), high)
             pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=applied.tolist(), physicsClientId=c)
             if offsets:  # the external loads last one physics step: renewed at each (the client id
-                pb.applyExternalTorque(body, root, couple, world, c)  # positional: a third cheaper a call)
+                pb.applyExternalTorque(body, root, couple, world, c)  # positional: the call a third cheaper)
             if pushes is not None:
                 self._push(pushes[k])
             pb.stepSimulation(physicsClientId=c)
@@ -364,8 +365,10 @@ class BulletSim(Simulation):
         return taus
 
     def _read_quaternions(self):
-        """The links' quaternions :meth:`read` took at this state (None if it did not), taken by every
-        step whether it uses them or not: the step moves the state on."""
+        """The links' quaternions :meth:`read` or :meth:`snapshot` took at this state (None if neither
+        did since the state last changed), taken by every step whether it uses them or not: the step
+        moves the state on. (Code that changes the state behind this simulation's methods, e.g. a
+        ``restoreState`` of its own, must :meth:`reset` or read again before stepping.)"""
         quaternions, self._offset_quaternions = self._offset_quaternions, None
         return quaternions
 
@@ -396,8 +399,9 @@ class BulletSim(Simulation):
 
         R_i v is a quadratic form in link i's quaternion, so every sum_{i >= j} T_i and z_j is one
         precomputed matrix (see :meth:`set_com_offsets`) times the quaternions' outer products:
-        ``quaternions`` (4 n,) (x, y, z, w) of the robot's links, the description's order, read from
-        PyBullet now if None (the stepping methods pass those :meth:`read` took at this state)."""
+        ``quaternions`` (4 n_links,) (x, y, z, w) of the robot's links, the description's order, read
+        from PyBullet now if None (the stepping methods pass those :meth:`read` or :meth:`snapshot` took
+        at this state)."""
         if quaternions is None:
             c, body = self.client, self.body
             links = pb.getLinkStates(body, self._robot_links[1:], physicsClientId=c)
@@ -405,7 +409,7 @@ class BulletSim(Simulation):
                 pb.getLinkState(body, self._root_id, physicsClientId=c)
             quaternions = np.fromiter(chain(root[1], *[state[1] for state in links]), float, 4 * len(links) + 4)
         matrix, k = self._offsets, 3 * len(self._robot_links)
-        q = quaternions.reshape(-1, 4, 1)
+        q = np.asarray(quaternions, dtype=float).reshape(-1, 4, 1)
         beyond_axes = matrix @ (q * q.reshape(-1, 1, 4)).ravel()
         terms = beyond_axes[3:k] * beyond_axes[k + 3:]  # z_j . sum_{i >= j} T_i, j >= 1, per axis
         return terms[0::3] + terms[1::3] + terms[2::3], beyond_axes[:3].tolist()
@@ -472,13 +476,14 @@ class BulletSim(Simulation):
         gx, gy, gz = self.gravity  # r x g = -[g]x r
         minus_g_cross = -np.array([[0.0, -gz, gy], [gz, 0.0, -gx], [-gy, gx, 0.0]])
         couples = masses[:, None, None] * np.einsum("kl,nlm->nkm", minus_g_cross, _rotation_quadratic(offsets))
-        axes = _rotation_quadratic(axes)
+        rotated_axes = _rotation_quadratic(axes)
         # one matrix (6 n, 16 n) from the links' quaternions' outer products to [sum_{i >= j} T_i; z_j]
+        # (z_0, the root's, is not needed: the root has no joint; kept for the rows' regular layout)
         n = len(masses)
         matrix = np.zeros((6 * n, 16 * n))
         for j in range(n):
             matrix[3 * j:3 * j + 3, 16 * j:] = couples[j:].transpose(1, 0, 2).reshape(3, -1)
-            matrix[3 * (n + j):3 * (n + j) + 3, 16 * j:16 * j + 16] = axes[j]
+            matrix[3 * (n + j):3 * (n + j) + 3, 16 * j:16 * j + 16] = rotated_axes[j]
         self._offsets = matrix
 
     def set_friction_scale(self, scale: float) -> None:
@@ -555,7 +560,8 @@ class BulletSim(Simulation):
     def _read_raw(self):
         """The four (five for a free base) PyBullet reads of a control step: q, qd (n,) arrays, the torso,
         left-foot (and root) link states, the root's (position, quaternion) and (v, w) of its centre of
-        mass, the ground contact points."""
+        mass, the ground contact points. With centre-of-mass offsets on, the link-state call reads every
+        robot link, and their quaternions are kept for the next step's offset loads."""
         c, body = self.client, self.body
         states = pb.getJointStates(body, self.joints, physicsClientId=c)
         q = np.array([s[0] for s in states])

@@ -290,7 +290,7 @@ def _link_quaternions(sim) -> np.ndarray:
 def test_a_step_takes_the_offsets_quaternions_from_the_observations_read_of_the_same_state(env_id):
     """The PD step's offset loads use the link quaternions the last observation's read took: they equal
     PyBullet's of every link now bit for bit (planar7's root is a link, the others' the base), so the
-    loads are a fresh read's; a physics step consumes them (the state moved on), a reset's read renews."""
+    loads are a fresh read's; a physics step (step, step_pd) or a reset drops them (the state moved on)."""
     env = gym.make(env_id, com_offset=0.01).unwrapped
     env.reset(seed=2)
     sim = env.sim
@@ -302,6 +302,16 @@ def test_a_step_takes_the_offsets_quaternions_from_the_observations_read_of_the_
     fresh_joints, fresh_couple = sim.offset_loads()
     assert np.array_equal(joints, fresh_joints) and couple == fresh_couple and np.any(joints != 0.0)
     sim.step(np.zeros(env.robot.n_joints))
+    assert sim._offset_quaternions is None
+    sim.read()
+    assert np.array_equal(sim._offset_quaternions, _link_quaternions(sim))
+    gains = env.controller.schedule.table[0]
+    sim.step_pd(np.zeros((2, env.robot.n_joints)), gains)
+    assert sim._offset_quaternions is None
+    sim.read()
+    q_ref, qd_ref, _ = env.gait.sample(np.array([0.1]))
+    start = env.reset_sampler.state(env.np_random, 0.1, q_ref[0], qd_ref[0])
+    sim.reset(start.q, start.qd, start.root_pose, start.root_twist)
     assert sim._offset_quaternions is None
     env.reset(seed=3)
     assert np.array_equal(sim._offset_quaternions, _link_quaternions(sim))
