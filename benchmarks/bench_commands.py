@@ -33,7 +33,7 @@ def main() -> None:
     for env_id in ENV_IDS.values():
         nominal = gym.make(env_id).unwrapped
         library = gym.make(env_id, planner="library").unwrapped
-        a, b, r, episodes, _ = compare(nominal, library, args.steps, args.repeats)
+        a, b, r, episodes, *_ = compare(nominal, library, args.steps, args.repeats)
         print(f"{env_id:<32} {a:>17.0f} {b:>16.0f} {r:>7.2f} {episodes:>9}")
         library.close()
         nominal.close()

@@ -113,7 +113,7 @@ def main() -> None:
     for env_id in ENV_IDS.values():
         bullet = gym.make(env_id).unwrapped
         mj = gym.make(env_id, engine="mujoco").unwrapped
-        a, b, r, episodes, _ = compare(bullet, mj, args.steps, args.repeats)
+        a, b, r, episodes, *_ = compare(bullet, mj, args.steps, args.repeats)
         print(f"{env_id:<32} {a:>17.0f} {b:>15.0f} {r:>7.2f} {episodes:>9}")
         bullet.close()
         mj.close()

@@ -4,15 +4,15 @@
 
 Both envs run residual control with the zero action (the expert's law) from seeded resets, resetting
 on a fall (untimed: ``env.step`` alone is timed), alternating every 100 steps (a shared machine's speed
-drifts by more than the differences measured); medians of ``--repeats`` runs; the episodes column
-counts nominal / varied episodes in one run, the contacts column the ground contact points a step
-(counted untimed), nominal / varied: the physics' cost grows with them. "everything": masses,
-centre-of-mass offsets, friction, motor strength, PD gains, latency up to 2 steps, observation noise and
-a push every 0.5-1 s; "everything, walk unchanged": the same mechanisms at sizes that leave the walk the
-nominal one (spreads, offsets and pushes of 1e-9; the latency and the noise do not act on the walk
-under the zero action): what the code costs, apart from what a different walk costs the physics (its
-first episode's walk: the noise's draws move the env's generator on, so a reset after a fall starts
-elsewhere — the episodes column shows whether one came); then
+drifts by more than the differences measured); medians of ``--repeats`` runs. Columns: "runs", the
+lowest and highest of the runs' ratios; "episodes", nominal / varied episodes in the first run;
+"contacts", the ground contact points a step (counted untimed), nominal / varied: the physics' cost
+grows with them. Worlds: "everything": masses, centre-of-mass offsets, friction, motor strength, PD
+gains, latency up to 2 steps, observation noise and a push every 0.5-1 s; "everything, walk unchanged":
+the same mechanisms at sizes that leave the walk the nominal one (spreads, offsets and pushes of 1e-9;
+the latency and the noise do not act on the walk under the zero action) — what the code costs, apart
+from what a different walk costs the physics (the first episode's walk: the noise's draws move the
+env's generator on, so a reset after a fall starts elsewhere; "episodes" shows whether one came); then
 parts of it (the centre-of-mass offsets at 1e-9 m: their code alone), the slope and the heightfield
 alone; and a second nominal env, the measurement's own spread.
 """
@@ -89,11 +89,12 @@ def ratio(nominal, varied, steps: int, block: int = 100) -> tuple:
 
 
 def compare(nominal, varied, steps: int, repeats: int) -> tuple:
-    """Medians over ``repeats`` of :func:`ratio`'s (nominal steps/s, varied steps/s, ratio), and the first
-    run's episodes and contact points a step."""
+    """Medians over ``repeats`` of :func:`ratio`'s (nominal steps/s, varied steps/s, ratio), the first
+    run's episodes and contact points a step, and the runs' lowest and highest ratio (their spread)."""
     runs = [ratio(nominal, varied, steps) for _ in range(repeats)]
     a, b, r = (float(np.median([run[i] for run in runs])) for i in (0, 1, 2))
-    return a, b, r, runs[0][3], runs[0][4]
+    ratios = [run[2] for run in runs]
+    return a, b, r, runs[0][3], runs[0][4], f"{min(ratios):.2f}-{max(ratios):.2f}"
 
 
 def main() -> None:
@@ -102,13 +103,14 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
     print(f"{'env':<32} {'world':<30} {'nominal steps/s':>16} {'varied steps/s':>15} {'ratio':>7} "
-          f"{'episodes':>9} {'contacts':>11}")
+          f"{'runs':>10} {'episodes':>9} {'contacts':>11}")
     for env_id in ENV_IDS.values():
         nominal = gym.make(env_id).unwrapped
         for name, kwargs in PARTS.items():
             varied = gym.make(env_id, **kwargs).unwrapped
-            a, b, r, episodes, contacts = compare(nominal, varied, args.steps, args.repeats)
-            print(f"{env_id:<32} {name:<30} {a:>16.0f} {b:>15.0f} {r:>7.2f} {episodes:>9} {contacts:>11}")
+            a, b, r, episodes, contacts, spread = compare(nominal, varied, args.steps, args.repeats)
+            print(f"{env_id:<32} {name:<30} {a:>16.0f} {b:>15.0f} {r:>7.2f} {spread:>10} {episodes:>9} "
+                  f"{contacts:>11}")
             varied.close()
         nominal.close()
 
