@@ -46,12 +46,11 @@ PARTS = {"everything": WORLD, "everything, walk unchanged": WALK_UNCHANGED,
 
 
 def contact_points(env) -> int:
-    """The ground contact points of the env's last step (MuJoCo's contacts, or PyBullet's points)."""
+    """The contact points of the env's last step: PyBullet's with the ground, or all of MuJoCo's (the
+    robot's geoms collide with the ground only)."""
     sim = env.sim
     data = getattr(sim, "data", None)
-    if data is not None:
-        return int(data.ncon)
-    return len(biped_envs.sim.pb.getContactPoints(bodyA=sim.body, physicsClientId=sim.client))
+    return int(data.ncon) if data is not None else len(sim.contacts())
 
 
 class Stepper:

@@ -364,6 +364,12 @@ class BulletSim(Simulation):
         self.last_torques = taus[-1]
         return taus
 
+    def _link_quaternions(self, root, links) -> np.ndarray:
+        """(4 n_links,) the robot links' quaternions (x, y, z, w), the description's order, from the root's
+        (position, quaternion) and the states of ``_offset_read_links`` (one ``getLinkStates`` call)."""
+        return np.fromiter(chain(root[1], *[links[i][1] for i in self._offset_read_order]), float,
+                           4 * len(self._robot_links))
+
     def _read_quaternions(self):
         """The links' quaternions :meth:`read` or :meth:`snapshot` took at this state (None if neither
         did since the state last changed), taken by every step whether it uses them or not: the step
@@ -404,10 +410,9 @@ class BulletSim(Simulation):
         at this state)."""
         if quaternions is None:
             c, body = self.client, self.body
-            links = pb.getLinkStates(body, self._robot_links[1:], physicsClientId=c)
-            root = pb.getBasePositionAndOrientation(body, physicsClientId=c) if self._root_id == -1 else \
-                pb.getLinkState(body, self._root_id, physicsClientId=c)
-            quaternions = np.fromiter(chain(root[1], *[state[1] for state in links]), float, 4 * len(links) + 4)
+            links = pb.getLinkStates(body, self._offset_read_links, physicsClientId=c)
+            root = pb.getBasePositionAndOrientation(body, physicsClientId=c) if self._root_id == -1 else links[2]
+            quaternions = self._link_quaternions(root, links)
         matrix, k = self._offsets, 3 * len(self._robot_links)
         q = np.asarray(quaternions, dtype=float).reshape(-1, 4, 1)
         beyond_axes = matrix @ (q * q.reshape(-1, 1, 4)).ravel()
@@ -576,8 +581,7 @@ class BulletSim(Simulation):
             root = (links[2][0], links[2][1])
             root_velocity = (links[2][6], links[2][7])
         if offsets:
-            self._offset_quaternions = np.fromiter(chain(root[1], *[links[i][1] for i in self._offset_read_order]),
-                                                   float, 4 * len(self._robot_links))
+            self._offset_quaternions = self._link_quaternions(root, links)
         pts = pb.getContactPoints(bodyA=body, bodyB=self.plane, physicsClientId=c)
         return q, qd, links, root, root_velocity, pts
 
