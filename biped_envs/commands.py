@@ -74,17 +74,18 @@ class CommandSource:
     @property
     def limits(self) -> tuple:
         """(low, high) [m/s]: the speeds a command may ask, the commandable grid widened by half its first
-        and last spacing (beyond, the reference could not come near it)."""
+        and last spacing (beyond, the reference could not come near it), low no less than 0 (a command is a
+        speed > 0)."""
         v = self.speeds
-        return float(v[0] - 0.5 * (v[1] - v[0])), float(v[-1] + 0.5 * (v[-1] - v[-2]))
+        return max(float(v[0] - 0.5 * (v[1] - v[0])), 0.0), float(v[-1] + 0.5 * (v[-1] - v[-2]))
 
     def check(self, speeds, name: str) -> None:
         """ValueError naming ``name`` if a commanded speed [m/s] lies outside :attr:`limits`."""
         low, high = self.limits
-        bad = [float(v) for v in np.ravel(speeds) if not low <= v <= high]
+        bad = [float(v) for v in np.ravel(speeds) if not (low <= v <= high and v > 0)]
         if bad:
-            raise ValueError(f"{name} must ask speeds in [{low:.4f}, {high:.4f}] m/s (the {self.library.robot.name} "
-                             f"library's commandable speeds {self.speeds.round(4).tolist()}, half a grid step "
+            raise ValueError(f"{name} must ask speeds in {'(' if low == 0 else '['}{low:.4f}, {high:.4f}] m/s (the "
+                             f"{self.library.robot.name} library's commandable speeds {self.speeds.round(4).tolist()}, half a grid step "
                              f"either side), got {bad}")
 
     def nearest(self, speeds) -> np.ndarray:

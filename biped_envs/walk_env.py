@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import os
 from collections import deque
 
 import gymnasium as gym
@@ -40,6 +41,9 @@ from .timing import ReferenceClock
 WORLD_GROUPS = ("randomization", "push")
 """The config groups :meth:`BipedWalkEnv.set_world` changes between episodes (the terrain and the task
 need a new env)."""
+RESET_OPTIONS = {"push", "command"}
+"""The keys ``reset(options=...)`` takes: a single push (:meth:`biped_envs.pushes.Push.from_options`) and a
+speed-command env's command."""
 MAX_POLYGON_VERTICES = 8
 """``info["support_polygon"]`` rows: the hull of two soles has at most 8 vertices."""
 
@@ -142,10 +146,17 @@ class BipedWalkEnv(gym.Env):
     termination ``fall_height``, ``fall_tilt`` [rad]; reward weights and scales; speed commands ``command``,
     ``command_hold`` [half steps], ``command_speeds`` [m/s], ``command_half_steps``; ``render_mode``
     ("rgb_array", "human"), ``width``, ``height`` [pixels]. A bad value raises ValueError naming the keyword.
+    ``reset(options=...)`` takes ``"push"`` (a single push) and, in a speed-command env, ``"command"``;
+    another key raises ValueError naming it. ``env.metadata`` is the instance's: ``render_modes`` those
+    it can serve (``human`` is PyBullet's window and needs ``DISPLAY``: with ``engine="mujoco"`` or no
+    ``DISPLAY`` set, ``["rgb_array"]`` only, so Gymnasium's ``check_env`` passes headless) and
+    ``render_fps`` the control rate 1 / ``dt`` (real time for a recorded video).
     ``env.set_world(**keywords)`` changes the randomisation and push keywords from the next reset on (a
     curriculum); the episodes are then those of an env made with them.
 
     ## Version history
+    * v2, revised (every episode bit-identical): the metadata per instance (the render modes the env can
+      serve; ``render_fps`` its control rate, was 50); unknown ``reset`` options refused.
     * v2, revised (every episode without it bit-identical): the reference's lead in the observation
       (``observe_reference_lead``), counted in the world or over the feet (``reference_lead_frame``).
     * v2, revised (every episode without it bit-identical): the timing action (``timing_scale``).
@@ -193,6 +204,11 @@ class BipedWalkEnv(gym.Env):
             self.gait = solved_gait(self.robot.name, config.planner, config.step_duration, config.speed)
         self.render_mode = config.render.mode
         self.frame_skip, self.dt = config.sim.frame_skip, config.control_timestep
+        # the modes this env can serve (Gymnasium's check_env makes one env per advertised mode): the
+        # window is PyBullet's and needs a display (probed only when asked for: see biped_envs.bullet)
+        windowed = config.sim.engine == "pybullet" and bool(os.environ.get("DISPLAY"))
+        self.metadata = {"render_modes": ["rgb_array", "human"] if windowed else ["rgb_array"],
+                         "render_fps": 1.0 / self.dt}
         robot, n = self.robot, self.robot.n_joints
         self.controller = ControlLaw(robot, self.gait, config.control, self.dt)
         self.reset_sampler = ResetSampler(self.gait, config.reset, self.dt)
@@ -286,6 +302,11 @@ class BipedWalkEnv(gym.Env):
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed=None, options=None):
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"reset options must be a dict (keys {sorted(RESET_OPTIONS)}), got {options!r:.80}")
+        unknown = sorted(set(options) - RESET_OPTIONS) if options else []
+        if unknown:
+            raise ValueError(f"reset options must be among {sorted(RESET_OPTIONS)}, got {unknown}")
         super().reset(seed=seed)
         if options and "command" in options and self.commands is None:
             raise ValueError(f'options["command"] is for a speed-command env (planner="library"); this env walks '

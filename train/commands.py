@@ -38,8 +38,10 @@ def tracking(robot: str, policy, half_steps: int = 8, seed: int = 0, tolerance: 
     the checkpoint ``policy`` (path without suffix) and its expert at every commanded grid speed."""
     if not 0 < tolerance < 1:
         raise ValueError(f"tolerance must lie in (0, 1), got {tolerance!r}")
-    policy = Path(policy).with_suffix("")
-    config = json.loads(policy.with_suffix(".json").read_text())
+    from .learning import checkpoint_config, checkpoint_stem
+
+    policy = checkpoint_stem(policy)
+    config = checkpoint_config(policy)
     if config["robot"] != robot:
         raise ValueError(f"the policy {policy} is {config['robot']!r}'s, not {robot!r}'s")
     kwargs = policy_env_kwargs(config)
@@ -85,8 +87,13 @@ def main(argv=None) -> None:
     parser.add_argument("--tolerance", type=float, default=0.1, help="|measured / commanded - 1| allowed")
     parser.add_argument("--out", type=Path, default=Path("runs/commands"))
     args = parser.parse_args(argv)
-    policy = Path(args.policy).with_suffix("")
-    robot = json.loads(policy.with_suffix(".json").read_text())["robot"]
+    from .learning import checkpoint_config, checkpoint_stem
+
+    try:
+        policy = checkpoint_stem(args.policy)
+    except FileNotFoundError as error:
+        parser.error(str(error))
+    robot = checkpoint_config(policy)["robot"]
     print(f"speed commands: {robot}, {policy}, every commanded grid speed, {args.half_steps} half steps", flush=True)
     result = tracking(robot, policy, args.half_steps, args.seed, args.tolerance)
     args.out.mkdir(parents=True, exist_ok=True)

@@ -214,6 +214,12 @@ class TrainConfig:
                 continue
             if not isinstance(value, int) or isinstance(value, bool) or value < low:
                 raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+        # the env keywords of every env the run makes (the task, the training world), checked by the env's
+        # own validation now, not at a stage's first gym.make minutes into the run
+        from biped_envs.config import EnvConfig
+
+        EnvConfig.from_kwargs(robot=self.robot, **{**self.env_kwargs, **self.train_world, "control": self.control,
+                                                   "planner": self.planner})
         if self.curriculum_timesteps:
             from .world import scaled_world
 

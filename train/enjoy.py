@@ -11,7 +11,6 @@ Prints each episode's return, length, distance and whether it fell.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
@@ -36,9 +35,10 @@ def enjoy(checkpoint, episodes: int = 3, steps: int = 1200, seed: int = 0, onnx:
     from seeds ``seed``, ``seed + 1``, ...; ``frames``: a list to append rendered frames to."""
     from .config import TrainConfig
     from .data import make_env
+    from .learning import checkpoint_config, checkpoint_stem
 
-    checkpoint = Path(checkpoint).with_suffix("")
-    config = TrainConfig.from_dict(json.loads(checkpoint.with_suffix(".json").read_text()))
+    checkpoint = checkpoint_stem(checkpoint)
+    config = TrainConfig.from_dict(checkpoint_config(checkpoint))
     env = make_env(config, max_episode_steps=steps, render_mode="rgb_array" if frames is not None else None)
     act = policy_of(checkpoint, onnx)
     rows = []
@@ -70,6 +70,12 @@ def main(argv=None) -> None:
     parser.add_argument("--gif", type=Path, default=None, help="write the episodes' frames as a GIF")
     args = parser.parse_args(argv)
     frames = [] if args.gif else None
+    from .learning import checkpoint_stem
+
+    try:
+        checkpoint_stem(args.checkpoint)
+    except FileNotFoundError as error:
+        parser.error(str(error))
     for e, (ret, n, distance, fell) in enumerate(enjoy(args.checkpoint, args.episodes, args.steps, args.seed,
                                                         args.onnx, frames)):
         print(f"episode {e + 1}: return {ret:.1f}, {n} steps, {distance:.3f} m" + (", fell" if fell else ""))

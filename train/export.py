@@ -103,18 +103,24 @@ def main(argv=None) -> None:
     parser.add_argument("checkpoint", type=Path, help="checkpoint path (without .zip), as save_checkpoint wrote it")
     parser.add_argument("--out", type=Path, default=None, help="the .onnx file (default: beside the checkpoint)")
     args = parser.parse_args(argv)
-    out = args.out or args.checkpoint.with_suffix(".onnx")
-    config = json.loads(args.checkpoint.with_suffix(".json").read_text())
+    from .learning import checkpoint_config, checkpoint_stem
+
+    try:
+        checkpoint = checkpoint_stem(args.checkpoint)
+    except FileNotFoundError as error:
+        parser.error(str(error))
+    out = args.out or checkpoint.with_suffix(".onnx")
+    config = checkpoint_config(checkpoint)
     from .config import TrainConfig
     from .data import make_env
 
     env = make_env(TrainConfig.from_dict(config))
-    path = export(args.checkpoint, out, env)
+    path = export(checkpoint, out, env)
     rng = np.random.default_rng(0)
     starts = np.stack([env.reset(seed=int(rng.integers(1 << 31)))[0] for _ in range(10)])
     rows = rng.integers(len(starts), size=990)  # and perturbed copies of them
     batch = np.concatenate([starts, starts[rows] + rng.normal(0, 0.05, (990, starts.shape[1]))])
-    print(f"wrote {path}; parity with the checkpoint on 1000 observations: {parity(path, args.checkpoint, batch):.2e}")
+    print(f"wrote {path}; parity with the checkpoint on 1000 observations: {parity(path, checkpoint, batch):.2e}")
     env.close()
 
 

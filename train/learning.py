@@ -301,6 +301,25 @@ def save_checkpoint(model: PPO, normalizer: Normalizer, config, path) -> Path:
     return path.with_suffix(".zip")
 
 
+def checkpoint_stem(path) -> Path:
+    """A saved policy's path without suffix (given without, or with ``.zip``, ``.json`` or ``.onnx``);
+    FileNotFoundError naming the path unless :func:`save_checkpoint`'s files are there."""
+    stem = Path(path)
+    stem = stem.with_suffix("") if stem.suffix in (".zip", ".json", ".onnx") else stem
+    missing = [suffix for suffix in (".zip", ".json") if not stem.with_suffix(suffix).is_file()]
+    if missing:
+        raise FileNotFoundError(f"no policy checkpoint at {stem} (no {' or '.join(stem.name + m for m in missing)}): "
+                                f"give the path of one train.pipeline saved, without suffix or with .zip, "
+                                f"e.g. runs/spejbl_optimal/bc_dagger_ppo")
+    return stem
+
+
+def checkpoint_config(path) -> dict:
+    """The training config (a dict, :meth:`~train.config.TrainConfig.to_dict`) saved beside the checkpoint
+    ``path`` (:func:`checkpoint_stem`'s errors)."""
+    return json.loads(checkpoint_stem(path).with_suffix(".json").read_text())
+
+
 def load_checkpoint(path, env=None):
     """(model, normalizer) of :func:`save_checkpoint`. With ``env`` (a vector env or an env), its spaces
     must be the checkpoint's: a mismatch raises ValueError naming both."""

@@ -300,8 +300,11 @@ def main(argv=None) -> None:
                         help="re-evaluate the checkpoints of a finished run and rewrite its report")
     args = parser.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    config = load_config(args.robot, quick=args.quick, variant=args.variant, planner=args.planner, seed=args.seed,
-                         progress_bar=args.progress_bar)
+    try:
+        config = load_config(args.robot, quick=args.quick, variant=args.variant, planner=args.planner, seed=args.seed,
+                             progress_bar=args.progress_bar)
+    except ValueError as error:
+        parser.error(str(error))
     name = (f"{config.robot}_{config.planner}" + ("" if args.variant == "nominal" else f"_{args.variant}")
             + ("_quick" if args.quick else ""))
     summaries = (report_only if args.report_only else run)(config, Path(args.out) / name)

@@ -139,11 +139,16 @@ def main(argv=None) -> None:
     base.update(env_kwargs)
     name = args.controller
     if args.policy is not None:
-        policy = Path(args.policy).with_suffix("")
-        config = json.loads(policy.with_suffix(".json").read_text())
+        from .learning import checkpoint_config, checkpoint_stem
+
+        try:
+            policy = checkpoint_stem(args.policy)
+        except FileNotFoundError as error:
+            parser.error(str(error))
+        config = checkpoint_config(policy)
         base = {"planner": config["planner"], "control": config["control"], **config.get("env_kwargs", {})}
         name = policy.name
-    factory = controller_for(args.controller, None if args.policy is None else str(Path(args.policy).with_suffix("")))
+    factory = controller_for(args.controller, None if args.policy is None else str(policy))
     env_id = ROBOT_ENVS[args.robot].env_id
     print(f"robustness panel: {env_id} {base}, controller {name}, {args.seeds} seeds, {args.workers} workers",
           flush=True)

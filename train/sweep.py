@@ -401,9 +401,22 @@ def parse_command_line(argv=None):
         overrides = json_object(args.overrides, "--overrides", "TrainConfig fields")
     except ValueError as error:
         parser.error(str(error))
+    if args.seeds < 1:
+        parser.error(f"--seeds must be >= 1, got {args.seeds}")
+    if args.workers is not None and args.workers < 1:
+        parser.error(f"--workers must be >= 1, got {args.workers}")
     specs = [RunSpec(robot, planner, seed, args.quick, variant, overrides=overrides, panel=panel) for robot in robots
              for planner in args.planners.split(",") for variant in args.variants.split(",")
              for seed in range(args.seeds)]
+    # every run's configuration built once now (robot, planner, variant, overrides and the env keywords they
+    # give), so that a typo stops the sweep with its message instead of failing every run
+    from .config import load_config
+
+    for spec in {(s.robot, s.planner, s.variant): s for s in specs}.values():
+        try:
+            load_config(spec.robot, quick=spec.quick, variant=spec.variant, planner=spec.planner, **overrides)
+        except (ValueError, TypeError) as error:
+            parser.error(f"run {spec.name}: {error}")
     return args, specs
 
 

@@ -193,7 +193,7 @@ def cog_trajectory(H: float, S: float, rho: float, Ts: float, method: int = 2, g
     if method not in (1, 2, 3):
         raise ValueError(f"method must be 1, 2 or 3, got {method!r}")
     if leg_length is not None and H >= leg_length:
-        raise ValueError(f"H = {H} m is at or above the leg length {leg_length} m")
+        raise ValueError(f"H = {H} m is at or above the leg length {leg_length:.6g} m")
     if method in (1, 2):
         return CogTrajectory(H, S, rho, Ts, double_support_duration(H, rho, Ts, g), method, g)
     probe = CogTrajectory(H, S, rho, Ts, 1.0, 3, g)

@@ -155,6 +155,14 @@ def test_bad_commands_are_refused_by_name(kwargs, match):
         make(**kwargs)
 
 
+def test_the_commandable_range_starts_above_zero_where_the_grid_widened_would_not():
+    # SPEJBL's slowest grid speed, 0.018 m/s, less half its spacing is below 0: the range says (0, ...]
+    with pytest.raises(ValueError, match=r"must ask speeds in \(0\.0000, 0\.3630\] m/s"):
+        make("spejbl", command=2.0)
+    with pytest.raises(ValueError, match=r"must ask speeds in \[0\.3142, "):
+        make("planar7", command=2.0)
+
+
 def test_commands_need_a_library_and_a_ladder_is_no_one_gait_planner():
     with pytest.raises(ValueError, match="gait library"):
         gym.make(ENV_IDS["dany_walker"], command=0.2)

@@ -33,6 +33,46 @@ def test_gymnasium_and_sb3_checkers_pass_without_warnings(env_id, control):
     env.close()
 
 
+@pytest.mark.parametrize("engine", ["pybullet", "mujoco"])
+def test_gymnasium_checker_passes_with_its_render_check_on_a_headless_machine(engine, monkeypatch):
+    """Gymnasium's check_env makes an env for every render mode the metadata advertises and renders it:
+    without a display (or on MuJoCo, which has no window) the env advertises only rgb_array."""
+    from gymnasium.utils.env_checker import check_env as gym_check
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    env = gym.make(IDS[0], engine=engine, render_mode="rgb_array")
+    assert env.unwrapped.metadata["render_modes"] == ["rgb_array"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        gym_check(env.unwrapped)
+    env.close()
+
+
+def test_metadata_is_the_instance_s_render_modes_and_control_rate(monkeypatch):
+    monkeypatch.setenv("DISPLAY", ":0")  # not probed: a window is opened only when asked for
+    env = gym.make(IDS[0], frame_skip=5)
+    assert env.unwrapped.metadata == {"render_modes": ["rgb_array", "human"], "render_fps": 200.0}  # 1 / (5 ms)
+    on_mujoco = gym.make(IDS[0], engine="mujoco")
+    assert on_mujoco.unwrapped.metadata == {"render_modes": ["rgb_array"], "render_fps": 100.0}
+    assert type(env.unwrapped).metadata["render_modes"] == ["rgb_array", "human"]  # the class: every mode
+    env.close()
+    on_mujoco.close()
+
+
+def test_reset_refuses_options_it_does_not_take():
+    env = gym.make(IDS[0])
+    push = {"time": 0.1, "dv": 0.1, "direction": "forward"}
+    for options, message in [({"psh": push}, r"among \['command', 'push'\], got \['psh'\]"),
+                             ("push", "must be a dict"),
+                             ({"push": dict(push, durration=0.1)}, "no other keys")]:
+        with pytest.raises(ValueError, match=message):
+            env.reset(seed=0, options=options)
+    first, _ = env.reset(seed=0, options={})
+    again, _ = env.reset(seed=0, options={"push": push})  # the keys it takes: a single push
+    assert np.array_equal(first, again)
+    env.close()
+
+
 def _rollout(env_id, seed, steps=200):
     env = gym.make(env_id)
     obs, _ = env.reset(seed=seed)

@@ -79,3 +79,22 @@ def test_the_enjoy_loop_runs_the_checkpoint_and_its_onnx_file_alike(checkpoint):
     assert [r[1] for r in sb3] == [r[1] for r in deployed]
     for a, b in zip(sb3, deployed):
         assert a[0] == pytest.approx(b[0], rel=1e-3) and a[2] == pytest.approx(b[2], abs=1e-3)
+
+
+def test_a_checkpoint_is_found_with_or_without_suffix_and_a_missing_one_is_named(checkpoint, tmp_path, capsys):
+    from train import commands, enjoy, export, robustness
+    from train.learning import checkpoint_config, checkpoint_stem
+
+    ckpt, _, _, _ = checkpoint
+    assert {checkpoint_stem(ckpt.with_suffix(s) if s else ckpt) for s in ("", ".zip", ".json", ".onnx")} == {ckpt}
+    assert checkpoint_config(ckpt.with_suffix(".zip"))["robot"] == "spejbl"
+    missing = tmp_path / "nothing" / "bc"
+    with pytest.raises(FileNotFoundError, match=r"no policy checkpoint at .*nothing/bc \(no bc.zip or bc.json\)"):
+        checkpoint_stem(missing)
+    # every command that takes a checkpoint says so and exits as argparse does, before loading anything
+    for main, argv in ((enjoy.main, [str(missing)]), (export.main, [str(missing)]),
+                       (commands.main, ["--policy", str(missing)]),
+                       (robustness.main, ["--robot", "spejbl", "--policy", str(missing)])):
+        with pytest.raises(SystemExit) as exit_:
+            main(argv)
+        assert exit_.value.code == 2 and "no policy checkpoint at" in capsys.readouterr().err

@@ -35,6 +35,11 @@ def test_config_comes_from_the_robot_file_and_rejects_unknown_keys():
         load_config("spejbl", learning_rate=1.0)
     with pytest.raises(ValueError, match="robot must be one of"):
         load_config("atlas")
+    # the env keywords of the run's envs are checked when the config is made, not at a stage's gym.make
+    for overrides, named in (({"planner": "foo"}, "planner must be one of"), ({"env_kwargs": {"bogus": 1}}, "bogus"),
+                             ({"train_world": {"mass_scale": (1.2, 0.8)}}, "mass_scale")):
+        with pytest.raises(ValueError, match=named):
+            load_config("spejbl", **overrides)
 
 
 def test_dataset_round_trip_keeps_arrays_and_metadata(tmp_path):

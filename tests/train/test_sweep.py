@@ -110,7 +110,12 @@ def test_the_command_line_takes_panel_factors_and_overrides_and_refuses_bad_ones
                         (["--panel", "--panel-push-scan", "-0.1"], "--panel-push-scan"),
                         (["--panel-half-steps", "20"], "--panel-half-steps"),
                         (["--panel", "--panel-half-steps", "0"], "--panel-half-steps"),
-                        (["--panel-push-scan", "0.1"], "--panel-push-scan")):
+                        (["--panel-push-scan", "0.1"], "--panel-push-scan"),
+                        (["--seeds", "0"], "--seeds"), (["--workers", "0"], "--workers"),
+                        # a run's configuration: made for every run before any runs
+                        (["--robots", "spejbel"], "spejbel"), (["--planners", "foo"], "planner must be"),
+                        (["--variants", "nominal,randomized"], "randomized"),
+                        (["--overrides", '{"ppo_timestep": 1}'], "ppo_timestep")):
         with pytest.raises(SystemExit):
             parse_command_line(["--robots", "planar7", *argv])
         assert named in capsys.readouterr().err
