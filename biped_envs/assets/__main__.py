@@ -3,10 +3,13 @@ reference gaits.
 
     python -m biped_envs.assets                             # the URDF and MJCF files, to runs/assets (instant)
     python -m biped_envs.assets --out biped_envs/assets     # rewrite the shipped URDF and MJCF files
-    python -m biped_envs.assets --gaits --out biped_envs/assets   # and re-solve the shipped gaits (~1 min)
+    python -m biped_envs.assets --gaits      # and solve the default optimal gaits afresh (~15 s), to runs/assets/gaits
+
+Today's solver reaches other optima than the shipped gaits' for planar7 and Dany Walker (the README's optimal-gait
+results): write them over the shipped files only on purpose.
 
 The gaits go to ``<out>/gaits``. The env loads the shipped files (``biped_envs/assets``); the tests check
-that they equal what the descriptions generate.
+that the shipped URDF and MJCF files equal what the descriptions generate.
 """
 import argparse
 from pathlib import Path

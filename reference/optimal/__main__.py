@@ -63,7 +63,7 @@ def main(argv=None) -> None:
         print(f"  {v_max:.4f} m/s", flush=True)
         speeds = np.linspace(0.25 * gait.speed, v_max, args.speeds)[:-1]
         print(f"sweep over {args.speeds} speeds:", flush=True)
-        points = speed_sweep(gait, speeds, workers=args.workers) + [at_max]
+        points = speed_sweep(gait, speeds, workers=args.workers, top=at_max) + [at_max]
         cost_against_speed(points, gait, out / "fig8_cost_vs_speed.png", v_max)
         print(f"wrote {out / 'fig8_cost_vs_speed.png'}")
         lines += ["## J_r against speed (fig 8)", "",

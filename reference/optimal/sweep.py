@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import os
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -107,21 +107,34 @@ def maximum_speed(gait, workers: int = 2, rounds: int = 4, solver: SolverSetting
     return lo, hi
 
 
-def speed_sweep(gait, speeds, workers: int = 2, solver: SolverSettings | None = None):
+def speed_sweep(gait, speeds, workers: int = 2, solver: SolverSettings | None = None, top=None,
+                polish: bool = True):
     """Optimal gaits at imposed ``speeds`` [m/s], warm-started from ``gait``: the speeds below and above
-    its own form two continuation chains run in parallel. Returns SweepPoints sorted by speed."""
+    its own form two continuation chains run in parallel; with ``top`` (a feasible SweepPoint above every
+    speed, e.g. :func:`maximum_speed`'s), a third chain runs down the speeds above ``gait``'s from it, and
+    each speed keeps the cheaper feasible of its two solves. An infeasible speed is retried from its
+    feasible neighbours; with ``polish``, every feasible speed is solved again from its feasible
+    neighbours' solutions without the first-step box, keeping the cheaper. Returns SweepPoints sorted by
+    speed."""
     solver = solver or SolverSettings(verbose=False)
     speeds = np.sort(np.asarray(speeds, dtype=float))
     lower = speeds[speeds <= gait.speed][::-1]
     upper = speeds[speeds > gait.speed]
-    args = [(gait.robot.name, gait.settings.step_duration, chain, gait.parameters, solver)
-            for chain in (lower, upper) if len(chain)]
+    name, Ts = gait.robot.name, gait.settings.step_duration
+    args = [(name, Ts, chain, gait.parameters, solver) for chain in (lower, upper) if len(chain)]
+    if top is not None and top.feasible and top.parameters is not None and len(upper):
+        args.append((name, Ts, upper[::-1], top.parameters, solver))
     if workers > 1 and len(args) > 1:
         with _pool(min(workers, len(args))) as pool:
-            results = [p for chunk in pool.map(_chain_star, args) for p in chunk]
+            solved = [p for chunk in pool.map(_chain_star, args) for p in chunk]
     else:
-        results = [p for a in args for p in _chain(*a)]
-    results = sorted(results, key=lambda p: p.speed)
+        solved = [p for a in args for p in _chain(*a)]
+    best = {}
+    for p in solved:  # per speed: feasible before infeasible, then the cheaper
+        q = best.get(p.speed)
+        if q is None or (p.feasible, -p.cost if p.feasible else 0.0) > (q.feasible, -q.cost if q.feasible else 0.0):
+            best[p.speed] = p
+    results = sorted(best.values(), key=lambda p: p.speed)
     # a continuation step can fail where a start from the other side succeeds: retry each infeasible
     # speed from its feasible neighbours' solutions
     for i, p in enumerate(results):
@@ -135,4 +148,21 @@ def speed_sweep(gait, speeds, workers: int = 2, solver: SolverSettings | None = 
                 if retry.feasible:
                     results[i] = retry
                     break
+    if polish:
+        # the first-step box guards a solve from a far guess; started at a neighbour's optimum it can
+        # hold the solve in a worse one (SPEJBL at 0.347 m/s: 6.76 boxed, 5.68 unboxed, both from the
+        # 0.290 m/s gait), so each feasible speed is solved again unboxed from its neighbours, kept if cheaper
+        unboxed = replace(solver, first_step_box=None)
+        tasks = [(i, (name, Ts, p.speed, results[j].parameters, unboxed)) for i, p in enumerate(results)
+                 for j in (i - 1, i + 1) if p.feasible and 0 <= j < len(results) and results[j].feasible]
+        if workers > 1 and len(tasks) > 1:
+            with _pool(min(workers, len(tasks))) as pool:
+                solved = list(pool.map(_solve_star, [t for _, t in tasks]))
+        else:
+            solved = [_solve(*t) for _, t in tasks]
+        for (i, _), again in zip(tasks, solved):
+            if again.feasible and again.cost < results[i].cost:
+                print(f"    v = {again.speed:.4f} m/s polished: J_r = {results[i].cost:.7g} -> {again.cost:.7g}",
+                      flush=True)
+                results[i] = again
     return results
