@@ -84,9 +84,10 @@ class CommandSource:
         low, high = self.limits
         bad = [float(v) for v in np.ravel(speeds) if not (low <= v <= high and v > 0)]
         if bad:
-            raise ValueError(f"{name} must ask speeds in {'(' if low == 0 else '['}{low:.4f}, {high:.4f}] m/s (the "
-                             f"{self.library.robot.name} library's commandable speeds {self.speeds.round(4).tolist()}, half a grid step "
-                             f"either side), got {bad}")
+            opening = "(" if low == 0 else "["
+            raise ValueError(f"{name} must ask speeds in {opening}{low:.4f}, {high:.4f}] m/s (the "
+                             f"{self.library.robot.name} library's commandable speeds "
+                             f"{self.speeds.round(4).tolist()}, half a grid step either side), got {bad}")
 
     def nearest(self, speeds) -> np.ndarray:
         """The commandable grid index (into ``library.feasible``) nearest each speed [m/s]."""
