@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import functools
 import os
 import socket
 import sys
@@ -85,6 +86,21 @@ def x_display_reachable(display: str, timeout: float = 1.0) -> bool:
             return True
     except OSError:
         return False
+
+
+def window_available() -> bool:
+    """Whether PyBullet's GUI can open a window here (what :func:`check_display` tests, as a bool): native
+    windows on macOS and Windows; elsewhere an X server answering at ``DISPLAY`` (probed once per process
+    and ``DISPLAY`` value: the envs' metadata ask at every construction)."""
+    if sys.platform == "darwin" or os.name == "nt":
+        return True
+    display = os.environ.get("DISPLAY")
+    return bool(display) and _reachable_once(display)
+
+
+@functools.lru_cache(maxsize=None)
+def _reachable_once(display: str) -> bool:
+    return x_display_reachable(display)
 
 
 def check_display() -> None:

@@ -36,10 +36,10 @@ class Push:
         """A push from a reset's ``options["push"]``: ``time`` [s] after the reset, ``dv`` [m/s],
         ``direction`` ("forward", "backward", "left", "right" or a heading in rad), ``duration`` [s]
         (default 0.1)."""
-        if not isinstance(options, dict) or not {"time", "dv", "direction"} <= set(options) \
-                or not set(options) <= {"time", "dv", "direction", "duration"}:
+        extra = sorted(set(options) - {"time", "dv", "direction", "duration"}) if isinstance(options, dict) else []
+        if not isinstance(options, dict) or not {"time", "dv", "direction"} <= set(options) or extra:
             raise ValueError(f"options['push'] must be a dict with time [s], dv [m/s], direction and optionally "
-                             f"duration [s] (no other keys), got {options!r}")
+                             f"duration [s] (no other keys{': got ' + str(extra) if extra else ''}), got {options!r}")
         direction = options["direction"]
         heading = DIRECTIONS.get(direction) if isinstance(direction, str) else direction
         if heading is None:

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import math
-import os
 from collections import deque
 
 import gymnasium as gym
@@ -148,9 +147,9 @@ class BipedWalkEnv(gym.Env):
     ("rgb_array", "human"), ``width``, ``height`` [pixels]. A bad value raises ValueError naming the keyword.
     ``reset(options=...)`` takes ``"push"`` (a single push) and, in a speed-command env, ``"command"``;
     another key raises ValueError naming it. ``env.metadata`` is the instance's: ``render_modes`` those
-    it can serve (``human`` is PyBullet's window and needs ``DISPLAY``: with ``engine="mujoco"`` or no
-    ``DISPLAY`` set, ``["rgb_array"]`` only, so Gymnasium's ``check_env`` passes headless) and
-    ``render_fps`` the control rate 1 / ``dt`` (real time for a recorded video).
+    it can serve (``human`` is PyBullet's window: with ``engine="mujoco"``, or no display to open it on,
+    ``["rgb_array"]`` only, so Gymnasium's ``check_env`` passes headless) and ``render_fps`` the control
+    rate 1 / ``dt`` (real time for a recorded video).
     ``env.set_world(**keywords)`` changes the randomisation and push keywords from the next reset on (a
     curriculum); the episodes are then those of an env made with them.
 
@@ -183,7 +182,9 @@ class BipedWalkEnv(gym.Env):
       ERP 0.01 and 150 solver iterations, ground friction from the robot's paper.
     """
 
-    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 50}
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 100}
+    """Every mode the class serves somewhere and its default control rate; an instance's own (``env.metadata``)
+    lists those it can serve where it runs and its control rate."""
 
     def __init__(self, robot: str = "spejbl", planner="optimal", **overrides):
         config = EnvConfig.from_kwargs(robot=robot, planner=planner, **overrides)  # every check first
@@ -205,10 +206,11 @@ class BipedWalkEnv(gym.Env):
         self.render_mode = config.render.mode
         self.frame_skip, self.dt = config.sim.frame_skip, config.control_timestep
         # the modes this env can serve (Gymnasium's check_env makes one env per advertised mode): the
-        # window is PyBullet's and needs a display (probed only when asked for: see biped_envs.bullet)
-        windowed = config.sim.engine == "pybullet" and bool(os.environ.get("DISPLAY"))
-        self.metadata = {"render_modes": ["rgb_array", "human"] if windowed else ["rgb_array"],
-                         "render_fps": 1.0 / self.dt}
+        # window is PyBullet's and needs a display; render_fps the control rate (an integer where it is one:
+        # gymnasium.utils.play takes no other)
+        fps = 1.0 / self.dt
+        self.metadata = {"render_modes": ["rgb_array", "human"] if self._can_open_window(config) else ["rgb_array"],
+                         "render_fps": int(round(fps)) if abs(fps - round(fps)) < 1e-9 else fps}
         robot, n = self.robot, self.robot.n_joints
         self.controller = ControlLaw(robot, self.gait, config.control, self.dt)
         self.reset_sampler = ResetSampler(self.gait, config.reset, self.dt)
@@ -254,6 +256,14 @@ class BipedWalkEnv(gym.Env):
     control = property(lambda self: self.config.control.mode)
     residual_scale = property(lambda self: self.config.control.residual_scale)
     weights = property(lambda self: self.config.reward.weights)
+
+    @staticmethod
+    def _can_open_window(config: EnvConfig) -> bool:
+        if config.sim.engine != "pybullet":
+            return False  # MuJoCo's renderer is offscreen only
+        from .bullet import window_available
+
+        return window_available()
 
     @property
     def world_config(self) -> EnvConfig:

@@ -101,7 +101,8 @@ class TrainConfig:
     expert's action is identically zero: the clone is the expert, and PPO learns a correction on top
     of its law — the configs' ``residual_*`` variants)."""
     env_kwargs: dict = field(default_factory=dict)
-    """Further gym.make keywords of the env: the task, in which every policy is evaluated."""
+    """Further keywords of the env (:class:`biped_envs.config.EnvConfig`'s, checked when the config is
+    made): the task, in which every policy is evaluated."""
     variant: str = "nominal"
     """The name of the training world (a ``[variants.<name>]`` table of the robot's config file)."""
     train_world: dict = field(default_factory=dict)
@@ -214,12 +215,19 @@ class TrainConfig:
                 continue
             if not isinstance(value, int) or isinstance(value, bool) or value < low:
                 raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-        # the env keywords of every env the run makes (the task, the training world), checked by the env's
-        # own validation now, not at a stage's first gym.make minutes into the run
+        # the env keywords of every env the run makes (the task and the training world; PPO from scratch's
+        # when it runs), checked by the env's own validation now, not at a stage's gym.make minutes in
         from biped_envs.config import EnvConfig
 
-        EnvConfig.from_kwargs(robot=self.robot, **{**self.env_kwargs, **self.train_world, "control": self.control,
-                                                   "planner": self.planner})
+        envs = {"env_kwargs and train_world": ({**self.env_kwargs, **self.train_world}, self.control)}
+        if self.scratch_budget:
+            envs["scratch_env_kwargs (PPO from scratch)"] = ({**self.env_kwargs, **self.scratch_env_kwargs,
+                                                              **self.train_world}, self.scratch_control or self.control)
+        for where, (keywords, control) in envs.items():
+            try:
+                EnvConfig.from_kwargs(robot=self.robot, **{**keywords, "control": control, "planner": self.planner})
+            except ValueError as error:
+                raise ValueError(f"the env keywords of {where}: {error}") from None
         if self.curriculum_timesteps:
             from .world import scaled_world
 

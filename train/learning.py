@@ -306,9 +306,9 @@ def checkpoint_stem(path) -> Path:
     FileNotFoundError naming the path unless :func:`save_checkpoint`'s files are there."""
     stem = Path(path)
     stem = stem.with_suffix("") if stem.suffix in (".zip", ".json", ".onnx") else stem
-    missing = [suffix for suffix in (".zip", ".json") if not stem.with_suffix(suffix).is_file()]
+    missing = [suffix for suffix in (".zip", ".json", ".normalizer.npz") if not stem.with_suffix(suffix).is_file()]
     if missing:
-        raise FileNotFoundError(f"no policy checkpoint at {stem} (no {' or '.join(stem.name + m for m in missing)}): "
+        raise FileNotFoundError(f"no policy checkpoint at {stem} (no {', '.join(stem.name + m for m in missing)}): "
                                 f"give the path of one train.pipeline saved, without suffix or with .zip, "
                                 f"e.g. runs/spejbl_optimal/bc_dagger_ppo")
     return stem

@@ -54,10 +54,11 @@ def policy_rows(path: str, half_steps: int) -> list:
     from biped_envs.expert_report import clean_start, record, summarise
 
     from .config import TrainConfig
+    from .learning import checkpoint_config, checkpoint_stem
     from .robustness import policy_controller
 
-    path = Path(path)
-    config = TrainConfig.from_dict(json.loads(path.with_suffix(".json").read_text()))
+    path = checkpoint_stem(path)
+    config = TrainConfig.from_dict(checkpoint_config(path))
     trained_in = config.env_kwargs.get("engine", "pybullet")
     name = f"{config.robot} / {config.planner} {path.name} ({config.control} control)"
     rows = []
@@ -87,6 +88,13 @@ def main(argv=None) -> None:
     parser.add_argument("--policies", nargs="*", default=[], help="checkpoints (the pipeline's, without .zip)")
     parser.add_argument("--out", type=Path, default=Path("runs") / "sim_to_sim")
     args = parser.parse_args(argv)
+    from .learning import checkpoint_stem
+
+    for policy in args.policies:  # before the experts' minutes of walking
+        try:
+            checkpoint_stem(policy)
+        except FileNotFoundError as error:
+            parser.error(f"--policies: {error}")
     args.out.mkdir(parents=True, exist_ok=True)
     rows = []
     for robot in args.robots:

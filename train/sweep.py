@@ -412,9 +412,10 @@ def parse_command_line(argv=None):
     # give), so that a typo stops the sweep with its message instead of failing every run
     from .config import load_config
 
-    for spec in {(s.robot, s.planner, s.variant): s for s in specs}.values():
-        try:
-            load_config(spec.robot, quick=spec.quick, variant=spec.variant, planner=spec.planner, **overrides)
+    for spec in reversed({(s.robot, s.planner, s.variant): s for s in reversed(specs)}.values()):
+        try:  # as run_one makes it
+            load_config(spec.robot, quick=spec.quick, variant=spec.variant, planner=spec.planner, seed=spec.seed,
+                        **overrides)
         except (ValueError, TypeError) as error:
             parser.error(f"run {spec.name}: {error}")
     return args, specs

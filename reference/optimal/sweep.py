@@ -1,7 +1,10 @@
 """J_r against speed (Tlalolini et al. 2008, Fig. 8): the speed imposed as an equality constraint.
 
 The largest feasible speed is bracketed first (two solves in parallel per round), then the sweep runs
-two continuation chains in parallel over speeds from a quarter of the free optimum's speed up to it.
+continuation chains in parallel over speeds from a quarter of the free optimum's speed up to it: down and
+up from the free optimum and down from the largest feasible speed; each speed keeps its cheapest feasible
+solve, an infeasible one is retried from its neighbours, and every feasible one is solved again from its
+neighbours without the first-step box (:func:`speed_sweep`).
 """
 from __future__ import annotations
 

@@ -48,13 +48,22 @@ def test_gymnasium_checker_passes_with_its_render_check_on_a_headless_machine(en
     env.close()
 
 
-def test_metadata_is_the_instance_s_render_modes_and_control_rate(monkeypatch):
-    monkeypatch.setenv("DISPLAY", ":0")  # not probed: a window is opened only when asked for
+@pytest.mark.parametrize("answers", [True, False])
+def test_metadata_is_the_instance_s_render_modes_and_control_rate(answers, monkeypatch):
+    from biped_envs import bullet
+
+    monkeypatch.setattr(bullet, "x_display_reachable", lambda display: answers)  # an X server, or a stale DISPLAY
+    monkeypatch.setattr(bullet.sys, "platform", "linux")
+    bullet._reachable_once.cache_clear()
+    monkeypatch.setenv("DISPLAY", ":7")
     env = gym.make(IDS[0], frame_skip=5)
-    assert env.unwrapped.metadata == {"render_modes": ["rgb_array", "human"], "render_fps": 200.0}  # 1 / (5 ms)
-    on_mujoco = gym.make(IDS[0], engine="mujoco")
-    assert on_mujoco.unwrapped.metadata == {"render_modes": ["rgb_array"], "render_fps": 100.0}
+    modes = ["rgb_array", "human"] if answers else ["rgb_array"]
+    assert env.unwrapped.metadata == {"render_modes": modes, "render_fps": 200}  # 1 / (5 ms), an integer
+    assert type(env.unwrapped.metadata["render_fps"]) is int
+    on_mujoco = gym.make(IDS[0], engine="mujoco", frame_skip=3)
+    assert on_mujoco.unwrapped.metadata == {"render_modes": ["rgb_array"], "render_fps": pytest.approx(1000 / 3)}
     assert type(env.unwrapped).metadata["render_modes"] == ["rgb_array", "human"]  # the class: every mode
+    bullet._reachable_once.cache_clear()
     env.close()
     on_mujoco.close()
 

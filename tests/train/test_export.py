@@ -82,19 +82,26 @@ def test_the_enjoy_loop_runs_the_checkpoint_and_its_onnx_file_alike(checkpoint):
 
 
 def test_a_checkpoint_is_found_with_or_without_suffix_and_a_missing_one_is_named(checkpoint, tmp_path, capsys):
-    from train import commands, enjoy, export, robustness
+    from train import commands, enjoy, export, robustness, sim_to_sim
     from train.learning import checkpoint_config, checkpoint_stem
 
     ckpt, _, _, _ = checkpoint
     assert {checkpoint_stem(ckpt.with_suffix(s) if s else ckpt) for s in ("", ".zip", ".json", ".onnx")} == {ckpt}
     assert checkpoint_config(ckpt.with_suffix(".zip"))["robot"] == "spejbl"
     missing = tmp_path / "nothing" / "bc"
-    with pytest.raises(FileNotFoundError, match=r"no policy checkpoint at .*nothing/bc \(no bc.zip or bc.json\)"):
+    with pytest.raises(FileNotFoundError, match=r"no policy checkpoint at .*nothing/bc \(no bc.zip, bc.json, bc.normalizer.npz\)"):
         checkpoint_stem(missing)
     # every command that takes a checkpoint says so and exits as argparse does, before loading anything
     for main, argv in ((enjoy.main, [str(missing)]), (export.main, [str(missing)]),
                        (commands.main, ["--policy", str(missing)]),
-                       (robustness.main, ["--robot", "spejbl", "--policy", str(missing)])):
+                       (robustness.main, ["--robot", "spejbl", "--policy", str(missing)]),
+                       (sim_to_sim.main, ["--policies", str(missing), "--out", str(tmp_path / "s2s")])):
         with pytest.raises(SystemExit) as exit_:
             main(argv)
         assert exit_.value.code == 2 and "no policy checkpoint at" in capsys.readouterr().err
+    half = tmp_path / "half" / "policy"  # a checkpoint without its normaliser
+    half.parent.mkdir()
+    for suffix in (".zip", ".json"):
+        half.with_suffix(suffix).write_bytes(ckpt.with_suffix(suffix).read_bytes())
+    with pytest.raises(FileNotFoundError, match=r"no policy.normalizer.npz"):
+        checkpoint_stem(half)

@@ -37,9 +37,12 @@ def test_config_comes_from_the_robot_file_and_rejects_unknown_keys():
         load_config("atlas")
     # the env keywords of the run's envs are checked when the config is made, not at a stage's gym.make
     for overrides, named in (({"planner": "foo"}, "planner must be one of"), ({"env_kwargs": {"bogus": 1}}, "bogus"),
-                             ({"train_world": {"mass_scale": (1.2, 0.8)}}, "mass_scale")):
+                             ({"train_world": {"mass_scale": (1.2, 0.8)}}, "train_world: mass_scale"),
+                             ({"scratch_env_kwargs": {"pd_centre": "nominal"}}, r"scratch_env_kwargs .*pd_centre")):
         with pytest.raises(ValueError, match=named):
             load_config("spejbl", **overrides)
+    # PPO from scratch's env is checked only where the run makes it
+    assert load_config("spejbl", scratch_env_kwargs={"pd_centre": "nominal"}, scratch_timesteps=0).scratch_budget == 0
 
 
 def test_dataset_round_trip_keeps_arrays_and_metadata(tmp_path):

@@ -115,7 +115,8 @@ def test_the_command_line_takes_panel_factors_and_overrides_and_refuses_bad_ones
                         # a run's configuration: made for every run before any runs
                         (["--robots", "spejbel"], "spejbel"), (["--planners", "foo"], "planner must be"),
                         (["--variants", "nominal,randomized"], "randomized"),
-                        (["--overrides", '{"ppo_timestep": 1}'], "ppo_timestep")):
+                        (["--overrides", '{"ppo_timestep": 1}'], "ppo_timestep"),
+                        (["--overrides", '{"seed": 3}'], "seed")):
         with pytest.raises(SystemExit):
             parse_command_line(["--robots", "planar7", *argv])
         assert named in capsys.readouterr().err
