@@ -89,7 +89,8 @@ def test_a_checkpoint_is_found_with_or_without_suffix_and_a_missing_one_is_named
     assert {checkpoint_stem(ckpt.with_suffix(s) if s else ckpt) for s in ("", ".zip", ".json", ".onnx")} == {ckpt}
     assert checkpoint_config(ckpt.with_suffix(".zip"))["robot"] == "spejbl"
     missing = tmp_path / "nothing" / "bc"
-    with pytest.raises(FileNotFoundError, match=r"no policy checkpoint at .*nothing/bc \(no bc.zip, bc.json, bc.normalizer.npz\)"):
+    named = r"no policy checkpoint at .*nothing/bc \(no bc.zip, bc.json, bc.normalizer.npz\)"
+    with pytest.raises(FileNotFoundError, match=named):
         checkpoint_stem(missing)
     # every command that takes a checkpoint says so and exits as argparse does, before loading anything
     for main, argv in ((enjoy.main, [str(missing)]), (export.main, [str(missing)]),
