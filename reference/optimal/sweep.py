@@ -75,6 +75,14 @@ def _pool(workers):
     return ProcessPoolExecutor(max_workers=workers)
 
 
+def _map(star, args, workers: int) -> list:
+    """[star(a) for a in args], in a process pool of up to ``workers`` when there are two or more."""
+    if workers > 1 and len(args) > 1:
+        with _pool(min(workers, len(args))) as pool:
+            return list(pool.map(star, args))
+    return [star(a) for a in args]
+
+
 def maximum_speed(gait, workers: int = 2, rounds: int = 4, solver: SolverSettings | None = None):
     """Bracket the largest feasible imposed speed above the free optimum's, two solves per round.
 
@@ -127,11 +135,7 @@ def speed_sweep(gait, speeds, workers: int = 2, solver: SolverSettings | None = 
     args = [(name, Ts, chain, gait.parameters, solver) for chain in (lower, upper) if len(chain)]
     if top is not None and top.feasible and top.parameters is not None and len(upper):
         args.append((name, Ts, upper[::-1], top.parameters, solver))
-    if workers > 1 and len(args) > 1:
-        with _pool(min(workers, len(args))) as pool:
-            solved = [p for chunk in pool.map(_chain_star, args) for p in chunk]
-    else:
-        solved = [p for a in args for p in _chain(*a)]
+    solved = [p for chunk in _map(_chain_star, args, workers) for p in chunk]
     best = {}
     for p in solved:  # per speed: feasible before infeasible, then the cheaper
         q = best.get(p.speed)
@@ -145,7 +149,7 @@ def speed_sweep(gait, speeds, workers: int = 2, solver: SolverSettings | None = 
             continue
         for j in (i + 1, i - 1):
             if 0 <= j < len(results) and results[j].feasible:
-                retry = _solve(gait.robot.name, gait.settings.step_duration, p.speed, results[j].parameters, solver)
+                retry = _solve(name, Ts, p.speed, results[j].parameters, solver)
                 print(f"    v = {p.speed:.4f} m/s retried from v = {results[j].speed:.4f}: "
                       + (f"J_r = {retry.cost:.5g}" if retry.feasible else "infeasible"), flush=True)
                 if retry.feasible:
@@ -158,12 +162,7 @@ def speed_sweep(gait, speeds, workers: int = 2, solver: SolverSettings | None = 
         unboxed = replace(solver, first_step_box=None)
         tasks = [(i, (name, Ts, p.speed, results[j].parameters, unboxed)) for i, p in enumerate(results)
                  for j in (i - 1, i + 1) if p.feasible and 0 <= j < len(results) and results[j].feasible]
-        if workers > 1 and len(tasks) > 1:
-            with _pool(min(workers, len(tasks))) as pool:
-                solved = list(pool.map(_solve_star, [t for _, t in tasks]))
-        else:
-            solved = [_solve(*t) for _, t in tasks]
-        for (i, _), again in zip(tasks, solved):
+        for (i, _), again in zip(tasks, _map(_solve_star, [t for _, t in tasks], workers)):
             if again.feasible and again.cost < results[i].cost:
                 print(f"    v = {again.speed:.4f} m/s polished: J_r = {results[i].cost:.7g} -> {again.cost:.7g}",
                       flush=True)
