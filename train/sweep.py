@@ -62,6 +62,13 @@ class RunSpec:
     def name(self) -> str:
         return f"{self.robot}_{self.planner}_{self.variant}_seed{self.seed}" + ("_quick" if self.quick else "")
 
+    def config(self):
+        """The run's :class:`~train.config.TrainConfig` (ValueError or TypeError on a bad one)."""
+        from .config import load_config
+
+        return load_config(self.robot, quick=self.quick, variant=self.variant, planner=self.planner, seed=self.seed,
+                           **self.overrides)
+
 
 def read_status(directory) -> dict | None:
     """A run directory's ``status.json``, or None (never run, or killed before it finished)."""
@@ -74,7 +81,6 @@ def run_one(spec: dict, directory: str) -> dict:
     raises is caught and reported (``failed`` with the error and its traceback)."""
     import torch
 
-    from .config import load_config
     from .pipeline import anchor_kl_second_half, read_learning_curves, run
 
     torch.set_num_threads(1)
@@ -87,8 +93,7 @@ def run_one(spec: dict, directory: str) -> dict:
             print(*parts, file=log_file, flush=True)
 
         try:
-            config = load_config(spec["robot"], quick=spec["quick"], variant=spec["variant"], planner=spec["planner"],
-                                 seed=spec["seed"], **spec["overrides"])
+            config = RunSpec(**spec).config()
             summaries = run(config, directory, log=log)
             status = {"state": "done", "summaries": summaries}
             kl = anchor_kl_second_half(read_learning_curves(directory / "learning_curves.csv").get("BC+DAgger+PPO", []))
@@ -408,14 +413,14 @@ def parse_command_line(argv=None):
     specs = [RunSpec(robot, planner, seed, args.quick, variant, overrides=overrides, panel=panel) for robot in robots
              for planner in args.planners.split(",") for variant in args.variants.split(",")
              for seed in range(args.seeds)]
-    # every run's configuration built once now (robot, planner, variant, overrides and the env keywords they
-    # give), so that a typo stops the sweep with its message instead of failing every run
-    from .config import load_config
-
-    for spec in reversed({(s.robot, s.planner, s.variant): s for s in reversed(specs)}.values()):
-        try:  # as run_one makes it
-            load_config(spec.robot, quick=spec.quick, variant=spec.variant, planner=spec.planner, seed=spec.seed,
-                        **overrides)
+    # every run's configuration built now, as run_one builds it (robot, planner, variant, overrides and the env
+    # keywords they give; seed 0's run of each stands for the others), so that a typo stops the sweep with its
+    # message instead of failing every run
+    for spec in specs:
+        if spec.seed != 0:
+            continue
+        try:
+            spec.config()
         except (ValueError, TypeError) as error:
             parser.error(f"run {spec.name}: {error}")
     return args, specs
