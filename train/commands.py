@@ -80,19 +80,19 @@ def markdown(result: dict) -> str:
 
 
 def main(argv=None) -> None:
+    from .config import checkpoint_argument
+
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--policy", required=True, help="a policy checkpoint of a library env (path without suffix)")
+    parser.add_argument("--policy", required=True, type=checkpoint_argument,
+                        help="a policy checkpoint of a library env (path without suffix)")
     parser.add_argument("--half-steps", type=int, default=8)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--tolerance", type=float, default=0.1, help="|measured / commanded - 1| allowed")
     parser.add_argument("--out", type=Path, default=Path("runs/commands"))
     args = parser.parse_args(argv)
-    from .learning import checkpoint_config, checkpoint_stem
+    from .learning import checkpoint_config
 
-    try:
-        policy = checkpoint_stem(args.policy)
-    except FileNotFoundError as error:
-        parser.error(str(error))
+    policy = args.policy
     robot = checkpoint_config(policy)["robot"]
     print(f"speed commands: {robot}, {policy}, every commanded grid speed, {args.half_steps} half steps", flush=True)
     result = tracking(robot, policy, args.half_steps, args.seed, args.tolerance)

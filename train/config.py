@@ -42,6 +42,19 @@ PUSH_SCAN_HELP = ("comma-separated push sizes dv [m/s] at which each direction's
 """The help of the panel's push-scan flag (train.robustness --push-scan, train.sweep --panel-push-scan)."""
 
 
+def checkpoint_argument(text: str) -> Path:
+    """argparse ``type`` of a policy-checkpoint argument: :func:`train.learning.checkpoint_stem` of it; a
+    missing checkpoint is argparse's error (exit 2, naming the argument and the path)."""
+    import argparse
+
+    from .learning import checkpoint_stem  # torch's import: only when a checkpoint is given
+
+    try:
+        return checkpoint_stem(text)
+    except FileNotFoundError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
 def comma_floats(text: str, argument: str) -> tuple:
     """The numbers of a comma-separated command-line ``argument`` ("0,0.05,0.1"); ValueError naming the
     argument and the text unless each is a finite number."""

@@ -61,8 +61,10 @@ def enjoy(checkpoint, episodes: int = 3, steps: int = 1200, seed: int = 0, onnx:
 
 
 def main(argv=None) -> None:
+    from .config import checkpoint_argument
+
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("checkpoint", type=Path, help="checkpoint path (with or without .zip)")
+    parser.add_argument("checkpoint", type=checkpoint_argument, help="checkpoint path (with or without .zip)")
     parser.add_argument("--episodes", type=int, default=3)
     parser.add_argument("--steps", type=int, default=1200)
     parser.add_argument("--seed", type=int, default=0)
@@ -70,12 +72,6 @@ def main(argv=None) -> None:
     parser.add_argument("--gif", type=Path, default=None, help="write the episodes' frames as a GIF")
     args = parser.parse_args(argv)
     frames = [] if args.gif else None
-    from .learning import checkpoint_stem
-
-    try:
-        checkpoint_stem(args.checkpoint)
-    except FileNotFoundError as error:
-        parser.error(str(error))
     for e, (ret, n, distance, fell) in enumerate(enjoy(args.checkpoint, args.episodes, args.steps, args.seed,
                                                         args.onnx, frames)):
         print(f"episode {e + 1}: return {ret:.1f}, {n} steps, {distance:.3f} m" + (", fell" if fell else ""))

@@ -99,16 +99,16 @@ def parity(onnx_path, checkpoint, observations) -> float:
 
 
 def main(argv=None) -> None:
+    from .config import checkpoint_argument
+
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("checkpoint", type=Path, help="checkpoint path (without .zip), as save_checkpoint wrote it")
+    parser.add_argument("checkpoint", type=checkpoint_argument,
+                        help="checkpoint path (without .zip), as save_checkpoint wrote it")
     parser.add_argument("--out", type=Path, default=None, help="the .onnx file (default: beside the checkpoint)")
     args = parser.parse_args(argv)
-    from .learning import checkpoint_config, checkpoint_stem
+    from .learning import checkpoint_config
 
-    try:
-        checkpoint = checkpoint_stem(args.checkpoint)
-    except FileNotFoundError as error:
-        parser.error(str(error))
+    checkpoint = args.checkpoint
     out = args.out or checkpoint.with_suffix(".onnx")
     config = checkpoint_config(checkpoint)
     from .config import TrainConfig

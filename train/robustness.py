@@ -36,7 +36,7 @@ from biped_envs.robustness import (  # noqa: E402
     zero_controller,
 )
 from biped_envs.timing import waiting_clock_controller  # noqa: E402
-from train.config import PUSH_SCAN_HELP, comma_floats, json_object  # noqa: E402
+from train.config import PUSH_SCAN_HELP, checkpoint_argument, comma_floats, json_object  # noqa: E402
 
 
 def policy_controller(path, env):
@@ -96,7 +96,8 @@ def main(argv=None) -> None:
                              "the expert with a clock that waits for the robot (needs --timing-scale)")
     parser.add_argument("--timing-scale", type=float, default=None,
                         help="without --policy: the env's timing_scale (biped_envs.timing; the timing entry)")
-    parser.add_argument("--policy", default=None, help="a policy checkpoint (path without suffix, or the .zip)")
+    parser.add_argument("--policy", default=None, type=checkpoint_argument,
+                        help="a policy checkpoint (path without suffix, or the .zip)")
     parser.add_argument("--control", default="residual", help="the env's control mode for the expert")
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--workers", type=int, default=2)
@@ -139,16 +140,12 @@ def main(argv=None) -> None:
     base.update(env_kwargs)
     name = args.controller
     if args.policy is not None:
-        from .learning import checkpoint_config, checkpoint_stem
+        from .learning import checkpoint_config
 
-        try:
-            policy = checkpoint_stem(args.policy)
-        except FileNotFoundError as error:
-            parser.error(str(error))
-        config = checkpoint_config(policy)
+        config = checkpoint_config(args.policy)
         base = {"planner": config["planner"], "control": config["control"], **config.get("env_kwargs", {})}
-        name = policy.name
-    factory = controller_for(args.controller, None if args.policy is None else str(policy))
+        name = args.policy.name
+    factory = controller_for(args.controller, None if args.policy is None else str(args.policy))
     env_id = ROBOT_ENVS[args.robot].env_id
     print(f"robustness panel: {env_id} {base}, controller {name}, {args.seeds} seeds, {args.workers} workers",
           flush=True)

@@ -82,19 +82,15 @@ def markdown(rows: list) -> str:
 def main(argv=None) -> None:
     from biped_envs.registry import ROBOT_ENVS
 
+    from .config import checkpoint_argument
+
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robots", nargs="+", default=list(ROBOT_ENVS), choices=list(ROBOT_ENVS))
     parser.add_argument("--half-steps", type=int, default=20)
-    parser.add_argument("--policies", nargs="*", default=[], help="checkpoints (the pipeline's, without .zip)")
+    parser.add_argument("--policies", nargs="*", default=[], type=checkpoint_argument,
+                        help="checkpoints (the pipeline's, without .zip; checked before the experts walk)")
     parser.add_argument("--out", type=Path, default=Path("runs") / "sim_to_sim")
     args = parser.parse_args(argv)
-    from .learning import checkpoint_stem
-
-    for policy in args.policies:  # before the experts' minutes of walking
-        try:
-            checkpoint_stem(policy)
-        except FileNotFoundError as error:
-            parser.error(f"--policies: {error}")
     args.out.mkdir(parents=True, exist_ok=True)
     rows = []
     for robot in args.robots:
