@@ -114,3 +114,114 @@ def zmp_margin(cop, polygon) -> float:
         s = min(max((rx * ex + ry * ey) / (ex * ex + ey * ey), 0.0), 1.0)
         nearest_segment = min(nearest_segment, math.hypot(rx - s * ex, ry - s * ey))
     return -nearest_segment
+
+
+# ---------------------------------------------------------------------------------------------------
+# The same over a batch of robots, as array code (the batched task: no Python loop over robots)
+
+MAX_POLYGON_VERTICES = 8
+"""A support polygon's rows: the hull of two soles has at most 8 vertices."""
+
+
+def support_polygons(corners_xy, down):
+    """The support polygons of a batch of robots, as :func:`support_polygon_points` makes each one.
+
+    Args:
+        corners_xy: (N, 2, 4, 2) [m] world (x, y) of each robot's right and left sole corners, in order
+            around each sole.
+        down: (N, 2) whether each foot presses on the ground.
+
+    Returns:
+        (polygons (N, 8, 2) [m], sizes (N,)): each polygon's ``size`` vertices counter-clockwise — one
+        sole down: its corners in their own order (reversed if clockwise); both: their convex hull from the
+        lowest (x, y) — padded by repeating the first vertex; zeros and size 0 with no foot down.
+    """
+    corners_xy = np.asarray(corners_xy, dtype=float)
+    down = np.asarray(down, dtype=bool)
+    count = len(corners_xy)
+    polygons = np.zeros((count, MAX_POLYGON_VERTICES, 2))
+    sizes = np.zeros(count, dtype=np.int64)
+    one = down[:, 0] != down[:, 1]
+    # one sole: its corners, oriented counter-clockwise by the turn of the first three
+    sole = corners_xy[np.flatnonzero(one), np.where(down[one, 0], 0, 1)]  # (M, 4, 2)
+    (ax, ay), (bx, by), (cx, cy) = sole[:, 0].T, sole[:, 1].T, sole[:, 2].T
+    turn = (bx - ax) * (cy - by) - (by - ay) * (cx - bx)
+    clear = np.abs(turn) > 1e-12
+    sole = np.where((turn < -1e-12)[:, None, None], sole[:, ::-1], sole)
+    rows = np.flatnonzero(one)[clear]
+    polygons[rows, :4] = sole[clear]
+    polygons[rows, 4:] = sole[clear, :1]
+    sizes[rows] = 4
+    # both soles, or a degenerate one: the convex hull of the corners down
+    hull_rows = np.concatenate([np.flatnonzero(down[:, 0] & down[:, 1]), np.flatnonzero(one)[~clear]])
+    if len(hull_rows):
+        points = corners_xy[hull_rows].reshape(-1, 8, 2)
+        valid = np.repeat(down[hull_rows], 4, axis=1)
+        polygons[hull_rows], sizes[hull_rows] = _hulls(points, valid)
+    return polygons, sizes
+
+
+def _hulls(points, valid):
+    """Counter-clockwise convex hulls of (M, k, 2) points (those where ``valid`` (M, k)), each from its
+    lowest (x, y), without collinear vertices (the vertex sequence of :func:`_hull`'s monotone chain):
+    (hulls (M, k, 2) padded by the first vertex, sizes (M,)). Array code over the batch: an edge a -> b
+    is the hull's when every other point lies left of it, or on its segment; the hull is then walked
+    from its lowest point along each vertex's one such edge."""
+    count, k, _ = points.shape
+    rows = np.arange(count)
+    x, y = points[..., 0], points[..., 1]
+    ex, ey = x[:, None, :] - x[:, :, None], y[:, None, :] - y[:, :, None]  # b - a, (M, a, b)
+    rx, ry = x[:, None, :] - x[:, :, None], y[:, None, :] - y[:, :, None]  # p - a, (M, a, p)
+    cross = ex[..., None] * ry[:, :, None, :] - ey[..., None] * rx[:, :, None, :]  # (M, a, b, p)
+    along = ex[..., None] * rx[:, :, None, :] + ey[..., None] * ry[:, :, None, :]
+    length_square = (ex * ex + ey * ey)[..., None]
+    on_segment = (cross == 0) & (along >= 0) & (along <= length_square)
+    left = (cross > 0) | on_segment | ~valid[:, None, None, :]
+    edge = left.all(axis=3) & (length_square[..., 0] > 0) & valid[:, :, None] & valid[:, None, :]
+    following = np.argmax(edge, axis=2)  # each vertex's next one (the first such edge; duplicates alike)
+    start = np.lexsort((np.where(valid, y, np.inf), np.where(valid, x, np.inf)), axis=-1)[:, 0]
+    hulls = np.repeat(points[rows, start][:, None], k, axis=1)
+    sizes = np.ones(count, dtype=np.int64)
+    has_edge = edge[rows, start].any(axis=1)
+    current, open_ = start, has_edge.copy()
+    for step in range(1, k):
+        current = following[rows, current]
+        here = points[rows, current]
+        open_ &= ~((here == hulls[:, 0]).all(axis=1))  # back at the start: closed
+        if not open_.any():
+            break
+        hulls[open_, step] = here[open_]
+        sizes[open_] += 1
+    return hulls, sizes
+
+
+def zmp_margins(cops, polygons, sizes, planar: bool = False) -> np.ndarray:
+    """:func:`zmp_margin` over a batch: (N,) [m], the signed distance of each CoP (N, 2) [m] (NaN where no
+    foot presses) to the edge of its polygon (:func:`support_polygons`), positive inside; NaN where it is
+    undefined (no CoP, fewer than 3 vertices). ``planar``: the forward margin along x only (a planar
+    robot's rig carries the roll moment, so its lateral CoP is arbitrary)."""
+    cops = np.asarray(cops, dtype=float)
+    count, k, _ = polygons.shape
+    vertex = np.arange(k)
+    in_polygon = vertex[None, :] < sizes[:, None]
+    px, py = cops[:, 0:1], cops[:, 1:2]
+    defined = (sizes >= 3) & np.isfinite(px[:, 0])
+    if planar:
+        xs = polygons[..., 0]
+        low = np.where(in_polygon, xs, np.inf).min(axis=1)
+        high = np.where(in_polygon, xs, -np.inf).max(axis=1)
+        margin = np.minimum(px[:, 0] - low, high - px[:, 0])
+        return np.where(defined, margin, np.nan)
+    following = np.where(vertex[None, :] + 1 < sizes[:, None], vertex[None, :] + 1, 0)
+    ax, ay = polygons[..., 0], polygons[..., 1]
+    bx, by = np.take_along_axis(ax, following, axis=1), np.take_along_axis(ay, following, axis=1)
+    ex, ey = bx - ax, by - ay
+    length_square = np.where(in_polygon, ex * ex + ey * ey, 1.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        to_line = (ex * (py - ay) - ey * (px - ax)) / np.sqrt(length_square)
+        nearest_edge = np.where(in_polygon, to_line, np.inf).min(axis=1)
+        rx, ry = px - ax, py - ay
+        s = np.minimum(np.maximum((rx * ex + ry * ey) / length_square, 0.0), 1.0)
+        to_segment = np.where(in_polygon, np.hypot(rx - s * ex, ry - s * ey), np.inf).min(axis=1)
+    margin = np.where(nearest_edge >= 0, nearest_edge, -to_segment)
+    return np.where(defined, margin, np.nan)

@@ -125,3 +125,38 @@ def test_reference_track_serves_the_planner_values():
         assert np.median(np.abs(tau - planned)) <= 1e-4 * np.abs(planned).max()
         assert np.array_equal(stance, gait.stance_leg(times))
     env.close()
+
+
+def test_batched_support_polygons_and_margins_equal_the_per_robot_ones():
+    """:func:`support_polygons` and :func:`zmp_margins` over a batch give each robot the polygon (vertex
+    for vertex, in order) and the margin :func:`support_polygon_points` and :func:`zmp_margin` give it
+    alone: soles down one or both or neither, overlapping or apart, CoPs inside and out, planar too."""
+    from biped_envs.contact import support_polygon_points, support_polygons, zmp_margins
+
+    rng = np.random.default_rng(1)
+    count = 400
+    corners = np.stack([np.stack([_random_sole(rng)[:, :2] for _ in (0, 1)]) for _ in range(count)])
+    corners[:50, 1] = corners[:50, 0] + rng.uniform(-0.02, 0.02, (50, 1, 2))  # overlapping soles
+    corners[50:60, 1] = corners[50:60, 0]  # the same sole twice: repeated points
+    down = rng.integers(0, 2, (count, 2)).astype(bool)
+    down[:60] = True
+    cops = rng.uniform(-0.6, 0.6, (count, 2))
+    cops[::7] = np.nan  # no foot presses
+    polygons, sizes = support_polygons(corners, down)
+    for planar in (False, True):
+        margins = zmp_margins(cops, polygons, sizes, planar=planar)
+        for i in range(count):
+            points = support_polygon_points([corners[i, 0], corners[i, 1]], down[i])
+            if points is None:
+                assert sizes[i] == 0 and not polygons[i].any() and np.isnan(margins[i])
+                continue
+            assert sizes[i] == len(points)
+            assert np.array_equal(polygons[i, :sizes[i]], np.array(points)), i
+            assert (polygons[i, sizes[i]:] == points[0]).all()
+            if np.isnan(cops[i, 0]) or len(points) < 3:
+                assert np.isnan(margins[i])
+            elif planar:
+                xs = [p[0] for p in points]
+                assert margins[i] == min(cops[i, 0] - min(xs), max(xs) - cops[i, 0])
+            else:
+                assert margins[i] == pytest.approx(zmp_margin(cops[i], points), abs=1e-15)

@@ -1,11 +1,14 @@
 """The optimal gait's constraint layout: the flat vector SLSQP sees is tiled by the named groups in the
 evaluation's order, and every located value is the constraint its axes name, recomputed from the
 evaluation's motion and wrench and from forward kinematics of the gait's own splines."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
+from reference.dynamics import friction_ratio, impact, inverse_dynamics
 from reference.kinematics import forward_kinematics, swing_foot_pose
-from reference.optimal import OptimalGait
+from reference.optimal import OptimalGait, SolverSettings, optimize_gait
 from reference.optimal.constraints import Axis, ConstraintLayout
 from reference.optimal.problem import HalfStepProblem, ProblemSettings
 from reference.optimal.solver import describe_violations
@@ -129,3 +132,110 @@ def test_the_layout_refuses_what_does_not_fit():
 
 def test_the_solver_splits_its_multipliers_by_group(spejbl_gait):
     assert list(spejbl_gait.report.multipliers) == [g.name for g in spejbl_gait.problem.constraint_layout()]
+
+
+# ---------------------------------------------------------------- the groups, by name; the friction cone
+PAPER_GROUPS = ("torque", "joint_velocity", "joint_limits", "hip_foot_distance", "lateral_foot_clearance",
+                "swing_foot_height", "landing", "friction", "unilateral", "cop", "impact_friction", "impact_unilateral",
+                "takeoff", "double_support_closure", "step_length")
+"""The inequality groups of every optimal half step (eqs 25-37 and the double supports'), in this order."""
+
+
+@pytest.mark.parametrize("name", ROBOT_NAMES)
+@pytest.mark.parametrize("check", [False, True])
+@pytest.mark.parametrize("speed", [None, 0.2])
+def test_the_optimal_problem_has_exactly_the_named_constraint_groups(name, check, speed):
+    """The constraint groups of section 3.2, exactly: eqs 25-27 (torque, rates, joint limits), 28, 31 (spatial
+    robots only), the swing sole, the Coulomb cone of the ground reaction (eq 32, "friction") and of the impact
+    impulse (eq 33, "impact_friction"), unilateral contact (eqs 34-35), the CoP (eqs 36-37), take-off, the
+    double-support closure, the step length, and the speed equality when one is imposed."""
+    robot, problem, _, ev = _evaluation(name, check, speed=speed)
+    expected = [g for g in PAPER_GROUPS if g != "lateral_foot_clearance" or not robot.planar]
+    expected += ["speed"] if speed is not None else []
+    lay = ev.layout
+    assert [g.name for g in lay] == expected
+    assert list(ev.constraints) == expected
+    assert [g.name for g in problem.constraint_layout(ev.times, check)] == expected
+    assert [g.name for g in lay if g.equality] == (["speed"] if speed is not None else [])
+    # eq 32 holds at every sample of the grid, eq 33 once, at the impact
+    assert lay["friction"].axes == (Axis("time", len(ev.times)),) and lay["impact_friction"].axes == ()
+    assert "eq 32" in lay["friction"].doc and "eq 33" in lay["impact_friction"].doc
+
+
+@pytest.mark.parametrize("name", ROBOT_NAMES)
+def test_the_friction_group_is_the_coulomb_cone_of_the_ground_reaction(name):
+    """Eq 32, sqrt(Fy^2 + Fz^2) <= mu Fx (|Fz| <= mu Fx for a planar robot), as the friction group's value
+    g = ((mu Fx)^2 - F_t^2) / (m g)^2 at each sample: recomputed here from the public Newton-Euler ground
+    wrench of the evaluation's motion. mu is the robot description's ``friction_coefficient`` unless the problem
+    settings give one; a mu just below the motion's largest |F_t| / Fx makes the cone bind (negative g, and the
+    violation named) exactly where the ratio exceeds it, one just above leaves every g >= 0."""
+    robot, problem, P, ev = _evaluation(name, check=True)
+    assert problem.mu == robot.friction_coefficient
+    _, wrench = inverse_dynamics(robot, ev.q[:, 0], ev.qd[:, 0], ev.qdd[:, 0])
+    Fn = wrench[:, 0]
+    ratio = friction_ratio(robot, wrench)
+    assert np.all(Fn > 0) and np.all(np.isfinite(ratio))
+    mg2 = problem.mg ** 2
+    g = ev.constraints["friction"][0]
+    np.testing.assert_allclose(g, Fn ** 2 * (robot.friction_coefficient ** 2 - ratio ** 2) / mg2, rtol=0, atol=1e-12)
+    worst, k = ratio.max(), int(np.argmax(ratio))
+    below, above = 0.95 * worst, 1.05 * worst
+    for low, mu in ((HalfStepProblem(robot, ProblemSettings(friction_coefficient=below)), below),
+                    (HalfStepProblem(replace(robot, friction_coefficient=below), ProblemSettings()), below),
+                    (HalfStepProblem(robot, ProblemSettings(friction_coefficient=above)), above)):
+        assert low.mu == mu
+        ev_mu = low.evaluate(P, times=ev.times, check=True)
+        g_mu = ev_mu.constraints["friction"][0]
+        np.testing.assert_allclose(g_mu, Fn ** 2 * (mu ** 2 - ratio ** 2) / mg2, rtol=0, atol=1e-12)
+        assert np.array_equal(g_mu < 0, ratio > mu)
+        named = {v[0]: v for v in describe_violations(low, ev_mu, 1e-6)}
+        if mu < worst:
+            assert g_mu[k] == g_mu.min() < 0
+            _, value, detail = named["friction"]
+            assert value == g_mu[k] and f"|F_t| / Fx = {worst:.4g}, mu = {mu}" in detail
+            assert f"at t = {ev.times[k]:.4g} s" in detail
+        else:
+            assert g_mu.min() > 0 and "friction" not in named
+
+
+LOW_FRICTION = 0.2
+"""A friction coefficient well below the largest |F_t| / Fx (about 0.37) of SPEJBL's mu = 0.7 optimum."""
+
+
+def test_a_low_friction_coefficient_binds_the_optimal_gait(spejbl_gait):
+    """Eq 32 binds. SPEJBL's optimum for mu = 0.7 (section 6) asks a tangential-to-normal ratio of the ground
+    reaction up to ~0.37; re-solved from it with mu = 0.2 (which also tightens the impact's cone, eq 33), the
+    optimum holds its ground reaction, recomputed by Newton-Euler from the gait's own splines on a grid ten
+    times the optimisation grid, inside the cone sqrt(Fy^2 + Fz^2) <= mu Fx to the dense check's tolerance,
+    while the cone is active: the ratio comes within a few percent of mu, the group's smallest margin on the
+    optimisation grid is the solver's margin, and its SLSQP multiplier is positive. It costs more (eq 44) than
+    the mu = 0.7 optimum, whose reaction would slip with mu = 0.2."""
+    robot, wide = get_robot("spejbl"), spejbl_gait
+    Ts = wide.single_support_duration
+    t = np.linspace(0.0, Ts, 10 * wide.settings.samples)
+
+    def ground_reaction(gait):
+        q, qd, qdd = gait.half_step(t)
+        _, wrench = inverse_dynamics(robot, q, qd, qdd)
+        return wrench[:, 0], np.hypot(wrench[:, 1], wrench[:, 2]), q[-1], qd[-1]
+
+    Fn, Ft, _, _ = ground_reaction(wide)
+    assert wide.problem.mu == robot.friction_coefficient == 0.7
+    assert np.max(Ft / Fn) > 1.5 * LOW_FRICTION  # the wide cone's optimum would slip in the narrow one
+
+    solver = SolverSettings(verbose=False)
+    gait = optimize_gait("spejbl", step_duration=Ts, initial=wide, friction_coefficient=LOW_FRICTION, solver=solver)
+    assert gait.problem.mu == LOW_FRICTION
+    Fn, Ft, q_T, qd_T = ground_reaction(gait)
+    mg = gait.problem.mg
+    assert np.all(Fn > 0)  # eq 34
+    assert np.all((LOW_FRICTION * Fn) ** 2 - Ft ** 2 >= -solver.check_tolerance * mg ** 2), \
+        f"the ground reaction leaves the friction cone: max |F_t| / Fx = {np.max(Ft / Fn):.4g}, mu = {LOW_FRICTION}"
+    assert np.max(Ft / Fn) <= LOW_FRICTION + 1e-6
+    assert np.max(Ft / Fn) >= 0.95 * LOW_FRICTION  # active, not merely satisfied
+    after = impact(robot, q_T, qd_T, friction_coefficient=LOW_FRICTION)
+    assert bool(after.in_friction_cone)  # eq 33 at the same mu
+    g = gait.problem.evaluate(gait.parameters).constraints["friction"][0]
+    assert g.min() == pytest.approx(solver.dynamic_margin, abs=1e-6)  # the margin SLSQP imposes, reached
+    assert gait.report.multipliers["friction"] > 0
+    assert gait.cost > wide.cost
