@@ -84,8 +84,19 @@ class RenderError(RuntimeError):
     """MuJoCo's offscreen renderer could not make a GL context."""
 
 
-def world_mjcf(robot: Robot, timestep: float, gravity, terrain=None) -> str:
-    """The MJCF text of the world: the robot's generated model with the ground, options and a light."""
+CONTACT_SLOTS = 8
+"""Contacts a foot's contact sensor reports (``world_mjcf(..., contact_sensors=True)``): a box sole on a
+plane makes at most 4."""
+
+
+def world_mjcf(robot: Robot, timestep: float, gravity, terrain=None, contact_sensors: bool = False) -> str:
+    """The MJCF text of the world: the robot's generated model with the ground, options and a light.
+
+    ``contact_sensors``: MuJoCo contact sensors that report each foot's ground contacts (up to
+    :data:`CONTACT_SLOTS`: count, force in the contact frame, normal first, and position) and, for every
+    other link, whether it touches the ground — what a control step reads, in ``sensordata``, where a
+    batch of simulations (:mod:`biped_envs.mujoco_batch`) can read it for every robot at once (its
+    contacts cannot be). Sensors do not change the dynamics."""
     text = robot.mjcf(bool(robot.planar))
     head, tail = text.split("  <default>", 1)
     options = (f'  <option timestep="{float(timestep)!r}" gravity="{" ".join(repr(float(g)) for g in gravity)}" '
@@ -111,7 +122,23 @@ def world_mjcf(robot: Robot, timestep: float, gravity, terrain=None) -> str:
     assets.append('  </asset>')
     light = '    <light name="sun" pos="0 0 4" dir="0 0.3 -1" directional="true"/>'
     body = tail.replace("  <worldbody>\n", "  <worldbody>\n" + light + "\n" + ground + "\n", 1)
+    if contact_sensors:
+        body = body.replace("</mujoco>", _contact_sensors(robot, body) + "</mujoco>")
     return head + options + "\n".join(assets) + "\n  <default>" + body
+
+
+def _contact_sensors(robot: Robot, text: str) -> str:
+    """The ``<sensor>`` block of :func:`world_mjcf`'s contact sensors: the feet first (right, left), then
+    one per other link, in the description's link order."""
+    import re
+
+    names = re.findall(r'<body name="([^"]+)"', text)[:robot.n_links]  # the links, in the description's order
+    feet = (names[0], names[-1])
+    rows = [f'    <contact name="ground_{name}" body1="{name}" geom2="ground" num="{CONTACT_SLOTS}" '
+            'data="found force pos" reduce="none"/>' for name in feet]
+    rows += [f'    <contact name="touch_{name}" body1="{name}" geom2="ground" data="found"/>'
+             for name in names[1:-1]]
+    return "  <sensor>\n" + "\n".join(rows) + "\n  </sensor>\n"
 
 
 class MujocoSim(Simulation):
@@ -124,15 +151,17 @@ class MujocoSim(Simulation):
         friction_combination: ``"exact"``: the soles slide at ``friction``; ``"product"``: at friction^2
             (the v1 envs' PyBullet combination).
         terrain: a :class:`biped_envs.terrain.Terrain` (default: flat ground, vertical gravity).
+        contact_sensors: the model carries :func:`world_mjcf`'s contact sensors (for a batch's template).
     """
 
     def __init__(self, robot: Robot, timestep: float = 0.001, friction: float | None = None,
-                 friction_combination: str = "exact", terrain=None):
+                 friction_combination: str = "exact", terrain=None, contact_sensors: bool = False):
         if friction_combination not in ("exact", "product"):
             raise ValueError(f"friction_combination must be 'exact' or 'product', got {friction_combination!r}")
         self.robot, self.timestep, self.terrain = robot, float(timestep), terrain
         self.gravity = np.array([0.0, 0.0, -9.81]) if terrain is None else np.array(terrain.gravity, dtype=float)
-        self.model = mujoco.MjModel.from_xml_string(world_mjcf(robot, self.timestep, self.gravity, terrain))
+        self.model = mujoco.MjModel.from_xml_string(world_mjcf(robot, self.timestep, self.gravity, terrain,
+                                                               contact_sensors))
         self.data = mujoco.MjData(self.model)
         m = self.model
         self.planar = bool(robot.planar)
@@ -185,22 +214,27 @@ class MujocoSim(Simulation):
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
         self._pushing = False
+        self._place(root_pose, None if root_velocity is None else root_velocity, d.qpos, d.qvel)
+        d.qpos[self._joint_qpos] = q
+        d.qvel[self._joint_dofs] = qd
+        mujoco.mj_forward(m, d)
+        self._fresh = True
+
+    def _place(self, root_pose, root_velocity, qpos, qvel) -> None:
+        """Write the root's coordinates of a world pose (4, 4) of the root link (sunk by CONTACT_SINK) and
+        of its twist (6,) (or None: at rest) into ``qpos``, ``qvel`` (a robot's rows)."""
         T = np.array(root_pose, dtype=float)
         T[2, 3] -= CONTACT_SINK
         twist = np.zeros(6) if root_velocity is None else np.asarray(root_velocity, dtype=float)
         if self.planar:
             M = T[:3, :3] @ np.asarray(self.robot.world_from_base).T  # Ry(pitch)
-            d.qpos[:3] = T[0, 3], T[2, 3], np.arctan2(M[0, 2], M[0, 0])
-            d.qvel[:3] = twist[0], twist[2], twist[4]
+            qpos[:3] = T[0, 3], T[2, 3], np.arctan2(M[0, 2], M[0, 0])
+            qvel[:3] = twist[0], twist[2], twist[4]
         else:
-            d.qpos[:3] = T[:3, 3]
-            d.qpos[3:7] = quaternion_wxyz(T[:3, :3])
-            d.qvel[:3] = twist[:3]  # a free joint: the origin's velocity in the world, w in the body's axes
-            d.qvel[3:6] = T[:3, :3].T @ twist[3:]
-        d.qpos[self._joint_qpos] = q
-        d.qvel[self._joint_dofs] = qd
-        mujoco.mj_forward(m, d)
-        self._fresh = True
+            qpos[:3] = T[:3, 3]
+            qpos[3:7] = quaternion_wxyz(T[:3, :3])
+            qvel[:3] = twist[:3]  # a free joint: the origin's velocity in the world, w in the body's axes
+            qvel[3:6] = T[:3, :3].T @ twist[3:]
 
     def close(self) -> None:
         if self._renderer is not None:
