@@ -155,8 +155,9 @@ class MujocoBatch:
     # ------------------------------------------------------------------ stepping
     def step_pd(self, bias, gains, external=None) -> np.ndarray:
         """k physics steps of every robot, tau = clip(bias_k - G [q; qd]) evaluated at every step:
-        ``bias`` (N, k, n) [N m], ``gains`` (N, n, 2n) or one per step (N, k, n, 2n), ``external``
-        (N, k, 3) world forces [N] on each torso's centre of mass (or None); returns the torques (N, k, n)."""
+        ``bias`` (N, k, n) [N m], ``gains`` (N, n, 2n) or one per step (N, k, n, 2n) (None: no feedback,
+        the torques clip(bias_k), as :meth:`MujocoSim.step`), ``external`` (N, k, 3) world forces [N] on
+        each torso's centre of mass (or None); returns the torques (N, k, n)."""
         if self._stale.any():
             self._refresh(np.flatnonzero(self._stale))
         bias = np.asarray(bias, dtype=float)
@@ -169,10 +170,13 @@ class MujocoBatch:
         for k in range(steps):
             if external is not None:
                 self._xfrc[:, torso, :3] = external[:, k]
-            x[:, :n] = q
-            x[:, n:] = qd
-            G = gains[:, k] if per_step else gains
-            tau = bias[:, k] - np.matmul(G, x[:, :, None])[:, :, 0]
+            if gains is None:
+                tau = bias[:, k].copy()
+            else:
+                x[:, :n] = q
+                x[:, n:] = qd
+                G = gains[:, k] if per_step else gains
+                tau = bias[:, k] - np.matmul(G, x[:, :, None])[:, :, 0]
             np.minimum(tau, high, out=tau)
             np.maximum(tau, low, out=tau)
             self._ctrl[:] = tau
@@ -247,14 +251,24 @@ class MujocoBatch:
         with np.errstate(invalid="ignore", divide="ignore"):
             cop = (pressing[..., None] * points).sum(axis=(1, 2)) / total[:, None]
         cop[total <= 0] = np.nan
-        feet = np.array(t.foot_bodies)
-        Rf = xmat[:, feet].reshape(-1, 2, 3, 3)
-        corners = np.einsum("nfij,fcj->nfci", Rf, self._sole_corners) + xpos[:, feet, None, :]
+        corners = self._sole_corners_xy(np.array(t.foot_bodies))
         return BatchFrame(
             q=self._q.copy(), qd=self._qd.copy(), torso_quaternion=quaternion[:, [1, 2, 3, 0]],
             torso_angular_velocity=w, hip=hip, hip_velocity=v_origin + np.cross(w, hip_offset),
             torso_up=R @ t._up_in_torso, base_velocity=v_root, foot_forces=normal.sum(axis=2), cop=cop,
-            ground_contact=(sensors[:, self._touch_rows] > 0).any(axis=1), sole_corners_xy=corners[..., :2])
+            ground_contact=(sensors[:, self._touch_rows] > 0).any(axis=1), sole_corners_xy=corners)
+
+    def _sole_corners_xy(self, feet) -> np.ndarray:
+        """(N, 2, 4, 2) [m] the soles' corners in the world (x, y), from the feet's quaternions in the
+        arithmetic of :meth:`SimFrame.sole_corners_xy` (the support polygon's vertex order depends on which
+        of two corners level along x is lower: the same bits as the single env's)."""
+        w, x, y, z = np.moveaxis(self._xquat[:, feet], -1, 0)[..., None]  # (N, 2, 1) each
+        position = self._xpos[:, feet]
+        a, b, c = np.moveaxis(self._sole_corners, -1, 0)[:, None]  # (1, 2, 4) each
+        r00, r01, r02 = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
+        r10, r11, r12 = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
+        px, py = position[..., 0:1], position[..., 1:2]
+        return np.stack([px + r00 * a + r01 * b + r02 * c, py + r10 * a + r11 * b + r12 * c], axis=-1)
 
     def _velocity_at(self, body: int, points):
         """(angular velocity (N, 3) [rad/s], linear velocity (N, 3) [m/s] of the world points (N, 3) moving

@@ -96,3 +96,61 @@ def _torque_tables(gait, timestep):
     for a in (grid, table):
         a.setflags(write=False)
     return grid, table
+
+
+class BatchTrack:
+    """A :class:`ReferenceTrack` for each of N robots, each with its own episode start and tick, served
+    as arrays (N, count, ...) by one gather: the batched env's reference. Every value is exactly the
+    one robot's track's (the planner's at its grid times t0 + i dt, its torque table's, its extras');
+    chunks are refilled for the robots that need them, all in one planner call.
+
+    Args:
+        track: the single env's :class:`ReferenceTrack` (its gait, timestep, torques and extras).
+        count: N, the robots. chunk: physics steps held per robot.
+    """
+
+    def __init__(self, track: ReferenceTrack, count: int, chunk: int = 320):
+        self.track, self.count, self.chunk = track, int(count), int(chunk)
+        self.timestep = track.timestep
+        self.t0 = np.zeros(self.count)
+        self._first = np.zeros(self.count, dtype=np.int64)
+        self._valid = np.zeros(self.count, dtype=bool)
+        self._buffers = None
+
+    def start(self, ids, t0s) -> None:
+        """Begin robots ``ids``' episodes at reference times ``t0s`` [s] (their tick 0)."""
+        self.t0[ids] = t0s
+        self._valid[ids] = False
+
+    def time(self, ticks) -> np.ndarray:
+        """Reference time [s] of each robot's physics tick (N,)."""
+        return self.t0 + ticks * self.timestep
+
+    def window(self, ticks, count: int) -> dict:
+        """{"q", "qd" (N, count, n), "tau" (N, count, n) or absent, and each extra (N, count, ...)} at each
+        robot's ticks tick_i .. tick_i + count - 1."""
+        ticks = np.asarray(ticks, dtype=np.int64)
+        stale = ~self._valid | (ticks < self._first) | (ticks + count > self._first + self.chunk)
+        if stale.any():
+            self._fill(np.flatnonzero(stale), ticks[stale], count)
+        index = (ticks - self._first)[:, None] + np.arange(count)
+        rows = np.arange(self.count)[:, None]
+        return {name: buffer[rows, index] for name, buffer in self._buffers.items()}
+
+    def _fill(self, ids, ticks, count) -> None:
+        track, size = self.track, max(self.chunk, count)
+        if size > self.chunk:
+            self.chunk, self._buffers = size, None
+        times = (self.t0[ids, None] + self.timestep * (ticks[:, None] + np.arange(size))).ravel()
+        q, qd, _ = track.gait.sample(times)
+        values = {"q": q, "qd": qd}
+        if track.with_torques:
+            values["tau"] = track.torques(times)
+        values.update({name: f(times) for name, f in track.extras.items()})
+        if self._buffers is None:
+            self._buffers = {name: np.zeros((self.count, size) + v.shape[1:], dtype=v.dtype)
+                             for name, v in values.items()}
+        for name, v in values.items():
+            self._buffers[name][ids] = v.reshape((len(ids), size) + v.shape[1:])
+        self._first[ids] = ticks
+        self._valid[ids] = True

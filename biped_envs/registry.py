@@ -85,5 +85,6 @@ def register_all() -> None:
         for env_id, kwargs in versions:
             if env_id not in registry:
                 register(id=env_id, entry_point="biped_envs.walk_env:BipedWalkEnv",
+                         vector_entry_point="biped_envs.vector_env:BipedWalkVectorEnv",
                          kwargs={"robot": row.robot, **kwargs},  # the PD bandwidth and the rest: EnvConfig's
                          max_episode_steps=row.max_episode_steps)

@@ -1,0 +1,384 @@
+"""The walking task over a batch of robots: a native Gymnasium vector env stepping N robots a call.
+
+``gym.make_vec("biped_envs/SpejblWalk-v2", num_envs=N, vectorization_mode="vector_entry_point", **keywords)``
+returns a :class:`BipedWalkVectorEnv`: robot i is the single env (:class:`~biped_envs.walk_env.BipedWalkEnv`,
+``engine="mujoco"``) of the same keywords, seeded ``seed + i``, and steps as it does (equal to the last
+bits in its state; ``tests/biped_envs/test_vector_env.py``). Its physics is
+:class:`~biped_envs.mujoco_batch.MujocoBatch` (MuJoCo's batch of simulations on every core); the task —
+reference window, PD law and gain schedule, observation, support polygon and ZMP margin, reward terms,
+termination — is array code over the robots, with no Python loop over them in a step. What runs per
+robot is what draws from a robot's own random generator, at its resets (the start phase and state).
+
+Autoreset: ``SAME_STEP`` (Gymnasium 1.x's :class:`~gymnasium.vector.AutoresetMode`): a robot that falls or
+times out is reset within the step that ended its episode; the observation returned is its new
+episode's first, and ``info["final_obs"]`` and ``info["final_info"]`` (masked by ``info["_final_obs"]``,
+``info["_final_info"]``) hold the ended episode's last. ``info`` is a dict of arrays (N, ...) with
+Gymnasium's ``_key`` masks, nested for ``reward_terms``, ``push`` and ``randomization``.
+
+Not yet batched (each refused by name, ValueError): speed commands (``planner="library"``), the timing
+action (``timing_scale``), the reference lead in the observation, domain randomisation, pushes, terrain,
+rendering; ``engine="pybullet"`` (the batch is MuJoCo's: for PyBullet, ``vectorization_mode="async"``).
+"""
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from .contact import support_polygons, zmp_margins
+from .control import AIRBORNE
+from .mujoco_batch import MujocoBatch
+from .reference_track import BatchTrack
+from .rewards import TERMS, weighted_terms
+from .walk_env import RESET_OPTIONS, BipedWalkEnv
+
+
+def _check_count(num_envs) -> int:
+    if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+        raise ValueError(f"num_envs must be a whole number of robots >= 1, got {num_envs!r}")
+    return int(num_envs)
+
+
+def _unbatched(config) -> list:
+    """The keywords of ``config`` the vector env does not batch yet, with their values."""
+    out = []
+    if config.walks_library:
+        out.append(f"planner={config.planner!r} (speed commands)")
+    if config.control.timing_scale:
+        out.append(f"timing_scale={config.control.timing_scale!r}")
+    if config.observation.reference_lead:
+        out.append("observe_reference_lead=True")
+    if config.randomization.enabled:
+        out.append("randomisation keywords (" + ", ".join(
+            f.name for f in config.randomization.__dataclass_fields__.values()
+            if getattr(config.randomization, f.name) != f.default) + ")")
+    if config.push.push_interval is not None:
+        out.append(f"push_interval={config.push.push_interval!r}")
+    t = config.terrain
+    if t.slope_pitch or t.slope_roll or t.roughness:
+        out.append("terrain keywords (slope_pitch, slope_roll, roughness)")
+    if config.render.mode is not None:
+        out.append(f"render_mode={config.render.mode!r}")
+    return out
+
+
+class BipedWalkVectorEnv(VectorEnv):
+    """N bipeds tracking a reference gait in MuJoCo, stepped together (module docstring).
+
+    Args:
+        num_envs: N, the robots (>= 1).
+        robot, planner, **keywords: the single env's keywords (:class:`~biped_envs.config.EnvConfig`);
+            ``engine`` is ``"mujoco"``.
+        max_episode_steps: [control steps] an episode is truncated after this many (the id's, from
+            ``gym.make_vec``; None: never).
+        threads: MuJoCo's batch threads (0: every core).
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
+
+    def __init__(self, num_envs: int = 1, robot: str = "spejbl", planner="optimal", max_episode_steps=None,
+                 threads: int = 0, **keywords):
+        count = _check_count(num_envs)
+        engine = keywords.pop("engine", "mujoco")
+        if engine != "mujoco":
+            raise ValueError(f"engine must be 'mujoco' for the native vector env (MuJoCo's batch), got {engine!r}; "
+                             "for PyBullet use gym.make_vec(..., vectorization_mode='async')")
+        if max_episode_steps is not None and (isinstance(max_episode_steps, bool) or
+                                              not isinstance(max_episode_steps, (int, np.integer)) or
+                                              max_episode_steps < 1):
+            raise ValueError(f"max_episode_steps must be a whole number >= 1 or None, got {max_episode_steps!r}")
+        # the task's parts (gait, tables, control law, reset sampler, layout, spaces) are the single env's:
+        # one task, whose per-robot state lives here as arrays
+        self.task = task = BipedWalkEnv(robot, planner, engine="mujoco", **keywords)
+        unbatched = _unbatched(task.config)
+        if unbatched:
+            task.close()
+            raise ValueError("the vector env does not batch these keywords yet: " + "; ".join(unbatched))
+        self.num_envs, self.max_episode_steps = count, max_episode_steps
+        self.config, self.robot, self.gait = task.config, task.robot, task.gait
+        self.frame_skip, self.dt = task.frame_skip, task.dt
+        self.observation_layout = task.observation_layout
+        self.single_observation_space = task.observation_space
+        self.single_action_space = task.action_space
+        self.observation_space = batch_space(task.observation_space, count)
+        self.action_space = batch_space(task.action_space, count)
+        self.metadata = dict(self.metadata, render_fps=task.metadata["render_fps"])
+        self.render_mode = None
+        sim = task.config.sim
+        self.physics = MujocoBatch(task.robot, count, sim.timestep, sim.friction_combination, threads)
+        self.track = BatchTrack(task.track, count)
+        controller = task.controller
+        self._mode, self._controller = controller.mode, controller
+        self._table = controller.schedule.table
+        self._free = controller.schedule.free if controller.free_when_airborne else None
+        self._low, self._high = self.single_observation_space.low, self.single_observation_space.high
+        n = task.robot.n_joints
+        self._ticks = np.zeros(count, dtype=np.int64)
+        self._steps = np.zeros(count, dtype=np.int64)
+        self._x_prev = np.zeros(count)
+        self._reference_now = (np.zeros((count, n)), np.zeros((count, n)))
+        self._reference_next = (np.zeros((count, n)), np.zeros((count, n)))
+        self._loads = np.zeros((count, 2))
+        self._rngs = [None] * count
+        self._started = np.zeros(count, dtype=bool)
+        self._needs_reset = True
+        self._closed = False
+
+    # ------------------------------------------------------------------ gym API
+    def reset(self, *, seed=None, options=None):
+        """Reset every robot (or those of ``options["reset_mask"]``, (N,) bool): robot i seeded ``seed + i``
+        (a list: one seed each; None: each goes on with its own generator, fresh ones at the first reset).
+        Returns (observations (N, size), info of the reset robots)."""
+        count = self.num_envs
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        unknown = sorted(set(options) - RESET_OPTIONS)
+        if unknown:
+            raise ValueError(f"reset options must be among {sorted(RESET_OPTIONS | {'reset_mask'})}, got {unknown}")
+        if options:
+            raise ValueError(f"reset options {sorted(options)} are not batched yet (a push, a command)")
+        if mask is None:
+            mask = np.ones(count, dtype=bool)
+        mask = np.asarray(mask)
+        if mask.dtype != bool or mask.shape != (count,):
+            raise ValueError(f"options['reset_mask'] must be a bool array of shape ({count},), got {mask!r:.80}")
+        if seed is None:
+            seeds = [None] * count
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            seeds = [int(seed) + i for i in range(count)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != count:
+                raise ValueError(f"seed must be an int, None or a list of {count} seeds, got {seed!r:.80}")
+        ids = np.flatnonzero(mask)
+        for i in ids:
+            if seeds[i] is not None or self._rngs[i] is None:
+                self._rngs[i], _ = gym.utils.seeding.np_random(seeds[i])
+        self._reset_robots(ids)
+        frame = self.physics.read()
+        self._frame = frame
+        obs, _ = self._observation(frame)
+        self._x_prev[ids] = frame.hip[ids, 0]
+        self._loads[ids] = frame.foot_forces[ids] * self.task._inverse_weight
+        self._needs_reset = False
+        info = self._masked({"time": self.track.time(self._ticks),
+                             "randomization": self._nominal_world()}, mask)
+        return obs, info
+
+    def _reset_robots(self, ids) -> None:
+        """New episodes of robots ``ids`` from their generators: a start phase and a perturbed state on the
+        reference (the single env's reset sampler, robot by robot: its draws are the robot's own)."""
+        if len(ids) == 0:
+            return
+        task, fs = self.task, self.frame_skip
+        sampler, timestep = task.reset_sampler, task.config.sim.timestep
+        starts = []
+        t0s = np.empty(len(ids))
+        for row, i in enumerate(ids):
+            rng = self._rngs[i]
+            t0 = sampler.phase(rng)
+            q_ref, qd_ref, _ = self.gait.sample(np.array([t0, t0 + fs * timestep]))
+            starts.append(sampler.state(rng, t0, q_ref[0], qd_ref[0]))
+            t0s[row] = t0
+            self._reference_now[0][i], self._reference_now[1][i] = q_ref[0], qd_ref[0]
+            self._reference_next[0][i], self._reference_next[1][i] = q_ref[1], qd_ref[1]
+        self.track.start(ids, t0s)
+        self._ticks[ids] = 0
+        self._steps[ids] = 0
+        self.physics.reset(ids, np.stack([s.q for s in starts]), np.stack([s.qd for s in starts]),
+                           np.stack([s.root_pose for s in starts]), np.stack([s.root_twist for s in starts]))
+        self._started[ids] = True
+
+    def step(self, actions):
+        if self._needs_reset:
+            raise gym.error.ResetNeeded("call reset() before step()")
+        actions = self._check_actions(actions)
+        task, fs = self.task, self.frame_skip
+        window = self.track.window(self._ticks, 2 * fs + 1)
+        q_refs, qd_refs = window["q"], window["qd"]
+        taus = self._control(actions, window)
+        self._ticks += fs
+        self._steps += 1
+        self._reference_now = (q_refs[:, fs], qd_refs[:, fs])
+        self._reference_next = (q_refs[:, 2 * fs], qd_refs[:, 2 * fs])
+        frame = self.physics.read()
+        obs, nonfinite = self._observation(frame)
+        status = self._status(frame, window["torso"][:, fs], nonfinite)
+        scaled = (taus * task._inverse_torque_limits).reshape(self.num_envs, -1)
+        torque_cost = np.einsum("ij,ij->i", scaled, scaled) / scaled.shape[1]
+        rewards, terms = self._rewards(frame, status, torque_cost)
+        terminated = status["fall"] | status["ground_contact"] | status["diverged"]
+        truncated = np.zeros(self.num_envs, dtype=bool) if self.max_episode_steps is None else \
+            (self._steps >= self.max_episode_steps) & ~terminated
+        flat = taus.reshape(self.num_envs, -1)
+        info = dict(status, reward_terms=terms, time=self.track.time(self._ticks), torques=taus[:, -1].copy(),
+                    torque_square_integral=np.einsum("ij,ij->i", flat, flat) * self.physics.timestep,
+                    push=self._no_push())
+        self._x_prev = frame.hip[:, 0].copy()
+        self._loads = frame.foot_forces * task._inverse_weight
+        everyone = np.ones(self.num_envs, dtype=bool)
+        done = terminated | truncated
+        if done.any():  # SAME_STEP autoreset: the ended episodes' last observation and info, then new ones
+            ids = np.flatnonzero(done)
+            final_obs, final_info = obs.copy(), self._masked(info, done)
+            self._reset_robots(ids)
+            frame = self.physics.read()
+            new_obs, _ = self._observation(frame)
+            obs[ids] = new_obs[ids]
+            self._x_prev[ids] = frame.hip[ids, 0]
+            self._loads[ids] = frame.foot_forces[ids] * task._inverse_weight
+            info = self._masked(info, everyone)
+            info.update(final_obs=final_obs, _final_obs=done.copy(), final_info=final_info, _final_info=done.copy())
+            return obs, rewards, terminated, truncated, info
+        return obs, rewards, terminated, truncated, self._masked(info, everyone)
+
+    # ------------------------------------------------------------------ the task, over the robots
+    def _check_actions(self, actions) -> np.ndarray:
+        shape = self.action_space.shape
+        a = np.asarray(actions)
+        if a.dtype.kind not in "fiu":
+            raise ValueError(f"actions must be real numbers (a float or integer array of shape {shape}), got dtype "
+                             f"{a.dtype}")
+        if a.shape != shape:
+            raise ValueError(f"actions must have shape {shape} (num_envs, action size), got {a.shape}")
+        a = a.astype(float)
+        finite = np.isfinite(a).all(axis=1)
+        if not finite.all():
+            bad = np.flatnonzero(~finite)
+            raise ValueError(f"actions must be finite: robots {bad.tolist()[:10]} have {a[bad[0]]}")
+        return np.minimum(np.maximum(a, -1.0), 1.0)
+
+    def _control(self, actions, window) -> np.ndarray:
+        """One control step of every robot's control law (:class:`~biped_envs.control.ControlLaw`, as
+        arrays): its torques at each substep (N, k, n)."""
+        fs, n, mode, law = self.frame_skip, self.robot.n_joints, self._mode, self._controller
+        if mode == "torque":
+            command = actions * law.torque_limits  # the robot's limits: motor strength clips, not scales
+            return self.physics.step_pd(np.repeat(command[:, None], fs, axis=1), None)
+        rows = window["gain_row"][:, :fs]
+        # a robot whose gain row holds over the step has one matrix (N, n, 2n); one whose stance changes in
+        # it, one per substep — each robot's bias made as the single env makes it (the same products in the
+        # same order: its state bit for bit)
+        changing = rows[:, 0] != rows[:, -1]
+        table = self._table
+        if self._free is not None:  # the free-floating gains for robots in the air
+            airborne = ~(self._loads[:, 0] + self._loads[:, 1] >= AIRBORNE)
+            G = np.where(airborne[:, None, None], self._free[rows[:, 0]], table[rows[:, 0]])
+        else:
+            G = table[rows[:, 0]]
+        count = self.num_envs
+        if mode == "pd":
+            targets = np.concatenate([law.pd_center + actions * law.pd_half_range, np.zeros((count, n))], axis=1)
+            bias = np.repeat(np.matmul(G, targets[:, :, None])[:, None, :, 0], fs, axis=1)
+        else:
+            targets = np.concatenate([window["q"][:, :fs] + law.config.residual_scale * actions[:, None],
+                                      window["qd"][:, :fs]], axis=2)
+            bias = np.matmul(targets, G.transpose(0, 2, 1))
+        if changing.any():
+            ids = np.flatnonzero(changing)
+            source = table if self._free is None else np.where(airborne[ids, None, None, None], self._free, table)
+            G_steps = source[rows[ids]] if self._free is None else \
+                np.take_along_axis(source, rows[ids][:, :, None, None], axis=1)
+            if mode == "pd":
+                bias[ids] = np.matmul(G_steps, targets[ids][:, None, :, None])[..., 0]
+            else:
+                bias[ids] = np.einsum("nkij,nkj->nki", G_steps, targets[ids])
+            G = np.repeat(G[:, None], fs, axis=1)
+            G[ids] = G_steps
+        if mode != "pd" and law.uses_feedforward:
+            bias = bias + window["tau"][:, :fs]
+        return self.physics.step_pd(bias, G)
+
+    def _observation(self, frame):
+        """(observations (N, size) float32, which robots' were non-finite or out of bounds)."""
+        task, count = self.task, self.num_envs
+        quat = np.where(frame.torso_quaternion[:, 3:] >= 0, frame.torso_quaternion, -frame.torso_quaternion)
+        times = self.track.time(self._ticks + self.frame_skip)
+        phase = 2 * np.pi * np.mod(times / self.gait.period, 1.0)
+        scale = task._inverse_weight
+        q_ref, qd_ref = self._reference_next
+        obs = np.concatenate([frame.q, frame.qd, quat, frame.torso_angular_velocity, frame.hip[:, 2:3],
+                              frame.hip_velocity, frame.foot_forces * scale, np.sin(phase)[:, None],
+                              np.cos(phase)[:, None], q_ref, qd_ref], axis=1).astype(np.float32)
+        nonfinite = ~((obs >= self._low) & (obs <= self._high)).all(axis=1)
+        if nonfinite.any():
+            obs[nonfinite] = np.clip(np.nan_to_num(obs[nonfinite], nan=0.0), self._low, self._high)
+        if obs.shape != (count, self.observation_layout.size):
+            raise RuntimeError(f"observation shape {obs.shape} differs from the layout's")
+        return obs, nonfinite
+
+    def _status(self, frame, torso_reference, nonfinite) -> dict:
+        robot, term = self.robot, self.config.termination
+        down = frame.foot_forces > 0
+        polygons, sizes = support_polygons(frame.sole_corners_xy, down)
+        margin = zmp_margins(frame.cop, polygons, sizes, planar=bool(robot.planar))
+        ref_height, u = torso_reference[:, 0], torso_reference[:, 1:4]
+        cosine = np.einsum("ij,ij->i", frame.torso_up, u) / np.sqrt(np.einsum("ij,ij->i", u, u))
+        tilt = np.arccos(np.minimum(np.maximum(cosine, -1.0), 1.0))
+        v = frame.base_velocity
+        diverged = nonfinite | ~(np.einsum("ij,ij->i", v, v) <= 100.0)
+        hip_height = frame.hip[:, 2]
+        fall = (hip_height < term.fall_height * ref_height) | (tilt > term.fall_tilt)
+        error = frame.q - self._reference_now[0]
+        return {"fall": fall, "ground_contact": frame.ground_contact.copy(), "diverged": diverged,
+                "zmp": frame.cop.copy(), "support_polygon": polygons, "support_polygon_size": sizes,
+                "zmp_margin": margin, "hip_centre": frame.hip.copy(), "reference_hip_height": ref_height.copy(),
+                "q_error": np.sqrt(np.einsum("ij,ij->i", error, error) / robot.n_joints),
+                "foot_forces": frame.foot_forces.copy(), "torso_tilt": tilt}
+
+    def _rewards(self, frame, status, torque_cost):
+        """(rewards (N,), {term: (N,)}): the single env's named terms (:mod:`biped_envs.rewards`) as arrays."""
+        task, config = self.task, self.config.reward
+        scales = config.scales
+        qd_error = frame.qd - self._reference_now[1]
+        e_qd = np.einsum("ij,ij->i", qd_error, qd_error) / self.robot.n_joints
+        speed = (frame.hip[:, 0] - self._x_prev) / self.dt
+        reference_speed = task._reference_speed
+        height_error = frame.hip[:, 2] - status["reference_hip_height"]
+        margin = status["zmp_margin"]
+        values = {
+            "tracking_joint_position": np.exp(-scales.tracking_joint_position * status["q_error"] ** 2),
+            "tracking_joint_velocity": np.exp(-scales.tracking_joint_velocity * e_qd),
+            "tracking_torso": np.exp(-scales.tracking_torso * ((height_error / task._leg) ** 2
+                                                                 + status["torso_tilt"] ** 2)),
+            "progress": np.exp(-((speed - reference_speed) / reference_speed) ** 2),
+            "alive": np.ones(self.num_envs),
+            "zmp_margin": np.where(np.isnan(margin), -1.0, margin / self.robot.foot_length),
+            "torque": torque_cost}
+        if tuple(values) != TERMS:
+            raise RuntimeError(f"the batched reward's terms {tuple(values)} differ from {TERMS}")
+        terms = weighted_terms(config.weights, values)
+        total = np.zeros(self.num_envs)
+        for value in terms.values():
+            total = total + value
+        return total, terms
+
+    # ------------------------------------------------------------------ info
+    def _nominal_world(self) -> dict:
+        n, links, count = self.robot.n_joints, self.robot.n_links, self.num_envs
+        return {"mass_scale": np.ones((count, links)), "com_offset": np.zeros((count, links, 3)),
+                "friction_scale": np.ones(count), "motor_strength": np.ones((count, n)),
+                "pd_gain_scale": np.ones((count, n)), "action_latency": np.zeros(count, dtype=np.int64)}
+
+    def _no_push(self) -> dict:
+        count = self.num_envs
+        return {"active": np.zeros(count, dtype=bool), "force": np.zeros((count, 3)), "dv": np.zeros(count),
+                "heading": np.zeros(count), "count": np.zeros(count, dtype=np.int64)}
+
+    @staticmethod
+    def _masked(info: dict, mask) -> dict:
+        """Gymnasium's vector info: each entry beside its ``_key`` mask (nested dicts alike)."""
+        out = {}
+        for key, value in info.items():
+            out[key] = BipedWalkVectorEnv._masked(value, mask) if isinstance(value, dict) else value
+            out["_" + key] = mask.copy()
+        return out
+
+    # ------------------------------------------------------------------ lifecycle
+    def close_extras(self, **kwargs):
+        if not self._closed:
+            self.physics.close()
+            self.task.close()
+            self._closed = True
+
