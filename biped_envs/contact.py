@@ -214,7 +214,8 @@ def zmp_margins(cops, polygons, sizes, planar: bool = False) -> np.ndarray:
         return np.where(defined, margin, np.nan)
     following = np.where(vertex[None, :] + 1 < sizes[:, None], vertex[None, :] + 1, 0)
     ax, ay = polygons[..., 0], polygons[..., 1]
-    bx, by = np.take_along_axis(ax, following, axis=1), np.take_along_axis(ay, following, axis=1)
+    rows = np.arange(count)[:, None]
+    bx, by = ax[rows, following], ay[rows, following]
     ex, ey = bx - ax, by - ay
     length_square = np.where(in_polygon, ex * ex + ey * ey, 1.0)
     with np.errstate(invalid="ignore", divide="ignore"):

@@ -109,6 +109,7 @@ class MujocoBatch:
         self._root_of = m.body_rootid
         corners = np.stack([np.asarray(c, dtype=float) for c in t._sole_corners])  # (2, 4, 3) in the foot frames
         self._sole_corners = corners
+        self._corner_axes = (corners[..., 0].copy(), corners[..., 1].copy(), corners[..., 2].copy())
         self._geoms_of_feet = t._foot_geoms
         self.batch.forward()
         self._closed = False
@@ -167,21 +168,23 @@ class MujocoBatch:
         x, q, qd, high = self._x, self._q, self._qd, self.torque_limits
         low = -high
         torso = self.template.torso_body
+        feedback = np.empty((count, n, 1))
+        step, ctrl = self.batch.step, self._ctrl
         for k in range(steps):
             if external is not None:
                 self._xfrc[:, torso, :3] = external[:, k]
+            tau = taus[:, k]
             if gains is None:
-                tau = bias[:, k].copy()
+                np.minimum(bias[:, k], high, out=tau)
             else:
                 x[:, :n] = q
                 x[:, n:] = qd
-                G = gains[:, k] if per_step else gains
-                tau = bias[:, k] - np.matmul(G, x[:, :, None])[:, :, 0]
-            np.minimum(tau, high, out=tau)
-            np.maximum(tau, low, out=tau)
-            self._ctrl[:] = tau
-            taus[:, k] = tau
-            self.batch.step(nstep=1, stage=VEL if k == steps - 1 else NONE)
+                np.matmul(gains[:, k] if per_step else gains, x[:, :, None], out=feedback)
+                np.subtract(bias[:, k], feedback[:, :, 0], out=tau)
+                np.minimum(tau, high, out=tau)
+            np.maximum(tau, low, out=ctrl)
+            tau[:] = ctrl
+            step(nstep=1, stage=VEL if k == steps - 1 else NONE)
         if external is not None:  # MuJoCo keeps applied forces until changed: a push lasts its steps only
             self._xfrc[:, torso, :3] = 0.0
         return taus
@@ -254,7 +257,7 @@ class MujocoBatch:
         corners = self._sole_corners_xy(np.array(t.foot_bodies))
         return BatchFrame(
             q=self._q.copy(), qd=self._qd.copy(), torso_quaternion=quaternion[:, [1, 2, 3, 0]],
-            torso_angular_velocity=w, hip=hip, hip_velocity=v_origin + np.cross(w, hip_offset),
+            torso_angular_velocity=w, hip=hip, hip_velocity=v_origin + _cross(w, hip_offset),
             torso_up=R @ t._up_in_torso, base_velocity=v_root, foot_forces=normal.sum(axis=2), cop=cop,
             ground_contact=(sensors[:, self._touch_rows] > 0).any(axis=1), sole_corners_xy=corners)
 
@@ -262,9 +265,10 @@ class MujocoBatch:
         """(N, 2, 4, 2) [m] the soles' corners in the world (x, y), from the feet's quaternions in the
         arithmetic of :meth:`SimFrame.sole_corners_xy` (the support polygon's vertex order depends on which
         of two corners level along x is lower: the same bits as the single env's)."""
-        w, x, y, z = np.moveaxis(self._xquat[:, feet], -1, 0)[..., None]  # (N, 2, 1) each
+        quaternion = self._xquat[:, feet, :, None]  # (N, 2, 4, 1)
+        w, x, y, z = quaternion[:, :, 0], quaternion[:, :, 1], quaternion[:, :, 2], quaternion[:, :, 3]
         position = self._xpos[:, feet]
-        a, b, c = np.moveaxis(self._sole_corners, -1, 0)[:, None]  # (1, 2, 4) each
+        a, b, c = self._corner_axes  # (2, 4) each
         r00, r01, r02 = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
         r10, r11, r12 = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
         px, py = position[..., 0:1], position[..., 1:2]
@@ -276,4 +280,11 @@ class MujocoBatch:
         cvel = self._cvel[:, body]
         w = cvel[:, :3]
         centre = self._subtree_com[:, self._root_of[body]]
-        return w, cvel[:, 3:] + np.cross(w, points - centre)
+        return w, cvel[:, 3:] + _cross(w, points - centre)
+
+
+def _cross(a, b) -> np.ndarray:
+    """Row-wise cross products of (N, 3) arrays (np.cross's checks cost more than the products here)."""
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=1)

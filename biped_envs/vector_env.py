@@ -262,11 +262,11 @@ class BipedWalkVectorEnv(VectorEnv):
         # same order: its state bit for bit)
         changing = rows[:, 0] != rows[:, -1]
         table = self._table
+        G = table[rows[:, 0]]
         if self._free is not None:  # the free-floating gains for robots in the air
             airborne = ~(self._loads[:, 0] + self._loads[:, 1] >= AIRBORNE)
-            G = np.where(airborne[:, None, None], self._free[rows[:, 0]], table[rows[:, 0]])
-        else:
-            G = table[rows[:, 0]]
+            if airborne.any():
+                G[airborne] = self._free[rows[airborne, 0]]
         count = self.num_envs
         if mode == "pd":
             targets = np.concatenate([law.pd_center + actions * law.pd_half_range, np.zeros((count, n))], axis=1)
@@ -277,9 +277,8 @@ class BipedWalkVectorEnv(VectorEnv):
             bias = np.matmul(targets, G.transpose(0, 2, 1))
         if changing.any():
             ids = np.flatnonzero(changing)
-            source = table if self._free is None else np.where(airborne[ids, None, None, None], self._free, table)
-            G_steps = source[rows[ids]] if self._free is None else \
-                np.take_along_axis(source, rows[ids][:, :, None, None], axis=1)
+            G_steps = table[rows[ids]] if self._free is None else \
+                np.where(airborne[ids, None, None, None], self._free[rows[ids]], table[rows[ids]])
             if mode == "pd":
                 bias[ids] = np.matmul(G_steps, targets[ids][:, None, :, None])[..., 0]
             else:
