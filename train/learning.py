@@ -154,6 +154,11 @@ class RewardTerms(BaseCallback):
                 for name, value in terms.items():
                     self._sums[name] = self._sums.get(name, 0.0) + float(value)
                 self._count += 1
+            batch = info.get("reward_terms_batch")  # a batched env's terms, summed over its robots
+            if batch:
+                for name, value in batch.items():
+                    self._sums[name] = self._sums.get(name, 0.0) + value
+                self._count += info["reward_terms_count"]
         return True
 
     def _on_rollout_end(self) -> None:

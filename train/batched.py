@@ -1,0 +1,93 @@
+"""Stable-Baselines3 on the native vector env: one process, N robots a call.
+
+:class:`BatchedVecEnv` is SB3's :class:`~stable_baselines3.common.vec_env.VecEnv` over a Gymnasium vector env
+with SAME_STEP autoreset (:class:`biped_envs.vector_env.BipedWalkVectorEnv`): its observations optionally
+normalised by the pipeline's fixed :class:`~train.data.Normalizer` (or wrap it in SB3's ``VecNormalize``),
+each robot's ended episode's last observation in its info as ``terminal_observation`` (SB3's
+bootstrapping of a truncated episode reads it) with ``TimeLimit.truncated``, and the reward terms of the
+batch, summed over the robots, for :class:`train.learning.RewardTerms`. Wrap it in ``VecMonitor`` for
+SB3's episode statistics.
+"""
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+
+
+class BatchedVecEnv(VecEnv):
+    """SB3's vector-env interface over a Gymnasium vector env stepping every robot in one call.
+
+    Args:
+        vec: a Gymnasium VectorEnv with ``metadata["autoreset_mode"] == AutoresetMode.SAME_STEP``.
+        normalizer: a :class:`~train.data.Normalizer` applied to every observation (None: raw).
+        seed: the first reset's seed (robot i: seed + i); None: unseeded.
+    """
+
+    def __init__(self, vec, normalizer=None, seed: int | None = None):
+        mode = vec.metadata.get("autoreset_mode")
+        if mode != AutoresetMode.SAME_STEP:
+            raise ValueError(f"vec must reset its robots in the step that ends their episode (autoreset_mode "
+                             f"SAME_STEP), got {mode!r}")
+        self.vec, self.normalizer = vec, normalizer
+        space = vec.single_observation_space
+        if normalizer is not None:
+            low, high = normalizer(space.low), normalizer(space.high)
+            space = gym.spaces.Box(np.minimum(low, high), np.maximum(low, high), dtype=np.float32)
+        super().__init__(vec.num_envs, space, vec.single_action_space)
+        self._first_seed = seed
+        self._actions = None
+
+    def _normalized(self, obs) -> np.ndarray:
+        return obs if self.normalizer is None else self.normalizer(obs)
+
+    def reset(self):
+        seeds = self._seeds if any(s is not None for s in self._seeds) else None
+        if seeds is None and self._first_seed is not None:
+            seeds, self._first_seed = [self._first_seed + i for i in range(self.num_envs)], None
+        obs, _ = self.vec.reset(seed=seeds)
+        self._reset_seeds()
+        self.reset_infos = [{} for _ in range(self.num_envs)]
+        return self._normalized(obs)
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = actions
+
+    def step_wait(self):
+        obs, rewards, terminated, truncated, info = self.vec.step(self._actions)
+        dones = terminated | truncated
+        infos = [{} for _ in range(self.num_envs)]
+        if "reward_terms" in info:  # summed over the robots: one entry for the whole batch
+            infos[0]["reward_terms_batch"] = {name: float(np.sum(value)) for name, value in info["reward_terms"].items()
+                                              if not name.startswith("_")}
+            infos[0]["reward_terms_count"] = self.num_envs
+        if dones.any():
+            final = self._normalized(info["final_obs"])
+            for i in np.flatnonzero(dones):
+                infos[i]["terminal_observation"] = final[i]
+                infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+        return self._normalized(obs), rewards.astype(np.float32), dones, infos
+
+    def close(self) -> None:
+        self.vec.close()
+
+    # the attribute calls SB3 makes of its envs: answered for every robot by the one vector env
+    def get_attr(self, attr_name: str, indices=None) -> list:
+        value = getattr(self.vec.unwrapped, attr_name)
+        return [value for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name: str, value, indices=None) -> None:
+        if indices is not None and list(self._get_indices(indices)) != list(range(self.num_envs)):
+            raise ValueError(f"set_attr sets {attr_name!r} for every robot of the batch at once, got indices {indices}")
+        setattr(self.vec.unwrapped, attr_name, value)
+
+    def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs) -> list:
+        if indices is not None and list(self._get_indices(indices)) != list(range(self.num_envs)):
+            raise ValueError(f"env_method calls {method_name!r} for every robot of the batch at once, "
+                             f"got indices {indices}")
+        result = getattr(self.vec.unwrapped, method_name)(*method_args, **method_kwargs)
+        return [result for _ in range(self.num_envs)]
+
+    def env_is_wrapped(self, wrapper_class, indices=None) -> list:
+        return [False for _ in self._get_indices(indices)]
