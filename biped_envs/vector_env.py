@@ -40,7 +40,7 @@ def _check_count(num_envs) -> int:
     return int(num_envs)
 
 
-def _unbatched(config) -> list:
+def unbatched_keywords(config) -> list:
     """The keywords of ``config`` the vector env does not batch yet, with their values."""
     out = []
     if config.walks_library:
@@ -91,7 +91,7 @@ class BipedWalkVectorEnv(VectorEnv):
         # the task's parts (gait, tables, control law, reset sampler, layout, spaces) are the single env's:
         # one task, whose per-robot state lives here as arrays
         self.task = task = BipedWalkEnv(robot, planner, engine="mujoco", **keywords)
-        unbatched = _unbatched(task.config)
+        unbatched = unbatched_keywords(task.config)
         if unbatched:
             task.close()
             raise ValueError("the vector env does not batch these keywords yet: " + "; ".join(unbatched))

@@ -16,6 +16,19 @@ from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
 
+def batched_vec_env(config, normalizer, count: int):
+    """PPO's env of a :class:`~train.config.TrainConfig` with ``ppo_batched``: its training world's native
+    vector env of ``count`` robots (robot i seeded seed + 1000 + i), normalised, with SB3's episode
+    statistics (VecMonitor)."""
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from .data import env_keywords
+
+    vec = gym.make_vec(config.env_id, num_envs=count, vectorization_mode="vector_entry_point",
+                       **env_keywords(config, world=True))
+    return VecMonitor(BatchedVecEnv(vec, normalizer, seed=config.seed + 1000))
+
+
 class BatchedVecEnv(VecEnv):
     """SB3's vector-env interface over a Gymnasium vector env stepping every robot in one call.
 

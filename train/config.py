@@ -158,7 +158,13 @@ class TrainConfig:
     ppo_timesteps: int = 300_000
     """PPO environment steps, fine-tuning and from scratch alike (the same budget)."""
     ppo_n_envs: int = 2
-    """Parallel envs (SubprocVecEnv, spawn) for PPO."""
+    """Parallel envs for PPO: single envs in subprocesses (SubprocVecEnv, spawn), or with ``ppo_batched``
+    the robots of one native vector env."""
+    ppo_batched: bool = False
+    """PPO on the native vector env (:mod:`biped_envs.vector_env`): ``ppo_n_envs`` robots stepped together
+    in one process by MuJoCo's batch (``env_kwargs`` must give ``engine = "mujoco"``); every policy is then
+    also evaluated zero-shot on PyBullet, the mission's engine. False: ``ppo_n_envs`` single envs in
+    subprocesses."""
     ppo_n_steps: int = 1024
     """Rollout length per env per PPO update."""
     ppo_batch_size: int = 256
@@ -236,11 +242,24 @@ class TrainConfig:
         if self.scratch_budget:
             envs["scratch_env_kwargs (PPO from scratch)"] = ({**self.env_kwargs, **self.scratch_env_kwargs,
                                                               **self.train_world}, self.scratch_control or self.control)
+        if not isinstance(self.ppo_batched, bool):
+            raise ValueError(f"ppo_batched must be true or false, got {self.ppo_batched!r}")
+        if self.ppo_batched and self.env_kwargs.get("engine") != "mujoco":
+            raise ValueError(f"ppo_batched runs PPO on MuJoCo's batch: env_kwargs must give engine = 'mujoco', got "
+                             f"engine={self.env_kwargs.get('engine', 'pybullet')!r}")
         for where, (keywords, control) in envs.items():
             try:
-                EnvConfig.from_kwargs(robot=self.robot, **{**keywords, "control": control, "planner": self.planner})
+                env = EnvConfig.from_kwargs(robot=self.robot, **{**keywords, "control": control,
+                                                                 "planner": self.planner})
             except ValueError as error:
                 raise ValueError(f"the env keywords of {where}: {error}") from None
+            if self.ppo_batched:
+                from biped_envs.vector_env import unbatched_keywords
+
+                unbatched = unbatched_keywords(env)
+                if unbatched:
+                    raise ValueError(f"ppo_batched: the vector env does not batch these keywords of {where} yet: "
+                                     + "; ".join(unbatched))
         if self.curriculum_timesteps:
             from .world import scaled_world
 
@@ -287,6 +306,29 @@ class TrainConfig:
         if "net_arch" in values:
             values["net_arch"] = tuple(values["net_arch"])
         return replace(base or cls(), **values)
+
+
+ENGINES = ("pybullet", "mujoco")
+
+
+def with_engine(config, engine: str | None = None, batched: int | None = None):
+    """``config`` with every stage's envs on ``engine`` (None: its own) and PPO on the native vector env
+    of ``batched`` robots (None: as configured; ``ppo_batched``, ``ppo_n_envs``); ValueError naming a bad
+    value (the batch is MuJoCo's: ``batched`` needs the engine ``mujoco``)."""
+    if engine is not None:
+        if engine not in ENGINES:
+            raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
+        config = replace(config, env_kwargs={**config.env_kwargs, "engine": engine})
+    if batched is not None:
+        if isinstance(batched, bool) or not isinstance(batched, int) or batched < 1:
+            raise ValueError(f"batched must be a number of robots >= 1, got {batched!r}")
+        config = replace(config, ppo_batched=True, ppo_n_envs=batched)
+    return config
+
+
+def engine_suffix(engine: str | None = None, batched: int | None = None) -> str:
+    """The part of a run's name that says :func:`with_engine`'s arguments ("" for neither)."""
+    return ("" if engine is None else f"_{engine}") + ("" if batched is None else f"_batched{batched}")
 
 
 QUICK = {"dataset_episodes": 2, "dataset_steps": 200, "bc_epochs": 10, "dagger_rounds": 1, "dagger_steps": 200,

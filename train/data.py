@@ -58,12 +58,17 @@ class NormalizedObservation(gym.ObservationWrapper):
         return self.normalizer(obs)
 
 
+def env_keywords(config, world: bool = False, **extra) -> dict:
+    """The ``gym.make`` keywords of the config's env (``world``: in the training world)."""
+    return dict(config.env_kwargs, **(config.train_world if world else {}), control=config.control,
+                planner=config.planner, **extra)
+
+
 def make_env(config, normalizer: Normalizer | None = None, max_episode_steps: int | None = None,
              world: bool = False, **extra):
     """The config's env (gym.make), normalised if a normaliser is given; ``world``: in the training world
     (``config.train_world``'s randomisation and pushes), else the nominal task."""
-    kwargs = dict(config.env_kwargs, **(config.train_world if world else {}), control=config.control,
-                  planner=config.planner, **extra)
+    kwargs = env_keywords(config, world, **extra)
     if max_episode_steps is not None:
         kwargs["max_episode_steps"] = max_episode_steps
     env = gym.make(config.env_id, **kwargs)

@@ -33,8 +33,14 @@ def _env_factory(config, normalizer, rank):
 
 
 def make_vec_env(config, normalizer, n_envs: int | None = None):
-    """PPO's vector env: ``n_envs`` normalised envs, in subprocesses (spawn) when more than one."""
+    """PPO's vector env: ``n_envs`` normalised envs, in subprocesses (spawn) when more than one; with
+    ``config.ppo_batched``, the native vector env of ``n_envs`` robots in this process
+    (:func:`train.batched.batched_vec_env`)."""
     n = config.ppo_n_envs if n_envs is None else n_envs
+    if config.ppo_batched:
+        from .batched import batched_vec_env
+
+        return batched_vec_env(config, normalizer, n)
     factories = [_env_factory(config, normalizer, i) for i in range(n)]
     return SubprocVecEnv(factories, start_method="spawn") if n > 1 else DummyVecEnv(factories)
 

@@ -131,6 +131,10 @@ def run(config, out: Path, log=print) -> dict:
         scratch_eval, curves["PPO scratch"] = _scratch_stage(config, normalizer, tensorboard, tb, epochs, out, log)
         results["PPO scratch"] = scratch_eval
         stage("ppo from scratch")
+    if on_mujoco(config):
+        log("== every policy on PyBullet, zero-shot (trained on MuJoCo)")
+        results.update(checkpoint_evaluations(on_pybullet(config), out, log, suffix=ZERO_SHOT))
+        stage("zero-shot on PyBullet")
     if tb is not None:
         tb.close()
     write_report(out, config, results, curves)
@@ -169,16 +173,42 @@ def report_only(config, out: Path, log=print) -> dict:
     import torch
 
     from .config import TrainConfig
-    from .data import Normalizer, make_env
-    from .evaluate import evaluate
-    from .learning import load_checkpoint, student_function
 
     torch.set_num_threads(1)
     saved = json.loads((out / "config.json").read_text())
     if saved != config.to_dict():
         log("  the run was made with its own config.json, which differs from the current one: evaluating under it")
         config = TrainConfig.from_dict(saved, base=config)
-    results = {"expert": evaluate(None, config, None, config.eval_episodes, config.eval_steps, config.seed + 500)}
+    results = checkpoint_evaluations(config, out, log)
+    if on_mujoco(config):
+        results.update(checkpoint_evaluations(on_pybullet(config), out, log, suffix=ZERO_SHOT))
+    write_report(out, config, results, read_learning_curves(out / "learning_curves.csv"))
+    return {name: r["summary"] for name, r in results.items()}
+
+
+ZERO_SHOT = " (PyBullet, zero-shot)"
+"""The suffix of a report row evaluated on PyBullet from a run trained on MuJoCo."""
+
+
+def on_mujoco(config) -> bool:
+    """The run's envs are MuJoCo's (then its policies are evaluated zero-shot on PyBullet too)."""
+    return config.env_kwargs.get("engine") == "mujoco"
+
+
+def on_pybullet(config):
+    """The config's task on PyBullet, the mission's engine (the same keywords, PPO unbatched)."""
+    return replace(config, env_kwargs={**config.env_kwargs, "engine": "pybullet"}, ppo_batched=False)
+
+
+def checkpoint_evaluations(config, out: Path, log=print, suffix: str = "") -> dict:
+    """The expert and every checkpoint of a run (BC, BC + DAgger, BC + DAgger + PPO and, unless the stage
+    was skipped, PPO from scratch) evaluated in ``config``'s task, each row named with ``suffix``."""
+    from .data import Normalizer, make_env
+    from .evaluate import evaluate
+    from .learning import load_checkpoint, student_function
+
+    results = {"expert" + suffix: evaluate(None, config, None, config.eval_episodes, config.eval_steps,
+                                           config.seed + 500)}
     for name, file in (("BC", "bc"), ("BC+DAgger", "bc_dagger"), ("BC+DAgger+PPO", "bc_dagger_ppo"),
                        ("PPO scratch", "ppo_scratch")):
         if file == "ppo_scratch" and config.scratch_timesteps == 0:
@@ -187,11 +217,11 @@ def report_only(config, out: Path, log=print) -> dict:
         probe = make_env(task, Normalizer.load((out / file).with_suffix(".normalizer.npz")))
         model, normalizer = load_checkpoint(out / file, probe)  # checks the spaces
         probe.close()
-        results[name] = evaluate(student_function(model.policy), task, normalizer, config.eval_episodes,
-                                 config.eval_steps, config.seed + 500, frames=150 if name == "BC+DAgger+PPO" else 0)
-        log(f"  evaluated {name}")
-    write_report(out, config, results, read_learning_curves(out / "learning_curves.csv"))
-    return {name: r["summary"] for name, r in results.items()}
+        frames = 150 if name == "BC+DAgger+PPO" and not suffix else 0
+        results[name + suffix] = evaluate(student_function(model.policy), task, normalizer, config.eval_episodes,
+                                          config.eval_steps, config.seed + 500, frames=frames)
+        log(f"  evaluated {name + suffix}")
+    return results
 
 
 def anchor_kl_second_half(rows) -> float:
@@ -285,7 +315,7 @@ def write_report(out: Path, config, results: dict, curves: dict) -> None:
 
 
 def main(argv=None) -> None:
-    from .config import load_config
+    from .config import engine_suffix, load_config, with_engine
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robot", default="spejbl")
@@ -298,15 +328,21 @@ def main(argv=None) -> None:
                         help="the training world: nominal, or a [variants.<name>] of the robot's config (randomised)")
     parser.add_argument("--report-only", action="store_true",
                         help="re-evaluate the checkpoints of a finished run and rewrite its report")
+    parser.add_argument("--engine", choices=("pybullet", "mujoco"), default=None,
+                        help="the physics engine of every stage's envs (default: the config's, PyBullet)")
+    parser.add_argument("--batched", type=int, default=None, metavar="N",
+                        help="PPO on the native vector env of N robots in one process (MuJoCo's batch; with "
+                             "--engine mujoco), instead of the config's subprocess envs")
     args = parser.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     try:
         config = load_config(args.robot, quick=args.quick, variant=args.variant, planner=args.planner, seed=args.seed,
                              progress_bar=args.progress_bar)
+        config = with_engine(config, args.engine, args.batched)
     except ValueError as error:
         parser.error(str(error))
     name = (f"{config.robot}_{config.planner}" + ("" if args.variant == "nominal" else f"_{args.variant}")
-            + ("_quick" if args.quick else ""))
+            + engine_suffix(args.engine, args.batched) + ("_quick" if args.quick else ""))
     summaries = (report_only if args.report_only else run)(config, Path(args.out) / name)
     print((Path(args.out) / name / "evaluation.md").read_text())
     del summaries

@@ -53,6 +53,10 @@ class RunSpec:
     """The training world (:func:`train.config.load_config`'s variant)."""
     overrides: dict = field(default_factory=dict)
     """Further TrainConfig fields (e.g. a shorter budget)."""
+    engine: str | None = None
+    """Every stage's physics engine (None: the config's; :func:`train.config.with_engine`)."""
+    batched: int | None = None
+    """PPO on the native vector env of this many robots (None: the config's subprocess envs)."""
     panel: dict | None = None
     """The robustness panel after training (:class:`biped_envs.robustness.PanelSettings` fields; {}: its
     defaults; None: none) for the fine-tuned policy, and for the expert in seed 0's run (the expert and
@@ -60,14 +64,18 @@ class RunSpec:
 
     @property
     def name(self) -> str:
-        return f"{self.robot}_{self.planner}_{self.variant}_seed{self.seed}" + ("_quick" if self.quick else "")
+        from .config import engine_suffix
+
+        return (f"{self.robot}_{self.planner}_{self.variant}" + engine_suffix(self.engine, self.batched)
+                + f"_seed{self.seed}" + ("_quick" if self.quick else ""))
 
     def config(self):
         """The run's :class:`~train.config.TrainConfig` (ValueError or TypeError on a bad one)."""
-        from .config import load_config
+        from .config import load_config, with_engine
 
-        return load_config(self.robot, quick=self.quick, variant=self.variant, planner=self.planner, seed=self.seed,
-                           **self.overrides)
+        config = load_config(self.robot, quick=self.quick, variant=self.variant, planner=self.planner, seed=self.seed,
+                             **self.overrides)
+        return with_engine(config, self.engine, self.batched)
 
 
 def read_status(directory) -> dict | None:
@@ -350,6 +358,10 @@ def parse_command_line(argv=None):
                         help="comma-separated training worlds (nominal, or the configs' [variants.<name>])")
     parser.add_argument("--quick", action="store_true", help="every stage shortened (a smoke test)")
     parser.add_argument("--address", default=None, help="an existing Ray cluster (default: a local Ray)")
+    parser.add_argument("--engine", choices=("pybullet", "mujoco"), default=None,
+                        help="every run's physics engine (default: each config's, PyBullet)")
+    parser.add_argument("--batched", type=int, default=None, metavar="N",
+                        help="PPO on the native vector env of N robots (MuJoCo's batch: with --engine mujoco)")
     parser.add_argument("--workers", type=int, default=None,
                         help="CPUs of the local Ray (default: all); 1 runs serially without Ray")
     parser.add_argument("--panel", action="store_true",
@@ -410,7 +422,10 @@ def parse_command_line(argv=None):
         parser.error(f"--seeds must be >= 1, got {args.seeds}")
     if args.workers is not None and args.workers < 1:
         parser.error(f"--workers must be >= 1, got {args.workers}")
-    specs = [RunSpec(robot, planner, seed, args.quick, variant, overrides=overrides, panel=panel) for robot in robots
+    if args.batched is not None and args.batched < 1:
+        parser.error(f"--batched must be a number of robots >= 1, got {args.batched}")
+    specs = [RunSpec(robot, planner, seed, args.quick, variant, overrides=overrides, engine=args.engine,
+                     batched=args.batched, panel=panel) for robot in robots
              for planner in args.planners.split(",") for variant in args.variants.split(",")
              for seed in range(args.seeds)]
     # every run's configuration built now, as run_one builds it (robot, planner, variant, overrides and the env

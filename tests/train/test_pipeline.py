@@ -289,3 +289,23 @@ def test_an_anchored_fine_tuning_records_its_kl_per_rollout_and_an_unanchored_on
     assert anchor_kl_second_half(read["BC+DAgger+PPO"]) == pytest.approx(half.mean())
     assert np.isnan(anchor_kl_second_half(read["PPO scratch"])) and np.isnan(anchor_kl_second_half([]))
     assert np.isnan(anchor_kl_second_half([(1.0, 2.0, 3.0)]))  # a file of before the KL column
+
+
+def test_the_quick_pipeline_runs_every_stage_on_the_vector_env_and_evaluates_on_pybullet_zero_shot(tmp_path):
+    """``--engine mujoco --batched 8``: the datasets, DAgger and evaluations on MuJoCo, both PPO stages on
+    the native vector env of 8 robots (its seeds, the batch's rollout of 8 x n_steps), and every policy
+    evaluated zero-shot on PyBullet as well (rows of its own)."""
+    from train.pipeline import main
+
+    main(["--robot", "spejbl", "--quick", "--engine", "mujoco", "--batched", "8", "--out", str(tmp_path)])
+    run = tmp_path / "spejbl_optimal_mujoco_batched8_quick"
+    table = (run / "evaluation.md").read_text()
+    for name in ("expert", "BC", "BC+DAgger", "BC+DAgger+PPO", "PPO scratch"):
+        assert f"| {name} |" in table and f"| {name} (PyBullet, zero-shot) |" in table, name
+    config = json.loads((run / "config.json").read_text())
+    assert config["ppo_batched"] and config["ppo_n_envs"] == 8 and config["env_kwargs"]["engine"] == "mujoco"
+    assert json.loads((run / "bc_dagger_ppo.json").read_text())["ppo_batched"]
+    curves = (run / "learning_curves.csv").read_text().splitlines()
+    assert len(curves) > 2
+    with pytest.raises(SystemExit):  # the batch is MuJoCo's
+        main(["--robot", "spejbl", "--quick", "--batched", "8", "--out", str(tmp_path)])

@@ -1,0 +1,59 @@
+"""Beyond one machine: ``train.sweep --address`` on a Ray cluster started apart from it (``ray start
+--head``, on the loopback, with token authentication: Ray's default), two quick runs on the native vector
+env, then the cluster stopped."""
+import json
+import os
+import secrets
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _ray() -> str:
+    ray = shutil.which("ray", path=str(Path(sys.executable).parent)) or shutil.which("ray")
+    if ray is None:
+        pytest.fail("the ray command is not installed (the README's install command installs it)")
+    return ray
+
+
+def test_a_sweep_runs_two_vector_env_runs_on_a_ray_head_started_apart(tmp_path):
+    port = _free_port()
+    # the head, its clients and its workers share one token (RAY_AUTH_TOKEN); nothing is written to ~/.ray
+    env = dict(os.environ, RAY_AUTH_TOKEN=secrets.token_hex(32), OMP_NUM_THREADS="1")
+    ray = _ray()
+    # a short folder of its own: Ray's socket paths in it must stay within AF_UNIX's 107 bytes
+    temp = tempfile.mkdtemp(prefix="ray", dir="/tmp")
+    started = subprocess.run([ray, "start", "--head", f"--port={port}", "--node-ip-address=127.0.0.1", "--num-cpus=2",
+                              "--include-dashboard=false", "--disable-usage-stats", f"--temp-dir={temp}"],
+                             env=env, capture_output=True, text=True, timeout=180)
+    assert started.returncode == 0, started.stdout + started.stderr
+    try:
+        out = tmp_path / "sweep"
+        sweep = subprocess.run([sys.executable, "-m", "train.sweep", "--robots", "spejbl", "--seeds", "2",
+                                "--variants", "nominal", "--quick", "--engine", "mujoco", "--batched", "4",
+                                "--address", f"127.0.0.1:{port}", "--out", str(out)],
+                               env=env, capture_output=True, text=True, timeout=900)
+        assert sweep.returncode == 0, sweep.stdout[-3000:] + sweep.stderr[-3000:]
+    finally:
+        subprocess.run([ray, "stop", "--force"], env=env, capture_output=True, timeout=120)
+        shutil.rmtree(temp, ignore_errors=True)
+    statuses = [json.loads((out / f"spejbl_optimal_nominal_mujoco_batched4_seed{seed}_quick" / "status.json")
+                           .read_text()) for seed in (0, 1)]
+    for status in statuses:
+        assert status["state"] == "done", status.get("error")
+        assert status["spec"]["engine"] == "mujoco" and status["spec"]["batched"] == 4
+        assert "BC+DAgger+PPO (PyBullet, zero-shot)" in status["summaries"]
+    a, b = statuses
+    assert a["began"] < b["ended"] and b["began"] < a["ended"]  # side by side on the cluster's two CPUs
+    assert (out / "report.md").stat().st_size > 0
