@@ -32,7 +32,7 @@ import math
 
 import numpy as np
 
-from .control import ControlLaw
+from .control import AIRBORNE, ControlLaw
 from .reference_track import ReferenceTrack
 
 
@@ -108,8 +108,60 @@ class PlannerExpert:
             raise ValueError(f"the expert of a speed-command env reads its env's episode: one observation at a "
                              f"time, got a batch of {len(obs)}")
         if obs.ndim == 2:
+            if self._ladder_env is None:  # a batch: every observation in one pass of array code
+                return self._act_batch(obs).astype(np.float32), None
             return np.stack([self._act(o) for o in obs]).astype(np.float32), None
         return self._act(obs).astype(np.float32), None
+
+    def reference_times(self, obs) -> np.ndarray:
+        """:meth:`reference_time` of each observation of a batch (k, obs_dim) [s]."""
+        phase_entry = self.layout.get(obs, "phase")
+        period, dt = self.gait.period, self.dt
+        phase = np.mod(np.arctan2(phase_entry[:, 0], phase_entry[:, 1]) / (2 * math.pi), 1.0)
+        t = np.mod(phase * period - dt, period)
+        return np.mod(np.round(t / dt) * dt, period)
+
+    def _act_batch(self, obs) -> np.ndarray:
+        """:meth:`_act` of every observation of a batch (k, obs_dim) of a cyclic gait, as array code (the
+        DAgger relabelling of a vector env's robots in one call)."""
+        n, count = self.n, len(obs)
+        if self.control == "residual" and self.env_feedforward:
+            raw = np.zeros((count, n))
+        else:
+            t = self.reference_times(obs)
+            i = np.mod(np.round(t / self.gait.period * len(self._tau_table)).astype(np.int64), len(self._tau_table))
+            tau_ff = self._tau_table[i]
+            rows = self.schedule.rows(t)
+            loads = self.layout.get(obs, "foot_forces").astype(float)
+            airborne = np.zeros(count, dtype=bool)
+            if self.law.free_when_airborne:
+                airborne = ~(loads[:, 0] + loads[:, 1] >= AIRBORNE)
+            G = np.where(airborne[:, None, None], self.schedule.free[rows], self.schedule.table[rows]) \
+                if airborne.any() else self.schedule.table[rows]
+            Kp, Kd = G[:, :, :n], G[:, :, n:]
+
+            def kp_solve(b):  # (k, n)
+                if self._kp_inverse is None or airborne.any():
+                    return np.linalg.solve(Kp, b[..., None])[..., 0]
+                return np.matmul(self._kp_inverse[rows], b[..., None])[..., 0]
+
+            if self.control == "residual":
+                raw = kp_solve(tau_ff) / self.residual_scale
+            else:
+                q, qd = self.layout.get(obs, "joint_position"), self.layout.get(obs, "joint_velocity")
+                q_ref, qd_ref, _ = self.gait.sample(t)
+                if self.control == "pd":
+                    raw = self.law.pd_action(q_ref + kp_solve(np.matmul(Kd, qd_ref[..., None])[..., 0] + tau_ff))
+                else:
+                    ratio = self.torque_frequency / self.schedule.frequency
+                    tau = (tau_ff + ratio ** 2 * np.matmul(Kp, (q_ref - q)[..., None])[..., 0]
+                           + ratio / self.schedule.damping * np.matmul(Kd, (qd_ref - qd)[..., None])[..., 0])
+                    raw = self.law.torque_action(tau)
+        self._calls += count
+        self.clipped_fraction += count * (float(np.mean(np.abs(raw) > 1.0)) - self.clipped_fraction) / self._calls
+        if self._timing:
+            raw = np.concatenate([raw, np.zeros((count, 1))], axis=1)
+        return np.clip(raw, -1.0, 1.0)
 
     def _act(self, obs) -> np.ndarray:
         n = self.n

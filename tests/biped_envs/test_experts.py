@@ -203,3 +203,27 @@ def test_planar7s_weak_experts_walk_from_noisy_starts_at_a_finer_physics_step(pl
 
     assert _walks_from_noisy_starts(ENV_IDS["planar7"], planner, sim_timestep=0.00025, frame_skip=40,
                                     airborne_gains="stance") >= 19
+
+
+@pytest.mark.parametrize("robot, planner", [("spejbl", "optimal"), ("dany_walker", "cubic"), ("planar7", "lipm")])
+def test_a_batch_of_observations_gets_each_ones_own_action_in_one_call(robot, planner):
+    """The expert's batch path (array code over the observations: a vector env's robots relabelled in one
+    call) gives each observation the action it gets alone, bit for bit, in every control mode, the first
+    observation of each episode included (no contact force yet: the free-floating gains)."""
+    from biped_envs import ENV_IDS, make_expert
+
+    for control, kwargs in (("pd", {}), ("torque", {}), ("residual", {"feedforward": False})):
+        env = gym.make(ENV_IDS[robot], planner=planner, control=control, **kwargs)
+        expert = make_expert(env)
+        observations = []
+        for seed in range(3):
+            obs, _ = env.reset(seed=seed)
+            for _ in range(20):
+                observations.append(obs)
+                obs, _, terminated, truncated, _ = env.step(expert.predict(obs)[0])
+                if terminated or truncated:
+                    break
+        batch = np.array(observations)
+        alone = np.stack([expert.predict(o)[0] for o in batch])
+        assert np.array_equal(expert.predict(batch)[0], alone), control
+        env.close()
