@@ -14,8 +14,8 @@ alternating within a repeat (so a busy machine slows them alike):
   observation, reward, termination, resets) or the reads: ``vec / bare`` is what the task costs;
 * single MuJoCo env and single PyBullet env: ``gym.make(id, engine=...)``'s ``step`` (resets untimed).
 
-Memory per robot: the process's peak resident-set growth while the largest vector env runs, over its
-robots.
+Memory per robot: the process's resident set after making the largest vector env and stepping it 10
+times, less before, over its robots.
 """
 from __future__ import annotations
 
@@ -95,7 +95,9 @@ def single_rate(env_id: str, engine: str, steps: int) -> float:
 
 
 def resident_mb() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    """The process's resident set now [MB]."""
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * resource.getpagesize() / 2 ** 20
 
 
 def main() -> None:
@@ -106,8 +108,12 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     env_id = ENV_IDS[args.robot]
+    largest = max(args.sizes)
     before = resident_mb()
-    rows, growth = [], float("nan")
+    vec = Episodes(env_id, largest, 10).vec
+    growth = (resident_mb() - before) / largest
+    vec.close()
+    rows = []
     for count in args.sizes:
         episodes = Episodes(env_id, count, args.steps)
         measured = {"vec": [], "bare": [], "mujoco": [], "pybullet": []}
@@ -117,8 +123,6 @@ def main() -> None:
             for engine in ("mujoco", "pybullet"):
                 measured[engine].append(single_rate(env_id, engine, args.steps))
         rows.append((count, {k: float(np.median(v)) for k, v in measured.items()}))
-        if count == max(args.sizes) and count > min(args.sizes):
-            growth = (resident_mb() - before) / count
         episodes.vec.close()
     print(f"{args.robot}: robot control steps/s (medians of {args.repeats} runs of {args.steps} control steps), "
           f"one process, {os.cpu_count()} cores")
@@ -129,7 +133,7 @@ def main() -> None:
               f"{r['vec'] / r['mujoco']:.2f} | {r['vec'] / r['pybullet']:.2f} |")
     singles = {engine: float(np.median([r[engine] for _, r in rows])) for engine in ("mujoco", "pybullet")}
     print(f"single envs: MuJoCo {singles['mujoco']:.0f}, PyBullet {singles['pybullet']:.0f} steps/s")
-    print(f"memory: {growth:.2f} MB per robot (peak resident set growth over the largest vector env's robots)")
+    print(f"memory: {growth:.2f} MB per robot (resident set of a vector env of {largest} robots)")
 
 
 if __name__ == "__main__":

@@ -6,17 +6,33 @@ returns a :class:`BipedWalkVectorEnv`: robot i is the single env (:class:`~biped
 bits in its state; ``tests/biped_envs/test_vector_env.py``). Its physics is
 :class:`~biped_envs.mujoco_batch.MujocoBatch` (MuJoCo's batch of simulations on every core); the task —
 reference window, PD law and gain schedule, observation, support polygon and ZMP margin, reward terms,
-termination — is array code over the robots, with no Python loop over them in a step. What runs per
-robot is what draws from a robot's own random generator, at its resets (the start phase and state).
+termination, and the varying world's arithmetic — is array code over the robots. What runs per robot is
+what draws from a robot's own random generator, in the single env's order: at its resets (the start phase
+and state, the episode's world, its first random push) and, with noise on, at every step (the action's and
+the observation's noise: a loop over the noisy robots' generators, one call each), and the push schedules
+of the robots a push acts on or ends for in the step.
+
+The varying world (:mod:`biped_envs.randomization`, :mod:`biped_envs.pushes`) is batched: every
+randomisation keyword — each robot's link masses, centres of mass, sole friction and torque limits
+(MuJoCo's per-simulation model fields, :class:`~biped_envs.mujoco_batch.MujocoBatch`), PD gain scales,
+action latency (each robot's FIFO, rows of one array), action and observation noise — and pushes: random
+(``push_interval``, ``push_duration``, ``push_dv``, ``push_direction``) and single, ``reset(options={"push":
+{...}})`` (one push for every robot reset, or a list of N: a push's dict or None each). Each robot keeps a
+:class:`~biped_envs.pushes.PushSchedule` drawing from its generator; only those whose earliest pending push
+starts before a step's end run it in that step (a robot without a push acting costs nothing), and the
+physics gets their forces as one (N, k, 3) array. ``set_world(**keywords)`` (the single env's curriculum
+hook) changes the randomisation and push keywords, each robot taking them at its next reset. Robot i stays
+the single env of seed s + i with the same keywords, reset options and ``set_world`` calls.
 
 Autoreset: ``SAME_STEP`` (Gymnasium 1.x's :class:`~gymnasium.vector.AutoresetMode`): a robot that falls or
 times out is reset within the step that ended its episode; the observation returned is its new
 episode's first, and ``info["final_obs"]`` and ``info["final_info"]`` (masked by ``info["_final_obs"]``,
-``info["_final_info"]``) hold the ended episode's last. ``info`` is a dict of arrays (N, ...) with
-Gymnasium's ``_key`` masks, nested for ``reward_terms``, ``push`` and ``randomization``.
+``info["_final_info"]``) hold the ended episode's last, and ``info["randomization"]`` (masked by
+``info["_randomization"]``) the new episodes' worlds. ``info`` is a dict of arrays (N, ...) with Gymnasium's
+``_key`` masks, nested for ``reward_terms``, ``push`` and ``randomization``.
 
-Not yet batched (each refused by name, ValueError): speed commands (``planner="library"``), the timing
-action (``timing_scale``), the reference lead in the observation, domain randomisation, pushes, terrain,
+Not yet batched (each refused by name, ValueError): speed commands (``planner="library"``, and the reset
+option ``command``), the timing action (``timing_scale``), the reference lead in the observation, terrain,
 rendering; ``engine="pybullet"`` (the batch is MuJoCo's: for PyBullet, ``vectorization_mode="async"``).
 """
 from __future__ import annotations
@@ -26,12 +42,20 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from .config import EnvConfig
 from .contact import support_polygons, zmp_margins
 from .control import AIRBORNE
 from .mujoco_batch import MujocoBatch
+from .pushes import Push, PushSchedule
+from .randomization import Randomizer
 from .reference_track import BatchTrack
 from .rewards import TERMS, weighted_terms
-from .walk_env import RESET_OPTIONS, BipedWalkEnv
+from .walk_env import RESET_OPTIONS, WORLD_GROUPS, BipedWalkEnv
+
+NEVER = np.iinfo(np.int64).max
+"""A robot's next push tick when it has none pending."""
+DYNAMICS = ("mass_scale", "com_offset", "friction_scale", "motor_strength")
+"""The randomised entries that are the physics' (MujocoBatch's per-robot model fields and torque limits)."""
 
 
 def _check_count(num_envs) -> int:
@@ -49,18 +73,26 @@ def unbatched_keywords(config) -> list:
         out.append(f"timing_scale={config.control.timing_scale!r}")
     if config.observation.reference_lead:
         out.append("observe_reference_lead=True")
-    if config.randomization.enabled:
-        out.append("randomisation keywords (" + ", ".join(
-            f.name for f in config.randomization.__dataclass_fields__.values()
-            if getattr(config.randomization, f.name) != f.default) + ")")
-    if config.push.push_interval is not None:
-        out.append(f"push_interval={config.push.push_interval!r}")
     t = config.terrain
     if t.slope_pitch or t.slope_roll or t.roughness:
         out.append("terrain keywords (slope_pitch, slope_roll, roughness)")
     if config.render.mode is not None:
         out.append(f"render_mode={config.render.mode!r}")
     return out
+
+
+class _World:
+    """One world config's parts, shared by the robots in it (the single env's ``_build_world``): its
+    randomiser, observation noise (None: off), action noise and push config."""
+
+    def __init__(self, task, config: EnvConfig):
+        self.config = config
+        self.randomizer = Randomizer(task.robot, config.randomization)
+        self.noise_std = self.randomizer.noise_std(task.observation_layout)
+        self.action_noise = float(config.randomization.action_noise)
+        self.push = config.push
+        self.dynamics = {name for name in DYNAMICS if getattr(config.randomization, name)}
+        """The physics' entries this world randomises."""
 
 
 class BipedWalkVectorEnv(VectorEnv):
@@ -122,22 +154,199 @@ class BipedWalkVectorEnv(VectorEnv):
         self._loads = np.zeros((count, 2))
         self._rngs = [None] * count
         self._started = np.zeros(count, dtype=bool)
+        self._obs = np.zeros((count, self.observation_layout.size), dtype=np.float32)
+        self._all = np.arange(count)
+        # the varying world: each robot's world (an index into _worlds: set_world appends one, taken at a
+        # robot's next reset), its episode's draw as arrays, its latency FIFO and its push schedule
+        self._worlds = [_World(task, task.config)]
+        self._world_of = np.full(count, -1, dtype=np.int64)  # none yet: the first reset takes world 0
+        self._world_config = task.config
+        self._dynamics = set()
+        """The physics' entries some robot's world has randomised (set at every reset from then on)."""
+        links = task.robot.n_links
+        self._mass_scale, self._com_offset = np.ones((count, links)), np.zeros((count, links, 3))
+        self._friction_scale, self._motor_strength = np.ones(count), np.ones((count, n))
+        self._gain_scale, self._latency = np.ones((count, n)), np.zeros(count, dtype=np.int64)
+        self._scales_gains = False  # some robot's gains are scaled (a scale of 1 leaves the others' bits)
+        self._fifo = np.zeros((count, 0, self.single_action_space.shape[0]))
+        self._fifo_head = np.zeros(count, dtype=np.int64)
+        self._delayed = np.zeros(0, dtype=np.int64)  # the robots with a latency
+        self._action_noise = np.zeros(count)
+        self._action_noisy = np.zeros(0, dtype=np.int64)
+        self._noise_std = np.zeros((count, self.observation_layout.size))
+        self._observation_noisy = np.zeros(count, dtype=bool)
+        self._action_draws = np.empty((count, self.single_action_space.shape[0]))
+        self._observation_draws = np.empty((count, self.observation_layout.size))
+        self._schedules = [None] * count
+        self._push_first = np.full(count, NEVER, dtype=np.int64)
+        """Each robot's earliest pending push's first tick: its schedule has nothing to do in a step before it."""
+        self._push_dv, self._push_heading = np.zeros(count), np.zeros(count)
+        self._push_count = np.zeros(count, dtype=np.int64)
         self._needs_reset = True
         self._closed = False
+
+    # ------------------------------------------------------------------ the varying world
+    @property
+    def world_config(self) -> EnvConfig:
+        """The config of the world robots take at their next reset (:meth:`set_world`'s last)."""
+        return self._world_config
+
+    def set_world(self, **keywords) -> None:
+        """Change the varied world — any randomisation and push keywords, as ``gym.make`` takes them (None
+        or 0 turns an entry off) — from each robot's next reset on, as the single env's
+        :meth:`~biped_envs.walk_env.BipedWalkEnv.set_world` (validated now; another group's keyword
+        refused)."""
+        table = EnvConfig.keywords()
+        other = sorted(k for k in keywords if k not in table or table[k][0] not in WORLD_GROUPS)
+        if other:
+            raise ValueError(f"set_world takes the randomisation and push keywords only, got {other}")
+        self._world_config = self._world_config.replace(**keywords)
+        self._worlds.append(_World(self.task, self._world_config))
+
+    def _take_worlds(self, ids) -> None:
+        """Robots ``ids`` at a reset take the latest world (a new one: a new push schedule, as the single
+        env's ``_take_world``), and the per-step parts of theirs are set."""
+        latest = len(self._worlds) - 1
+        new = ids[self._world_of[ids] != latest]
+        if len(new):
+            world = self._worlds[latest]
+            self._world_of[new] = latest
+            self._dynamics |= world.dynamics
+            timestep = self.physics.timestep
+            for i in new:
+                self._schedules[i] = PushSchedule(world.push, timestep)
+            self._push_first[new] = NEVER
+            self._push_dv[new], self._push_heading[new], self._push_count[new] = 0.0, 0.0, 0
+            self._action_noise[new] = world.action_noise
+            self._action_noisy = np.flatnonzero(self._action_noise)
+            self._observation_noisy[new] = world.noise_std is not None
+            self._noise_std[new] = 0.0 if world.noise_std is None else world.noise_std
+            self._scales_gains = self._scales_gains or bool(world.config.randomization.pd_gain_scale)
+            longest = world.config.randomization.action_latency
+            if longest > self._fifo.shape[1]:  # a longer FIFO (the robots' heads stay below their latencies)
+                self._fifo = np.concatenate([self._fifo, np.zeros((self.num_envs, longest - self._fifo.shape[1],
+                                                                   self._fifo.shape[2]))], axis=1)
+
+    def _draw_worlds(self, ids, draws) -> None:
+        """Robots ``ids``' episode worlds (``draws``, one WorldDraw each) into the arrays and the physics."""
+        self._mass_scale[ids] = np.stack([d.mass_scale for d in draws])
+        self._com_offset[ids] = np.stack([d.com_offset for d in draws])
+        self._friction_scale[ids] = [d.friction_scale for d in draws]
+        self._motor_strength[ids] = np.stack([d.motor_strength for d in draws])
+        self._gain_scale[ids] = np.stack([d.pd_gain_scale for d in draws])
+        self._latency[ids] = [d.action_latency for d in draws]
+        self._delayed = np.flatnonzero(self._latency)
+        self._fifo[ids] = 0.0  # filled with zero actions
+        self._fifo_head[ids] = 0
+        # the physics' entries any world has changed, nominal where a robot's world has them off (the
+        # single env's world brought back to the nominal): stale inertias are set_const at physics.reset
+        physics, dynamics = self.physics, self._dynamics
+        if "mass_scale" in dynamics:
+            physics.set_mass_scales(ids, self._mass_scale[ids])
+        if "com_offset" in dynamics:
+            physics.set_com_offsets(ids, self._com_offset[ids])
+        if "friction_scale" in dynamics:
+            physics.set_friction_scales(ids, self._friction_scale[ids])
+        if "motor_strength" in dynamics:
+            physics.set_torque_limit_scales(ids, self._motor_strength[ids])
+
+    def _reset_pushes(self, ids, singles) -> None:
+        """Robots ``ids``' push schedules at their reset, as the single env's (after the world: a push's force
+        is for the robot's drawn mass; the random schedule's first push drawn from the robot's generator)."""
+        masses = self.physics.batch.expanded("body_mass")
+        bodies = self.physics.template.bodies
+        nominal = None
+        for i in ids:  # per robot: its schedule draws from its generator
+            schedule = self._schedules[i]
+            single = None if singles is None else singles[i]
+            if schedule.random or single is not None:
+                if masses is None:
+                    nominal = float(self.physics.template.model.body_mass[bodies].sum()) if nominal is None \
+                        else nominal
+                    mass = nominal
+                else:
+                    mass = float(masses[i][bodies].sum())  # as MujocoSim.total_mass sums one robot's
+                schedule.reset(self._rngs[i], mass, single)
+            elif schedule.active:
+                schedule.reset(self._rngs[i], 0.0)  # the last episode's single push is over
+            else:
+                continue  # the single env keeps the schedule's count and last push
+            self._push_first[i] = min((entry[1] for entry in schedule._pushes), default=NEVER)
+            self._push_dv[i], self._push_heading[i], self._push_count[i] = 0.0, 0.0, 0
+
+    def _push_forces(self):
+        """The pushes' forces of the step, (N, k, 3) [N] (None when no robot is pushed), and each robot's
+        ``info["push"]``. Only the robots whose earliest pending push starts before the step's end run their
+        schedules (a push acts or ends in the step), as the single env's, robot by robot (few)."""
+        fs, count = self.frame_skip, self.num_envs
+        active, force = np.zeros(count, dtype=bool), np.zeros((count, 3))
+        external = None
+        for i in np.flatnonzero(self._push_first < self._ticks + fs):
+            schedule = self._schedules[i]
+            forces = schedule.forces(int(self._ticks[i]), fs)
+            self._push_first[i] = min((entry[1] for entry in schedule._pushes), default=NEVER)
+            if forces is not None:
+                if external is None:
+                    external = np.zeros((count, fs, 3))
+                external[i] = forces
+            row = schedule.info(forces)
+            active[i], force[i] = row["active"], row["force"]
+            self._push_dv[i], self._push_heading[i], self._push_count[i] = row["dv"], row["heading"], row["count"]
+        info = {"active": active, "force": force, "dv": self._push_dv.copy(), "heading": self._push_heading.copy(),
+                "count": self._push_count.copy()}
+        return external, info
+
+    def _delay_and_noise(self, actions) -> np.ndarray:
+        """The actions applied: each robot's from its latency FIFO (the action given d steps before), then its
+        actuation noise (drawn from its generator, a loop over the noisy robots), clipped to [-1, 1]."""
+        rows = self._delayed
+        if len(rows):
+            heads = self._fifo_head[rows]
+            given = actions[rows]
+            actions[rows] = self._fifo[rows, heads]
+            self._fifo[rows, heads] = given
+            self._fifo_head[rows] = (heads + 1) % self._latency[rows]
+        rows = self._action_noisy
+        if len(rows):
+            noise, rngs = self._action_draws[:len(rows)], self._rngs
+            for i, out in zip(rows.tolist(), noise):  # each robot's own draws, from its generator (one call each)
+                rngs[i].standard_normal(out=out)
+            actions[rows] = np.minimum(np.maximum(actions[rows] + self._action_noise[rows, None] * noise, -1.0), 1.0)
+        return actions
+
+    def _observation_noise(self, obs, ids) -> None:
+        """The sensors' noise on robots ``ids``' observations (those with noise on: each robot's draws from its
+        generator, a loop over them), in place, clipped into the space as the single env's."""
+        ids = ids[self._observation_noisy[ids]]
+        if not len(ids):
+            return
+        noise, rngs = self._observation_draws[:len(ids)], self._rngs
+        for i, out in zip(ids.tolist(), noise):  # each robot's own draws, from its generator (one call each)
+            rngs[i].standard_normal(out=out)
+        every = len(ids) == self.num_envs  # (ids ascending: then every robot, in order)
+        noise *= self._noise_std if every else self._noise_std[ids]
+        noisy = obs if every else obs[ids]
+        noisy += noise.astype(np.float32)
+        np.minimum(np.maximum(noisy, self._low, out=noisy), self._high, out=noisy)
+        if not every:
+            obs[ids] = noisy
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed=None, options=None):
         """Reset every robot (or those of ``options["reset_mask"]``, (N,) bool): robot i seeded ``seed + i``
         (a list: one seed each; None: each goes on with its own generator, fresh ones at the first reset).
-        Returns (observations (N, size), info of the reset robots)."""
+        ``options["push"]``: a single push (the single env's, :meth:`biped_envs.pushes.Push.from_options`)
+        for every robot reset, or a list of N (a push's dict or None each). Returns (observations (N, size),
+        info of the reset robots); the robots not reset keep their last observation."""
         count = self.num_envs
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
         unknown = sorted(set(options) - RESET_OPTIONS)
         if unknown:
             raise ValueError(f"reset options must be among {sorted(RESET_OPTIONS | {'reset_mask'})}, got {unknown}")
+        singles = self._single_pushes(options.pop("push")) if "push" in options else None
         if options:
-            raise ValueError(f"reset options {sorted(options)} are not batched yet (a push, a command)")
+            raise ValueError(f"reset options {sorted(options)} are not batched yet (a command)")
         if mask is None:
             mask = np.ones(count, dtype=bool)
         mask = np.asarray(mask)
@@ -155,26 +364,41 @@ class BipedWalkVectorEnv(VectorEnv):
         for i in ids:
             if seeds[i] is not None or self._rngs[i] is None:
                 self._rngs[i], _ = gym.utils.seeding.np_random(seeds[i])
-        self._reset_robots(ids)
+        self._reset_robots(ids, singles)
         frame = self.physics.read()
         self._frame = frame
         obs, _ = self._observation(frame)
+        self._observation_noise(obs, ids)
+        self._obs[ids] = obs[ids]
         self._x_prev[ids] = frame.hip[ids, 0]
         self._loads[ids] = frame.foot_forces[ids] * self.task._inverse_weight
         self._needs_reset = False
-        info = self._masked({"time": self.track.time(self._ticks),
-                             "randomization": self._nominal_world()}, mask)
-        return obs, info
+        info = self._masked({"time": self.track.time(self._ticks), "randomization": self._world_info()}, mask)
+        return self._obs.copy(), info
 
-    def _reset_robots(self, ids) -> None:
-        """New episodes of robots ``ids`` from their generators: a start phase and a perturbed state on the
-        reference (the single env's reset sampler, robot by robot: its draws are the robot's own)."""
+    def _single_pushes(self, option) -> list:
+        """``options["push"]`` as one Push or None per robot (ValueError naming what is wrong)."""
+        count = self.num_envs
+        if isinstance(option, dict):
+            push = Push.from_options(option)
+            return [push] * count
+        if not isinstance(option, (list, tuple)) or len(option) != count:
+            raise ValueError(f"options['push'] must be a push's dict (every robot reset) or a list of {count} "
+                             f"(a push's dict or None each), got {option!r:.80}")
+        return [None if entry is None else Push.from_options(entry) for entry in option]
+
+    def _reset_robots(self, ids, singles=None) -> None:
+        """New episodes of robots ``ids`` from their generators, as the single env's reset draws them in its
+        order, robot by robot (its draws are the robot's own): a start phase and a perturbed state on the
+        reference, the episode's world, then its pushes (``singles``: a single push or None per robot)."""
         if len(ids) == 0:
             return
+        self._take_worlds(ids)
         task, fs = self.task, self.frame_skip
         sampler, timestep = task.reset_sampler, task.config.sim.timestep
-        starts = []
+        starts, draws = [], []
         t0s = np.empty(len(ids))
+        worlds, world_of = self._worlds, self._world_of
         for row, i in enumerate(ids):
             rng = self._rngs[i]
             t0 = sampler.phase(rng)
@@ -183,38 +407,44 @@ class BipedWalkVectorEnv(VectorEnv):
             t0s[row] = t0
             self._reference_now[0][i], self._reference_now[1][i] = q_ref[0], qd_ref[0]
             self._reference_next[0][i], self._reference_next[1][i] = q_ref[1], qd_ref[1]
+            randomizer = worlds[world_of[i]].randomizer
+            draws.append(randomizer.draw(rng) if randomizer.enabled else randomizer.nominal())
         self.track.start(ids, t0s)
         self._ticks[ids] = 0
         self._steps[ids] = 0
+        self._draw_worlds(ids, draws)
         self.physics.reset(ids, np.stack([s.q for s in starts]), np.stack([s.qd for s in starts]),
                            np.stack([s.root_pose for s in starts]), np.stack([s.root_twist for s in starts]))
+        self._reset_pushes(ids, singles)
         self._started[ids] = True
 
     def step(self, actions):
         if self._needs_reset:
             raise gym.error.ResetNeeded("call reset() before step()")
-        actions = self._check_actions(actions)
+        actions = self._delay_and_noise(self._check_actions(actions))
         task, fs = self.task, self.frame_skip
         window = self.track.window(self._ticks, 2 * fs + 1)
         q_refs, qd_refs = window["q"], window["qd"]
-        taus = self._control(actions, window)
+        external, push = self._push_forces()
+        taus = self._control(actions, window, external)
         self._ticks += fs
         self._steps += 1
         self._reference_now = (q_refs[:, fs], qd_refs[:, fs])
         self._reference_next = (q_refs[:, 2 * fs], qd_refs[:, 2 * fs])
         frame = self.physics.read()
         obs, nonfinite = self._observation(frame)
+        self._observation_noise(obs, self._all)
         status = self._status(frame, window["torso"][:, fs], nonfinite)
         scaled = (taus * task._inverse_torque_limits).reshape(self.num_envs, -1)
         torque_cost = np.einsum("ij,ij->i", scaled, scaled) / scaled.shape[1]
         rewards, terms = self._rewards(frame, status, torque_cost)
         terminated = status["fall"] | status["ground_contact"] | status["diverged"]
         truncated = np.zeros(self.num_envs, dtype=bool) if self.max_episode_steps is None else \
-            (self._steps >= self.max_episode_steps) & ~terminated
+            self._steps >= self.max_episode_steps  # as TimeLimit: also on a step that terminates
         flat = taus.reshape(self.num_envs, -1)
         info = dict(status, reward_terms=terms, time=self.track.time(self._ticks), torques=taus[:, -1].copy(),
                     torque_square_integral=np.einsum("ij,ij->i", flat, flat) * self.physics.timestep,
-                    push=self._no_push())
+                    push=push)
         self._x_prev = frame.hip[:, 0].copy()
         self._loads = frame.foot_forces * task._inverse_weight
         everyone = np.ones(self.num_envs, dtype=bool)
@@ -225,12 +455,16 @@ class BipedWalkVectorEnv(VectorEnv):
             self._reset_robots(ids)
             frame = self.physics.read()
             new_obs, _ = self._observation(frame)
+            self._observation_noise(new_obs, ids)
             obs[ids] = new_obs[ids]
             self._x_prev[ids] = frame.hip[ids, 0]
             self._loads[ids] = frame.foot_forces[ids] * task._inverse_weight
             info = self._masked(info, everyone)
+            info.update(self._masked({"randomization": self._world_info()}, done))
             info.update(final_obs=final_obs, _final_obs=done.copy(), final_info=final_info, _final_info=done.copy())
+            self._obs = obs.copy()
             return obs, rewards, terminated, truncated, info
+        self._obs = obs.copy()
         return obs, rewards, terminated, truncated, self._masked(info, everyone)
 
     # ------------------------------------------------------------------ the task, over the robots
@@ -249,13 +483,13 @@ class BipedWalkVectorEnv(VectorEnv):
             raise ValueError(f"actions must be finite: robots {bad.tolist()[:10]} have {a[bad[0]]}")
         return np.minimum(np.maximum(a, -1.0), 1.0)
 
-    def _control(self, actions, window) -> np.ndarray:
+    def _control(self, actions, window, external=None) -> np.ndarray:
         """One control step of every robot's control law (:class:`~biped_envs.control.ControlLaw`, as
-        arrays): its torques at each substep (N, k, n)."""
+        arrays) with the pushes' forces ``external`` (N, k, 3) (or None): its torques at each substep (N, k, n)."""
         fs, n, mode, law = self.frame_skip, self.robot.n_joints, self._mode, self._controller
         if mode == "torque":
             command = actions * law.torque_limits  # the robot's limits: motor strength clips, not scales
-            return self.physics.step_pd(np.repeat(command[:, None], fs, axis=1), None)
+            return self.physics.step_pd(np.repeat(command[:, None], fs, axis=1), None, external)
         rows = window["gain_row"][:, :fs]
         # a robot whose gain row holds over the step has one matrix (N, n, 2n); one whose stance changes in
         # it, one per substep — each robot's bias made as the single env makes it (the same products in the
@@ -267,6 +501,8 @@ class BipedWalkVectorEnv(VectorEnv):
             airborne = ~(self._loads[:, 0] + self._loads[:, 1] >= AIRBORNE)
             if airborne.any():
                 G[airborne] = self._free[rows[airborne, 0]]
+        if self._scales_gains:  # each joint's row of [Kp | Kd] x its draw (x 1, the same bits, where off)
+            G *= self._gain_scale[:, :, None]
         count = self.num_envs
         if mode == "pd":
             targets = np.concatenate([law.pd_center + actions * law.pd_half_range, np.zeros((count, n))], axis=1)
@@ -279,6 +515,8 @@ class BipedWalkVectorEnv(VectorEnv):
             ids = np.flatnonzero(changing)
             G_steps = table[rows[ids]] if self._free is None else \
                 np.where(airborne[ids, None, None, None], self._free[rows[ids]], table[rows[ids]])
+            if self._scales_gains:
+                G_steps = G_steps * self._gain_scale[ids, None, :, None]
             if mode == "pd":
                 bias[ids] = np.matmul(G_steps, targets[ids][:, None, :, None])[..., 0]
             else:
@@ -287,7 +525,7 @@ class BipedWalkVectorEnv(VectorEnv):
             G[ids] = G_steps
         if mode != "pd" and law.uses_feedforward:
             bias = bias + window["tau"][:, :fs]
-        return self.physics.step_pd(bias, G)
+        return self.physics.step_pd(bias, G, external)
 
     def _observation(self, frame):
         """(observations (N, size) float32, which robots' were non-finite or out of bounds)."""
@@ -354,16 +592,11 @@ class BipedWalkVectorEnv(VectorEnv):
         return total, terms
 
     # ------------------------------------------------------------------ info
-    def _nominal_world(self) -> dict:
-        n, links, count = self.robot.n_joints, self.robot.n_links, self.num_envs
-        return {"mass_scale": np.ones((count, links)), "com_offset": np.zeros((count, links, 3)),
-                "friction_scale": np.ones(count), "motor_strength": np.ones((count, n)),
-                "pd_gain_scale": np.ones((count, n)), "action_latency": np.zeros(count, dtype=np.int64)}
-
-    def _no_push(self) -> dict:
-        count = self.num_envs
-        return {"active": np.zeros(count, dtype=bool), "force": np.zeros((count, 3)), "dv": np.zeros(count),
-                "heading": np.zeros(count), "count": np.zeros(count, dtype=np.int64)}
+    def _world_info(self) -> dict:
+        """``info["randomization"]``: every robot's episode world (nominal where an entry is off), fresh arrays."""
+        return {"mass_scale": self._mass_scale.copy(), "com_offset": self._com_offset.copy(),
+                "friction_scale": self._friction_scale.copy(), "motor_strength": self._motor_strength.copy(),
+                "pd_gain_scale": self._gain_scale.copy(), "action_latency": self._latency.copy()}
 
     @staticmethod
     def _masked(info: dict, mask) -> dict:

@@ -1,7 +1,8 @@
 """The native vector env (biped_envs.vector_env): robot i of ``gym.make_vec(..., vectorization_mode=
 "vector_entry_point")`` seeded s is the single MuJoCo env seeded s + i — its observations, reward terms,
-flags and info step for step —, N = 1 and N = 16 give robot 0 the same episode, autoreset is per robot
-(SAME_STEP), and bad input is refused by name."""
+flags and info step for step, with every randomisation, random and single pushes and set_world too, across
+autoresets —, N = 1 and N = 16 give robot 0 the same episode, autoreset is per robot (SAME_STEP), and bad
+input is refused by name."""
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -32,7 +33,7 @@ def _compare_step(single_step, batch_step, i, atol):
         assert b_info["_final_obs"][i] and b_info["_final_info"][i]
         b_obs, b_info = b_info["final_obs"], b_info["final_info"]
     np.testing.assert_allclose(b_obs[i], obs, rtol=0, atol=atol, err_msg=f"robot {i}: observation")
-    assert b_terminated[i] == terminated and b_truncated[i] == truncated, i
+    assert b_terminated[i] == terminated and b_truncated[i] == truncated, i  # truncated as TimeLimit's
     for name, value in info["reward_terms"].items():
         assert b_info["reward_terms"][name][i] == pytest.approx(value, abs=atol), (i, name)
     assert b_reward[i] == pytest.approx(reward, abs=atol), i
@@ -41,7 +42,19 @@ def _compare_step(single_step, batch_step, i, atol):
     for name in INFO_ARRAYS:
         np.testing.assert_allclose(np.asarray(b_info[name][i], dtype=float), np.asarray(info[name], dtype=float),
                                    rtol=0, atol=atol, err_msg=f"robot {i}: info[{name!r}]")
-    assert all(b_info["_" + name][i] for name in INFO_ARRAYS + FLAGS + ("reward_terms",))
+    assert all(b_info["_" + name][i] for name in INFO_ARRAYS + FLAGS + ("reward_terms", "push"))
+    push, b_push = info["push"], b_info["push"]
+    assert b_push["active"][i] == push["active"] and b_push["count"][i] == push["count"], (i, push)
+    for name in ("force", "dv", "heading"):
+        np.testing.assert_allclose(b_push[name][i], push[name], rtol=0, atol=atol, err_msg=f"robot {i}: push {name}")
+
+
+def _compare_reset(obs, info, b_obs, b_info, i, atol):
+    """Robot i's new episode (a reset or an autoreset) against the single env's reset."""
+    np.testing.assert_allclose(b_obs[i], obs, rtol=0, atol=atol, err_msg=f"robot {i}: first observation")
+    assert b_info["_randomization"][i]
+    for name, value in info["randomization"].items():
+        np.testing.assert_array_equal(b_info["randomization"][name][i], value, err_msg=f"robot {i}: {name}")
 
 
 @pytest.mark.parametrize("robot, planner, control", [
@@ -145,8 +158,8 @@ def test_bad_input_is_refused_by_name():
         make_vec("spejbl", 2, engine="pybullet")
     with pytest.raises(ValueError, match="no_such_keyword"):
         make_vec("spejbl", 2, no_such_keyword=1)
-    with pytest.raises(ValueError, match="push_interval"):
-        make_vec("spejbl", 2, push_interval=(1.0, 2.0))
+    with pytest.raises(ValueError, match="slope_pitch"):
+        make_vec("spejbl", 2, slope_pitch=0.05)
     vec = make_vec("spejbl", 2)
     with pytest.raises(gym.error.ResetNeeded):
         vec.step(np.zeros((2, 12)))
@@ -159,5 +172,156 @@ def test_bad_input_is_refused_by_name():
         vec.step(bad)
     with pytest.raises(ValueError, match="reset_mask"):
         vec.reset(options={"reset_mask": np.ones(3, dtype=bool)})
+    with pytest.raises(ValueError, match="push"):
+        vec.reset(options={"push": [{"time": 0.1, "dv": 0.2, "direction": "left"}]})  # a list of 1 for 2 robots
+    with pytest.raises(ValueError, match="direction"):
+        vec.reset(options={"push": {"time": 0.1, "dv": 0.2, "direction": "up"}})
+    with pytest.raises(ValueError, match="command"):
+        vec.reset(options={"command": 0.3})
+    with pytest.raises(ValueError, match="set_world takes"):
+        vec.set_world(slope_pitch=0.1)
+    with pytest.raises(ValueError, match="mass_scale"):
+        vec.set_world(mass_scale=(1.2, 0.8))
     vec.close()
     vec.close()  # idempotent
+
+
+WORLD = {"mass_scale": (0.8, 1.2), "com_offset": 0.01, "friction_scale": (0.5, 1.5), "motor_strength": (0.6, 1.0),
+         "pd_gain_scale": (0.7, 1.3), "action_latency": 2, "action_latency_min": 0, "action_noise": 0.1,
+         "observation_noise": {"joint_position": 0.01, "joint_velocity": 0.1, "foot_forces": 0.05, "phase": 0.02}}
+"""Every randomisation keyword on, wide."""
+PUSHES = {"push_interval": (0.001, 0.12), "push_duration": 0.013, "push_dv": (0.1, 0.5), "push_direction": "any"}
+"""Frequent random pushes of 13 physics steps, across control steps' boundaries (and next ones drawn to start
+within the step the last one ended in)."""
+
+
+def _run_against_singles(robot, count, kwargs, steps=40, seed=7, limit=12, scale=0.3, options=None, events=None):
+    """Robot i of a vector env against a single MuJoCo env of seed + i over ``steps`` steps of random actions,
+    both truncated at ``limit`` steps, the singles reset (unseeded: their generators go on) where the robot's
+    episode ended; ``events`` {step: fn(vec, singles)} before that step. Returns (episodes begun, pushes
+    seen acting, per-robot latencies drawn)."""
+    vec = make_vec(robot, count, max_episode_steps=limit, **kwargs)
+    singles = [gym.make(ENV_IDS[robot], engine="mujoco", max_episode_steps=limit, **kwargs) for _ in range(count)]
+    b_obs, b_info = vec.reset(seed=seed, options=options)
+    for i, env in enumerate(singles):
+        single_options = options if options is None or isinstance(options["push"], dict) else \
+            (None if options["push"][i] is None else {"push": options["push"][i]})
+        obs, info = env.reset(seed=seed + i, options=single_options)
+        _compare_reset(obs, info, b_obs, b_info, i, 1e-9)
+    rng = np.random.default_rng(0)
+    episodes, pushed, latencies = count, 0, set()
+    for k in range(steps):
+        if events and k in events:
+            events[k](vec, singles)
+        actions = _actions(rng, count, vec.single_action_space.shape[0], scale)
+        batch = vec.step(actions)
+        pushed += int(batch[4]["push"]["active"].sum())
+        for i, env in enumerate(singles):
+            single = env.step(actions[i])
+            _compare_step(single, batch, i, 1e-9)
+            if single[2] or single[3]:
+                obs, info = env.reset()
+                _compare_reset(obs, info, batch[0], batch[4], i, 1e-9)
+                latencies.add(int(info["randomization"]["action_latency"]))
+                episodes += 1
+            else:
+                assert not batch[4].get("_final_obs", np.zeros(count, dtype=bool))[i]
+    vec.close()
+    for env in singles:
+        env.close()
+    return episodes, pushed, latencies
+
+
+@pytest.mark.parametrize("robot, control", [("spejbl", "residual"), ("spejbl", "pd"), ("spejbl", "torque"),
+                                            ("planar7", "residual"), ("dany_walker", "residual")])
+def test_with_every_randomisation_and_random_pushes_robot_i_is_still_the_single_env_of_seed_s_plus_i(robot,
+                                                                                                    control):
+    """Every randomisation keyword and frequent random pushes on, 40 steps of random actions with episodes of
+    12 steps (so that robots restart in the run, by truncation or a fall): robot i's observation, reward
+    and terms, flags, info (its push's too) and each new episode's first observation and world equal the
+    single MuJoCo env's of seed s + i to <= 1e-9, across the autoresets."""
+    count = 4
+    episodes, pushed, latencies = _run_against_singles(robot, count, {"control": control, **WORLD, **PUSHES},
+                                                       scale=0.05 if control == "torque" else 0.3)
+    assert episodes >= 3 * count and pushed > 0 and latencies == {0, 1, 2}
+
+
+@pytest.mark.parametrize("entry", [{"friction_scale": (0.3, 0.6)}, {"motor_strength": (0.3, 0.6)},
+                                   {"pd_gain_scale": (0.5, 1.5)}, {"action_latency": 3, "action_latency_min": 3},
+                                   {"observation_noise": {"hip_velocity": 0.2}}, {"push_interval": (0.05, 0.1)}])
+def test_each_entry_on_its_own(entry):
+    """One entry at a time (the others off: a world in which only some of the physics' entries change)."""
+    _run_against_singles("spejbl", 3, dict(entry), steps=25)
+
+
+def test_a_single_push_at_reset_for_every_robot_or_one_each_and_random_pushes_beside_it():
+    """``options["push"]``: one dict for every robot, or a list (a push or None each), with random pushes
+    on too (the single push and a random one acting at once add up), equal to the single envs given the
+    same push; the push's force, for the robot's drawn mass, gives it dv."""
+    push = {"time": 0.03, "dv": 0.4, "direction": "left", "duration": 0.05}
+    _, pushed, _ = _run_against_singles("spejbl", 3, {"mass_scale": (0.7, 1.3)}, steps=12, limit=50,
+                                        options={"push": push})
+    assert pushed == 3 * 5  # 50 physics steps: 5 control steps each
+    mixed = [None, {"time": 0.0, "dv": 0.3, "direction": 1.0}, {"time": 0.055, "dv": 0.2, "direction": "forward"}]
+    _run_against_singles("spejbl", 3, {**PUSHES, "push_interval": (0.02, 0.08)}, steps=15, limit=50,
+                         options={"push": mixed})
+    # episodes after a single push's (autoresets, no push given): info["push"] goes on as the single env's
+    _run_against_singles("spejbl", 2, {}, steps=12, limit=5, options={"push": dict(push, time=0.0)})
+    vec = make_vec("spejbl", 2, mass_scale=(0.7, 1.3))
+    vec.reset(seed=0, options={"push": push})
+    _, _, _, _, info = vec.step(np.zeros((2, 12)))
+    assert not info["push"]["active"].any()
+    _, _, _, _, info = vec.step(np.zeros((2, 12)))  # ticks 10..19: from tick 30 on
+    _, _, _, _, info = vec.step(np.zeros((2, 12)))
+    _, _, _, _, info = vec.step(np.zeros((2, 12)))
+    assert info["push"]["active"].all() and (info["push"]["dv"] == 0.4).all()
+    masses = vec.unwrapped.physics.total_masses()
+    np.testing.assert_allclose(info["push"]["force"][:, 1], masses * 0.4 / 0.05, rtol=1e-12)
+    assert info["push"]["force"][0, 1] != info["push"]["force"][1, 1]  # each robot's own mass
+    vec.close()
+
+
+def test_set_world_is_taken_at_each_robots_next_reset():
+    """The curriculum hook: set_world on the vector env and on each single env (the randomisation widened,
+    pushes turned on, then off with the noise) is taken by each robot at its next (auto)reset, robot i still
+    the single env of seed s + i; robots not yet reset keep their episode's world."""
+    def widen(vec, singles):
+        keywords = {"mass_scale": (0.6, 1.4), "pd_gain_scale": (0.8, 1.2), "action_latency": 1,
+                    "action_noise": 0.05, **PUSHES}
+        vec.unwrapped.set_world(**keywords)
+        for env in singles:
+            env.unwrapped.set_world(**keywords)
+
+    def calm(vec, singles):
+        keywords = {"push_interval": None, "action_noise": 0.0, "com_offset": 0.02}
+        vec.unwrapped.set_world(**keywords)
+        for env in singles:
+            env.unwrapped.set_world(**keywords)
+
+    episodes, _, _ = _run_against_singles("spejbl", 3, {"friction_scale": (0.8, 1.2)}, steps=40, limit=9,
+                                          events={5: widen, 22: calm})
+    assert episodes >= 12
+    vec = make_vec("spejbl", 2)
+    _, info = vec.reset(seed=0)
+    assert (info["randomization"]["mass_scale"] == 1).all()
+    vec.unwrapped.set_world(mass_scale=(0.5, 0.6))
+    _, info = vec.reset(options={"reset_mask": np.array([False, True])})
+    assert (info["randomization"]["mass_scale"][0] == 1).all() and not info["_randomization"][0]
+    assert (info["randomization"]["mass_scale"][1] < 0.6).all()
+    vec.close()
+
+
+def test_a_masked_reset_keeps_the_other_robots_observations_and_generators():
+    """A partial reset with observation noise on: the robots not reset return their last (noisy) observation
+    and draw nothing (their next steps those of a run without the reset)."""
+    runs = []
+    for reset_one in (False, True):
+        vec = make_vec("spejbl", 2, observation_noise={"joint_velocity": 0.1}, action_noise=0.1)
+        vec.reset(seed=4)
+        obs, *_ = vec.step(np.zeros((2, 12)))
+        if reset_one:
+            again, _ = vec.reset(options={"reset_mask": np.array([True, False])})
+            assert np.array_equal(again[1], obs[1]) and not np.array_equal(again[0], obs[0])
+        runs.append([vec.step(np.zeros((2, 12)))[0][1] for _ in range(5)])
+        vec.close()
+    assert all(np.array_equal(a, b) for a, b in zip(*runs))
