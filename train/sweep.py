@@ -117,6 +117,8 @@ def run_one(spec: dict, directory: str) -> dict:
     return status
 
 
+PYBULLET = "_pybullet"
+"""The suffix of a MuJoCo run's panels measured on PyBullet, zero-shot (``panel_<controller>_pybullet.json``)."""
 PANEL_POLICIES = ("bc_dagger_ppo",)
 """The checkpoints of a run whose robustness panel the sweep measures (beside the expert's)."""
 CLONE_POLICIES = ("bc", "bc_dagger")
@@ -127,8 +129,9 @@ panels are :mod:`train.panel_stages`'s."""
 def run_panels(config, directory, settings: dict, with_expert: bool, log=print) -> dict:
     """The robustness panel (:mod:`biped_envs.robustness`, in this process) of the run's fine-tuned policy
     and, ``with_expert``, of the planner's expert, in the nominal task; each written to
-    ``panel_<controller>.json``; returns {controller: :func:`panel_metrics`}. On a library env (speed
-    commands) each also walks every commanded grid speed (:func:`train.commands.tracking`, written to
+    ``panel_<controller>.json``; returns {controller: :func:`panel_metrics`}. A run on MuJoCo measures each
+    on PyBullet too, zero-shot (``panel_<controller>_pybullet.json``, controller ``<name>_pybullet``). On a
+    library env (speed commands) each also walks every commanded grid speed (:func:`train.commands.tracking`, written to
     ``commands.json``): its worst speed error and whether it tracks them all (:func:`command_metrics`)."""
     from functools import partial
 
@@ -142,11 +145,15 @@ def run_panels(config, directory, settings: dict, with_expert: bool, log=print) 
     if with_expert:
         controllers = {"expert": expert_controller, **controllers}
     out = {}
-    for name, factory in controllers.items():
-        log(f"== robustness panel: {name}")
-        result = Panel(config.env_id, base, factory, panel_settings, workers=1, log=log).run()
-        (Path(directory) / f"panel_{name}.json").write_text(json.dumps(jsonable(result), indent=1, default=str))
-        out[name] = panel_metrics(result)
+    # a run on MuJoCo: the same panels on PyBullet too, the mission's engine, zero-shot
+    engines = [("", base)] + ([(PYBULLET, {**base, "engine": "pybullet"})] if base.get("engine") == "mujoco" else [])
+    for suffix, kwargs in engines:
+        for name, factory in controllers.items():
+            log(f"== robustness panel: {name}{suffix}")
+            result = Panel(config.env_id, kwargs, factory, panel_settings, workers=1, log=log).run()
+            (Path(directory) / f"panel_{name}{suffix}.json").write_text(json.dumps(jsonable(result), indent=1,
+                                                                                   default=str))
+            out[name + suffix] = panel_metrics(result)
     if config.planner == "library":
         from .commands import tracking
 
@@ -290,8 +297,10 @@ def aggregate_report(statuses, out) -> dict:
     return report
 
 
-_PANEL_ORDER = {name: k for k, name in enumerate(("expert", *CLONE_POLICIES, *PANEL_POLICIES))}
-"""The panel table's rows: the expert, then the pipeline's checkpoints in the order it makes them."""
+_PANEL_ORDER = {name + suffix: k for k, (suffix, name) in enumerate(
+    (suffix, name) for suffix in ("", PYBULLET) for name in ("expert", *CLONE_POLICIES, *PANEL_POLICIES))}
+"""The panel table's rows: the expert, then the pipeline's checkpoints in the order it makes them (a MuJoCo
+run's PyBullet panels after them, in the same order)."""
 
 
 def _spec_fields(spec: dict) -> dict:

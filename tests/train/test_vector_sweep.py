@@ -1,6 +1,7 @@
-"""Beyond one machine: ``train.sweep --address`` on a Ray cluster started apart from it (``ray start
---head``, on the loopback, with token authentication: Ray's default), two quick runs on the native vector
-env, then the cluster stopped."""
+"""Sweeps of runs on the native vector env: beyond one machine, ``train.sweep --address`` on a Ray
+cluster started apart from it (``ray start --head``, on the loopback, with token authentication: Ray's
+default), two quick runs, then the cluster stopped; and a MuJoCo run's robustness panel measured on
+PyBullet too, zero-shot."""
 import json
 import os
 import secrets
@@ -57,3 +58,22 @@ def test_a_sweep_runs_two_vector_env_runs_on_a_ray_head_started_apart(tmp_path):
     a, b = statuses
     assert a["began"] < b["ended"] and b["began"] < a["ended"]  # side by side on the cluster's two CPUs
     assert (out / "report.md").stat().st_size > 0
+
+
+def test_a_mujoco_runs_panel_is_measured_on_pybullet_too(tmp_path):
+    """A sweep run on the vector env (MuJoCo) measures its robustness panel on MuJoCo and, zero-shot, on
+    PyBullet: the expert's and the fine-tuned policy's, each its own file and row."""
+    from tests.train.test_sweep import PANEL
+    from train.sweep import RunSpec, sweep
+
+    spec = RunSpec("spejbl", "optimal", 0, quick=True, engine="mujoco", batched=4,
+                   overrides={"ppo_timesteps": 1024, "ppo_n_steps": 256, "critic_warmup_timesteps": 512,
+                              "dataset_steps": 100, "dagger_steps": 100, "bc_epochs": 4, "eval_steps": 60},
+                   panel=PANEL)
+    status, = sweep([spec], tmp_path, say=lambda *a, **k: None)
+    assert status["state"] == "done", status.get("error")
+    assert set(status["panels"]) == {"expert", "bc_dagger_ppo", "expert_pybullet", "bc_dagger_ppo_pybullet"}
+    run = tmp_path / spec.name
+    for name in status["panels"]:
+        result = json.loads((run / f"panel_{name}.json").read_text())
+        assert result["base"]["engine"] == ("pybullet" if name.endswith("_pybullet") else "mujoco"), name
