@@ -128,6 +128,9 @@ class LearningCurve(BaseCallback):
         super().__init__()
         self.label, self.total, self.log = label, total, log
         self.rows = []
+        """(timesteps, mean episode return, mean episode length) after each rollout."""
+        self.seconds = []
+        """Wall time [s] since the curve began, after each rollout."""
         self.started = time.perf_counter()
 
     def _on_step(self) -> bool:
@@ -141,6 +144,7 @@ class LearningCurve(BaseCallback):
         else:
             ret = length = float("nan")
         self.rows.append((int(self.model.num_timesteps), ret, length))
+        self.seconds.append(time.perf_counter() - self.started)
         fps = self.model.num_timesteps / max(time.perf_counter() - self.started, 1e-9)
         self.log(f"  {self.label}: {self.model.num_timesteps}/{self.total} steps, episode return {ret:.1f}, "
                  f"length {length:.0f} ({fps:.0f} steps/s)")
@@ -259,7 +263,7 @@ def finetune(model: PPO, config, log=print) -> list:
                 kl.setdefault(steps, value)
         else:
             learn(curve)
-    return [(*row, kl.get(row[0], float("nan"))) for row in curve[0].rows]
+    return [(*row, kl.get(row[0], float("nan")), seconds) for row, seconds in zip(curve[0].rows, curve[0].seconds)]
 
 
 class AnchorLog(BaseCallback):
@@ -292,7 +296,7 @@ def from_scratch(model: PPO, config, log=print) -> list:
     steps = config.scratch_budget
     curve = LearningCurve("PPO from scratch", steps, log)
     _learn(model, steps, callback=[curve, RewardTerms()], tb_log_name="scratch", progress_bar=config.progress_bar)
-    return curve.rows
+    return [(*row, float("nan"), seconds) for row, seconds in zip(curve.rows, curve.seconds)]
 
 
 def _learn(model: PPO, steps: int, **kwargs) -> None:

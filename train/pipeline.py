@@ -235,8 +235,9 @@ def anchor_kl_second_half(rows) -> float:
 
 
 def read_learning_curves(path) -> dict:
-    """{run name: [(timesteps, episode return, episode length, anchor KL [nat]), ...]} of a
-    ``learning_curves.csv`` (:func:`write_report`'s; a file of before the KL column has rows of three)."""
+    """{run name: [(timesteps, episode return, episode length, anchor KL [nat], wall time [s]), ...]} of a
+    ``learning_curves.csv`` (:func:`write_report`'s; a file of before the KL or the wall-time column has
+    rows of three or four)."""
     curves = {}
     with open(path) as f:
         for row in list(csv.reader(f))[1:]:
@@ -246,14 +247,14 @@ def read_learning_curves(path) -> dict:
 
 def write_learning_curves(path, curves: dict) -> None:
     """``learning_curves.csv``: a row per rollout of each run in ``curves`` ({run name: rows of
-    (timesteps, episode return, episode length[, anchor KL [nat]])}), the KL nan where no anchor acted
-    (:func:`train.learning.finetune`)."""
+    (timesteps, episode return, episode length[, anchor KL [nat][, wall time [s]]])}), the KL nan where no
+    anchor acted (:func:`train.learning.finetune`), the wall time since the stage began (nan if unknown)."""
     with open(path, "w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow(["run", "timesteps", "episode return", "episode length", "anchor KL [nat]"])
+        writer.writerow(["run", "timesteps", "episode return", "episode length", "anchor KL [nat]", "wall time [s]"])
         for name, rows in curves.items():
             for row in rows:
-                writer.writerow([name, *row, *[float("nan")] * (4 - len(row))])
+                writer.writerow([name, *row, *[float("nan")] * (5 - len(row))])
 
 
 def write_report(out: Path, config, results: dict, curves: dict) -> None:

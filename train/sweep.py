@@ -308,8 +308,9 @@ def _spec_fields(spec: dict) -> dict:
 
 
 def plot_learning_curves(directories, path, title: str):
-    """The training curves (mean episode return against env steps) of the runs in ``directories``, per
-    stage (fine-tuning, from scratch): the IQM over the runs with its 95 % bootstrap band
+    """The training curves (mean episode return against env steps, and against wall time where the runs
+    recorded it) of the runs in ``directories``, per stage (fine-tuning, from scratch): the IQM over the
+    runs with its 95 % bootstrap band
     (:func:`train.statistics.band`), on the steps all runs reached. Returns the figure's path, or None
     when no run left a ``learning_curves.csv``."""
     from reference.plotting import pyplot, save_figure
@@ -323,20 +324,30 @@ def plot_learning_curves(directories, path, title: str):
         if not file.is_file():
             continue
         for name, rows in read_learning_curves(file).items():
-            per_stage.setdefault(name, []).append(np.array(rows)[:, :2])  # (timesteps, return)
+            rows = np.array([tuple(row) + (np.nan,) * (5 - len(row)) for row in rows])
+            per_stage.setdefault(name, []).append(rows[:, [0, 1, 4]])  # (timesteps, return, wall time [s])
     if not per_stage:
         return None
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4))
     for name, curves in per_stage.items():
         n = min(len(c) for c in curves)
         steps = curves[0][:n, 0]
         returns = np.stack([c[:n, 1] for c in curves])
         centre, low, high = band(returns)
-        line, = ax.plot(steps, centre, label=f"{name} ({len(curves)} seeds)")
-        ax.fill_between(steps, low, high, color=line.get_color(), alpha=0.25, lw=0)
-    ax.set(xlabel="environment steps", ylabel="mean episode return (training)", title=f"{title}: learning curves")
-    ax.legend(fontsize=8)
+        # against the wall time: each rollout at the runs' mean time to it (runs of before the wall-time
+        # column have none)
+        seconds = np.mean(np.stack([c[:n, 2] for c in curves]), axis=0)
+        for ax, x in zip(axes, (steps, seconds)):
+            if not np.isfinite(x).all():
+                continue
+            line, = ax.plot(x, centre, label=f"{name} ({len(curves)} seeds)")
+            ax.fill_between(x, low, high, color=line.get_color(), alpha=0.25, lw=0)
+    axes[0].set(xlabel="environment steps", ylabel="mean episode return (training)", title=f"{title}: learning curves")
+    axes[1].set(xlabel="wall time of the stage [s]", ylabel="mean episode return (training)", title="against wall time")
+    for ax in axes:
+        if ax.lines:
+            ax.legend(fontsize=8)
     save_figure(fig, path, 90)
     return Path(path)
 

@@ -274,7 +274,8 @@ def test_an_anchored_fine_tuning_records_its_kl_per_rollout_and_an_unanchored_on
         curves[name] = finetune(model, config, log=lambda *a: None)
         vec.close()
     anchored, free = np.array(curves["anchored"]), np.array(curves["free"])
-    assert anchored.shape[1] == 4 and np.isnan(free[:, 3]).all()
+    assert anchored.shape[1] == 5 and np.isnan(free[:, 3]).all()
+    assert (np.diff(anchored[:, 4]) > 0).all() and anchored[0, 4] > 0  # the wall time of each rollout
     warm = anchored[:, 0] <= 512
     assert np.isnan(anchored[warm, 3]).all()  # the warm-up's rollouts: no anchored update before them
     after = anchored[~warm & np.isfinite(anchored[:, 3]), 3]
