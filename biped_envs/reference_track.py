@@ -130,6 +130,9 @@ class BatchTrack:
         """{"q", "qd" (N, count, n), "tau" (N, count, n) or absent, and each extra (N, count, ...)} at each
         robot's ticks tick_i .. tick_i + count - 1."""
         ticks = np.asarray(ticks, dtype=np.int64)
+        if count > self.chunk:  # longer chunks for every robot (each refilled now: the buffers are new)
+            self.chunk, self._buffers = int(count), None
+            self._valid[:] = False
         stale = ~self._valid | (ticks < self._first) | (ticks + count > self._first + self.chunk)
         if stale.any():
             self._fill(np.flatnonzero(stale), ticks[stale], count)
@@ -138,9 +141,7 @@ class BatchTrack:
         return {name: buffer[rows, index] for name, buffer in self._buffers.items()}
 
     def _fill(self, ids, ticks, count) -> None:
-        track, size = self.track, max(self.chunk, count)
-        if size > self.chunk:
-            self.chunk, self._buffers = size, None
+        track, size = self.track, self.chunk  # >= count (window)
         times = (self.t0[ids, None] + self.timestep * (ticks[:, None] + np.arange(size))).ravel()
         q, qd, _ = track.gait.sample(times)
         values = {"q": q, "qd": qd}

@@ -31,11 +31,24 @@ episode's first, and ``info["final_obs"]`` and ``info["final_info"]`` (masked by
 ``info["_randomization"]``) the new episodes' worlds. ``info`` is a dict of arrays (N, ...) with Gymnasium's
 ``_key`` masks, nested for ``reward_terms``, ``push`` and ``randomization``.
 
+The timing action (``timing_scale``, ``timing_time_constant``; :mod:`biped_envs.timing`) is batched: each
+robot's reference clock is a fractional tick and a rate, rows of two arrays, advanced as
+:meth:`~biped_envs.timing.ReferenceClock.advance` does (the rate's lag, the points of the step, the window
+read linearly between the track's ticks, the gain rows at the nearest tick) over every robot at once: one
+gather of every robot's window from its own first tick, of a count the largest rate needs. The torso
+reference, the observation's phase and ``info["time"]`` are at the clock's time, as the single env's;
+``info["reference_rate"]`` each robot's rate. The reference lead (``observe_reference_lead``, the
+observation's last entry; ``reference_leads()``, every robot's lead now, the single env's ``reference_lead()``)
+is batched in both frames (``reference_lead_frame``): the world's origin taken at each episode's first reading,
+the feet's from the soles' corners.
+
 Not yet batched (each refused by name, ValueError): speed commands (``planner="library"``, and the reset
-option ``command``), the timing action (``timing_scale``), the reference lead in the observation, terrain,
-rendering; ``engine="pybullet"`` (the batch is MuJoCo's: for PyBullet, ``vectorization_mode="async"``).
+option ``command``), terrain, rendering; ``engine="pybullet"`` (the batch is MuJoCo's: for PyBullet,
+``vectorization_mode="async"``).
 """
 from __future__ import annotations
+
+import math
 
 import gymnasium as gym
 import numpy as np
@@ -69,10 +82,6 @@ def unbatched_keywords(config) -> list:
     out = []
     if config.walks_library:
         out.append(f"planner={config.planner!r} (speed commands)")
-    if config.control.timing_scale:
-        out.append(f"timing_scale={config.control.timing_scale!r}")
-    if config.observation.reference_lead:
-        out.append("observe_reference_lead=True")
     t = config.terrain
     if t.slope_pitch or t.slope_roll or t.roughness:
         out.append("terrain keywords (slope_pitch, slope_roll, roughness)")
@@ -147,7 +156,30 @@ class BipedWalkVectorEnv(VectorEnv):
         self._low, self._high = self.single_observation_space.low, self.single_observation_space.high
         n = task.robot.n_joints
         self._ticks = np.zeros(count, dtype=np.int64)
+        """Each robot's physics tick (its pushes'; the reference's too without the timing action)."""
         self._steps = np.zeros(count, dtype=np.int64)
+        # the timing action (the single env's ReferenceClock, as arrays): each robot's reference time in
+        # fractional physics ticks and its rate; the window's common count covers the largest rate's step
+        clock = task.clock
+        self._timed = clock is not None
+        self._timing_scale = 0.0 if clock is None else clock.scale
+        self._smoothing = 0.0 if clock is None else clock.smoothing
+        self._clock_ticks = np.zeros(count)
+        self._rates = np.ones(count)
+        fs = self.frame_skip
+        self._offsets = np.arange(fs + 1, dtype=float)
+        self._lookahead = np.arange(1, fs + 1, dtype=float)
+        self._clock_count = int(math.floor((2.0 + self._timing_scale) * fs)) + 4
+        """A step's window at rate r spans floor(ticks + (1 + r) fs) - floor(ticks) + 2 <= floor((1 + r) fs) + 3
+        ticks (r <= 1 + s); one more for the rounding of the points."""
+        # the reference lead: each episode's origin in the world (the reference's hip x and the robot's at
+        # its first reading), or counted over the feet
+        observation = task.config.observation
+        self._observes_lead = bool(observation.reference_lead)
+        self._lead_over_feet = observation.reference_lead_frame == "feet"
+        self._lead_x, self._lead_reference = np.zeros(count), np.full(count, np.nan)
+        """Each episode's world origin: the hip's x at its first reading and the reference hip's at its start
+        (NaN: not computed yet; on first use, as the single env's)."""
         self._x_prev = np.zeros(count)
         self._reference_now = (np.zeros((count, n)), np.zeros((count, n)))
         self._reference_next = (np.zeros((count, n)), np.zeros((count, n)))
@@ -367,14 +399,17 @@ class BipedWalkVectorEnv(VectorEnv):
         self._reset_robots(ids, singles)
         frame = self.physics.read()
         self._frame = frame
+        self._start_leads(ids, frame)
         obs, _ = self._observation(frame)
         self._observation_noise(obs, ids)
         self._obs[ids] = obs[ids]
         self._x_prev[ids] = frame.hip[ids, 0]
         self._loads[ids] = frame.foot_forces[ids] * self.task._inverse_weight
         self._needs_reset = False
-        info = self._masked({"time": self.track.time(self._ticks), "randomization": self._world_info()}, mask)
-        return self._obs.copy(), info
+        info = {"time": self.track.time(self._reference_ticks()), "randomization": self._world_info()}
+        if self._timed:
+            info["reference_rate"] = self._rates.copy()
+        return self._obs.copy(), self._masked(info, mask)
 
     def _single_pushes(self, option) -> list:
         """``options["push"]`` as one Push or None per robot (ValueError naming what is wrong)."""
@@ -411,6 +446,7 @@ class BipedWalkVectorEnv(VectorEnv):
             draws.append(randomizer.draw(rng) if randomizer.enabled else randomizer.nominal())
         self.track.start(ids, t0s)
         self._ticks[ids] = 0
+        self._clock_ticks[ids], self._rates[ids] = 0.0, 1.0  # the clock's start: tick 0, rate 1
         self._steps[ids] = 0
         self._draw_worlds(ids, draws)
         self.physics.reset(ids, np.stack([s.q for s in starts]), np.stack([s.qd for s in starts]),
@@ -423,7 +459,12 @@ class BipedWalkVectorEnv(VectorEnv):
             raise gym.error.ResetNeeded("call reset() before step()")
         actions = self._delay_and_noise(self._check_actions(actions))
         task, fs = self.task, self.frame_skip
-        window = self.track.window(self._ticks, 2 * fs + 1)
+        if self._timed:  # the last entry sets the reference's rate over the step; the others act on the joints
+            window, torso = self._advance_clocks(actions[:, -1])
+            actions = actions[:, :-1]
+        else:
+            window = self.track.window(self._ticks, 2 * fs + 1)
+            torso = window["torso"][:, fs]
         q_refs, qd_refs = window["q"], window["qd"]
         external, push = self._push_forces()
         taus = self._control(actions, window, external)
@@ -434,7 +475,7 @@ class BipedWalkVectorEnv(VectorEnv):
         frame = self.physics.read()
         obs, nonfinite = self._observation(frame)
         self._observation_noise(obs, self._all)
-        status = self._status(frame, window["torso"][:, fs], nonfinite)
+        status = self._status(frame, torso, nonfinite)
         scaled = (taus * task._inverse_torque_limits).reshape(self.num_envs, -1)
         torque_cost = np.einsum("ij,ij->i", scaled, scaled) / scaled.shape[1]
         rewards, terms = self._rewards(frame, status, torque_cost)
@@ -442,9 +483,12 @@ class BipedWalkVectorEnv(VectorEnv):
         truncated = np.zeros(self.num_envs, dtype=bool) if self.max_episode_steps is None else \
             self._steps >= self.max_episode_steps  # as TimeLimit: also on a step that terminates
         flat = taus.reshape(self.num_envs, -1)
-        info = dict(status, reward_terms=terms, time=self.track.time(self._ticks), torques=taus[:, -1].copy(),
+        info = dict(status, reward_terms=terms, time=self.track.time(self._reference_ticks()),
+                    torques=taus[:, -1].copy(),
                     torque_square_integral=np.einsum("ij,ij->i", flat, flat) * self.physics.timestep,
                     push=push)
+        if self._timed:
+            info["reference_rate"] = self._rates.copy()
         self._x_prev = frame.hip[:, 0].copy()
         self._loads = frame.foot_forces * task._inverse_weight
         everyone = np.ones(self.num_envs, dtype=bool)
@@ -454,6 +498,7 @@ class BipedWalkVectorEnv(VectorEnv):
             final_obs, final_info = obs.copy(), self._masked(info, done)
             self._reset_robots(ids)
             frame = self.physics.read()
+            self._start_leads(ids, frame)
             new_obs, _ = self._observation(frame)
             self._observation_noise(new_obs, ids)
             obs[ids] = new_obs[ids]
@@ -462,12 +507,85 @@ class BipedWalkVectorEnv(VectorEnv):
             info = self._masked(info, everyone)
             info.update(self._masked({"randomization": self._world_info()}, done))
             info.update(final_obs=final_obs, _final_obs=done.copy(), final_info=final_info, _final_info=done.copy())
-            self._obs = obs.copy()
+            self._obs, self._frame = obs.copy(), frame
             return obs, rewards, terminated, truncated, info
-        self._obs = obs.copy()
+        self._obs, self._frame = obs.copy(), frame
         return obs, rewards, terminated, truncated, self._masked(info, everyone)
 
     # ------------------------------------------------------------------ the task, over the robots
+    def _reference_ticks(self) -> np.ndarray:
+        """Each robot's reference time now in physics ticks (N,): its physics tick, or its timing clock's (float)."""
+        return self._clock_ticks if self._timed else self._ticks
+
+    def _advance_clocks(self, timing):
+        """One control step of every robot's reference clock at the rate 1 + s ``timing`` (N,) (after the
+        rate's lag), as :meth:`~biped_envs.timing.ReferenceClock.advance` over the robots: the reference's
+        window (the dict of :meth:`_control`: q, qd (N, 2 fs + 1, n) at the substeps, the step's end and one
+        control step later at rate 1, qd x the rate up to the step's end; tau (N, 2 fs + 1, n); the gain rows
+        (N, fs) at the nearest ticks), and the torso reference (N, 4) at the clock's nearest tick after the
+        step; the clocks then stand at the step's end."""
+        fs, rows = self.frame_skip, self._all[:, None]
+        rate = 1.0 + self._timing_scale * timing
+        if self._smoothing:  # a first-order lag towards the action's rate
+            rate = self._rates + (1.0 - self._smoothing) * (rate - self._rates)
+        points = np.empty((self.num_envs, 2 * fs + 1))
+        points[:, :fs + 1] = self._clock_ticks[:, None] + rate[:, None] * self._offsets
+        points[:, fs + 1:] = points[:, fs:fs + 1] + self._lookahead
+        first = np.floor(points[:, 0]).astype(np.int64)
+        counts = np.floor(points[:, -1]).astype(np.int64) - first + 2  # each robot's own window, as the clock's
+        track = self.track.window(first, max(self._clock_count, int(counts.max())))
+        x = points - first[:, None]
+        i = np.minimum(x.astype(np.int64), (counts - 2)[:, None])
+        a = (x - i)[:, :, None]
+        j = i + 1
+
+        def linear(values):
+            low = values[rows, i]
+            return low + a * (values[rows, j] - low)
+
+        window = {"q": linear(track["q"]), "qd": linear(track["qd"])}
+        window["qd"][:, :fs + 1] *= rate[:, None, None]
+        if "tau" in track:
+            window["tau"] = linear(track["tau"])
+        window["gain_row"] = track["gain_row"][rows, np.floor(x[:, :fs] + 0.5).astype(np.int64)]
+        self._clock_ticks, self._rates = points[:, fs].copy(), rate
+        nearest = np.floor(self._clock_ticks + 0.5).astype(np.int64)  # the clock's tick: within the window
+        torso = track["torso"][self._all, nearest - first]
+        return window, torso
+
+    def _start_leads(self, ids, frame) -> None:
+        """The world lead's origin of robots ``ids``' new episodes at their first reading ``frame`` (the single
+        env's ``_lead_origin``): the hip's x; the reference hip's at the episode's start on first use."""
+        self._lead_x[ids] = frame.hip[ids, 0]
+        self._lead_reference[ids] = np.nan
+
+    def reference_leads(self) -> np.ndarray:
+        """(N,) [m] each robot's reference lead now — the single env's
+        :meth:`~biped_envs.walk_env.BipedWalkEnv.reference_lead` over the robots (the observation's last entry
+        with ``observe_reference_lead``, in float64), counted as ``reference_lead_frame`` says."""
+        if self._needs_reset:
+            raise gym.error.ResetNeeded("call reset() before reference_leads()")
+        return self._reference_leads(self._frame, self.track.time(self._reference_ticks()))
+
+    def _reference_leads(self, frame, times) -> np.ndarray:
+        """(N,) [m] each robot's reference lead at the reference's times ``times`` (N,) and ``frame``, as the
+        single env's :meth:`~biped_envs.walk_env.BipedWalkEnv.reference_lead`: in the world, the reference's x
+        run since the episode's start minus the hip's; over the feet, the hip's x over the midpoint of the
+        soles' centres, the reference's minus the robot's."""
+        torso, hip_x = self.task.torso_reference, frame.hip[:, 0]
+        if self._lead_over_feet:
+            corners = frame.sole_corners_xy[..., 0].reshape(self.num_envs, -1)  # right's corners, then left's
+            feet_x = corners[:, 0]
+            for k in range(1, corners.shape[1]):  # summed in the single env's order (as many per foot)
+                feet_x = feet_x + corners[:, k]
+            feet_x = feet_x / corners.shape[1]
+            return torso.hip_over_feet(times)[:, 0] - (hip_x - feet_x)
+        pending = np.isnan(self._lead_reference)
+        if pending.any():  # the reference hip at the episodes' starts (tick 0: the reference's t0)
+            ids = np.flatnonzero(pending)
+            self._lead_reference[ids] = torso.hip_position(self.track.t0[ids])[:, 0]
+        return (torso.hip_position(times)[:, 0] - self._lead_reference) - (hip_x - self._lead_x)
+
     def _check_actions(self, actions) -> np.ndarray:
         shape = self.action_space.shape
         a = np.asarray(actions)
@@ -531,13 +649,16 @@ class BipedWalkVectorEnv(VectorEnv):
         """(observations (N, size) float32, which robots' were non-finite or out of bounds)."""
         task, count = self.task, self.num_envs
         quat = np.where(frame.torso_quaternion[:, 3:] >= 0, frame.torso_quaternion, -frame.torso_quaternion)
-        times = self.track.time(self._ticks + self.frame_skip)
+        ticks = self._reference_ticks()
+        times = self.track.time(ticks + self.frame_skip)
         phase = 2 * np.pi * np.mod(times / self.gait.period, 1.0)
         scale = task._inverse_weight
         q_ref, qd_ref = self._reference_next
-        obs = np.concatenate([frame.q, frame.qd, quat, frame.torso_angular_velocity, frame.hip[:, 2:3],
-                              frame.hip_velocity, frame.foot_forces * scale, np.sin(phase)[:, None],
-                              np.cos(phase)[:, None], q_ref, qd_ref], axis=1).astype(np.float32)
+        parts = [frame.q, frame.qd, quat, frame.torso_angular_velocity, frame.hip[:, 2:3], frame.hip_velocity,
+                 frame.foot_forces * scale, np.sin(phase)[:, None], np.cos(phase)[:, None], q_ref, qd_ref]
+        if self._observes_lead:
+            parts.append(self._reference_leads(frame, self.track.time(ticks))[:, None])
+        obs = np.concatenate(parts, axis=1).astype(np.float32)
         nonfinite = ~((obs >= self._low) & (obs <= self._high)).all(axis=1)
         if nonfinite.any():
             obs[nonfinite] = np.clip(np.nan_to_num(obs[nonfinite], nan=0.0), self._low, self._high)

@@ -43,6 +43,8 @@ def _compare_step(single_step, batch_step, i, atol):
         np.testing.assert_allclose(np.asarray(b_info[name][i], dtype=float), np.asarray(info[name], dtype=float),
                                    rtol=0, atol=atol, err_msg=f"robot {i}: info[{name!r}]")
     assert all(b_info["_" + name][i] for name in INFO_ARRAYS + FLAGS + ("reward_terms", "push"))
+    if "reference_rate" in info:  # the timing action's clock: the same arithmetic, the same bits
+        assert b_info["_reference_rate"][i] and b_info["reference_rate"][i] == info["reference_rate"], i
     push, b_push = info["push"], b_info["push"]
     assert b_push["active"][i] == push["active"] and b_push["count"][i] == push["count"], (i, push)
     for name in ("force", "dv", "heading"):
@@ -195,11 +197,13 @@ PUSHES = {"push_interval": (0.001, 0.12), "push_duration": 0.013, "push_dv": (0.
 within the step the last one ended in)."""
 
 
-def _run_against_singles(robot, count, kwargs, steps=40, seed=7, limit=12, scale=0.3, options=None, events=None):
+def _run_against_singles(robot, count, kwargs, steps=40, seed=7, limit=12, scale=0.3, options=None, events=None,
+                         timing=None, record=None):
     """Robot i of a vector env against a single MuJoCo env of seed + i over ``steps`` steps of random actions,
     both truncated at ``limit`` steps, the singles reset (unseeded: their generators go on) where the robot's
-    episode ended; ``events`` {step: fn(vec, singles)} before that step. Returns (episodes begun, pushes
-    seen acting, per-robot latencies drawn)."""
+    episode ended; ``events`` {step: fn(vec, singles)} before that step; ``timing``: the timing entry's
+    random range (the last action entry, drawn apart from the joints'); ``record``: a list each step's
+    vector env info is appended to. Returns (episodes begun, pushes seen acting, per-robot latencies drawn)."""
     vec = make_vec(robot, count, max_episode_steps=limit, **kwargs)
     singles = [gym.make(ENV_IDS[robot], engine="mujoco", max_episode_steps=limit, **kwargs) for _ in range(count)]
     b_obs, b_info = vec.reset(seed=seed, options=options)
@@ -208,13 +212,19 @@ def _run_against_singles(robot, count, kwargs, steps=40, seed=7, limit=12, scale
             (None if options["push"][i] is None else {"push": options["push"][i]})
         obs, info = env.reset(seed=seed + i, options=single_options)
         _compare_reset(obs, info, b_obs, b_info, i, 1e-9)
-    rng = np.random.default_rng(0)
+        if "reference_rate" in info:
+            assert b_info["_reference_rate"][i] and b_info["reference_rate"][i] == info["reference_rate"] == 1.0
+    rng, timing_rng = np.random.default_rng(0), np.random.default_rng(1)
     episodes, pushed, latencies = count, 0, set()
     for k in range(steps):
         if events and k in events:
             events[k](vec, singles)
         actions = _actions(rng, count, vec.single_action_space.shape[0], scale)
+        if timing is not None:
+            actions[:, -1] = timing_rng.uniform(-timing, timing, count).astype(np.float32)
         batch = vec.step(actions)
+        if record is not None:
+            record.append(batch[4])
         pushed += int(batch[4]["push"]["active"].sum())
         for i, env in enumerate(singles):
             single = env.step(actions[i])
@@ -325,3 +335,134 @@ def test_a_masked_reset_keeps_the_other_robots_observations_and_generators():
         runs.append([vec.step(np.zeros((2, 12)))[0][1] for _ in range(5)])
         vec.close()
     assert all(np.array_equal(a, b) for a, b in zip(*runs))
+
+
+# ---------------------------------------------------------------------- the timing action and the reference lead
+TIMING = {"timing_scale": 0.6}
+LAGGED = {"timing_scale": 0.6, "timing_time_constant": 0.03}
+
+
+@pytest.mark.parametrize("robot, timing", [("spejbl", TIMING), ("spejbl", LAGGED), ("planar7", LAGGED),
+                                           ("dany_walker", TIMING)])
+def test_with_the_timing_action_robot_i_is_still_the_single_env_of_seed_s_plus_i(robot, timing):
+    """The timing action (n + 1 entries, the last the reference's rate 1 + s a_t, with and without the rate's
+    lag): each robot's clock in fractional ticks, its window read between the track's ticks, its gain rows at
+    the nearest tick, its torso reference, phase and time at the clock's, and ``info["reference_rate"]``
+    equal the single MuJoCo env's of seed s + i (the rate bit for bit) across autoresets."""
+    record = []
+    episodes, _, _ = _run_against_singles(robot, 3, dict(timing), steps=30, timing=1.0, record=record)
+    assert episodes >= 6
+    rates = np.array([info["reference_rate"] for info in record])
+    assert rates.min() < 0.9 and rates.max() > 1.1  # the clock ran slow and fast, off the physics' grid
+
+
+@pytest.mark.parametrize("frame", ["world", "feet"])
+def test_with_the_reference_lead_robot_i_is_still_the_single_env_of_seed_s_plus_i(frame):
+    """The reference lead as the observation's last entry, counted in the world (its origin at each
+    episode's first reading: 0 at every reset and autoreset) or over the feet, equal to the single env's."""
+    kwargs = {"observe_reference_lead": True, "reference_lead_frame": frame}
+    record = []
+    _run_against_singles("spejbl", 3, kwargs, steps=30, record=record)
+    vec = make_vec("spejbl", 3, **kwargs)
+    obs, _ = vec.reset(seed=2)
+    lead = vec.unwrapped.observation_layout["reference_lead"]
+    if frame == "world":
+        assert (obs[:, lead] == 0).all()
+    else:
+        assert (obs[:, lead] != 0).all()
+    vec.close()
+
+
+@pytest.mark.parametrize("frame", ["world", "feet"])
+def test_reference_leads_are_the_single_envs_reference_lead_bit_for_bit(frame):
+    """``reference_leads()`` (N,) in float64, with the timing action and pushes: robot i's is the single env's
+    ``reference_lead()`` bit for bit (the soles' corners summed in its order), until its episode ends; the
+    world's is 0 after an autoreset (whether the lead is observed or not)."""
+    for observed in (True, False):
+        kwargs = {**LAGGED, **PUSHES, "observe_reference_lead": observed, "reference_lead_frame": frame}
+        count = 3
+        vec = make_vec("spejbl", count, max_episode_steps=10, **kwargs)
+        singles = [gym.make(ENV_IDS["spejbl"], engine="mujoco", **kwargs).unwrapped for _ in range(count)]
+        vec.reset(seed=3)
+        for i, env in enumerate(singles):
+            env.reset(seed=3 + i)
+        assert np.array_equal(vec.unwrapped.reference_leads(), [env.reference_lead() for env in singles])
+        rng, alive, compared = np.random.default_rng(0), np.ones(count, dtype=bool), 0
+        for _ in range(14):
+            actions = _actions(rng, count, 13, 0.3)
+            actions[:, -1] = rng.uniform(-1, 1, count)
+            _, _, terminated, truncated, _ = vec.step(actions)
+            leads = vec.unwrapped.reference_leads()
+            for i in np.flatnonzero(alive):
+                singles[i].step(actions[i])
+                if terminated[i] or truncated[i]:
+                    alive[i] = False
+                    continue
+                assert leads[i] == singles[i].reference_lead(), i
+                compared += 1
+            if frame == "world":
+                assert (leads[terminated | truncated] == 0).all()
+        assert compared >= 20 and not alive.any()
+        vec.close()
+        for env in singles:
+            env.close()
+
+
+@pytest.mark.parametrize("frame", ["world", "feet"])
+def test_timing_and_lead_together_with_every_randomisation_and_pushes(frame):
+    """The timing action (lagged) and the lead in either frame, with every randomisation keyword and
+    frequent random pushes on: robot i is still the single env of seed s + i across autoresets."""
+    kwargs = {**LAGGED, "observe_reference_lead": True, "reference_lead_frame": frame, **WORLD, **PUSHES}
+    episodes, pushed, latencies = _run_against_singles("spejbl", 4, kwargs, timing=1.0)
+    assert episodes >= 3 * 4 and pushed > 0 and latencies == {0, 1, 2}
+
+
+def test_the_timing_action_through_sb3s_batched_vec_env():
+    """train.batched.BatchedVecEnv passes the n + 1 entries through: its action space is the vector env's,
+    and its steps are the vector env's own."""
+    pytest.importorskip("stable_baselines3")
+    from train.batched import BatchedVecEnv
+
+    kwargs = dict(LAGGED, observe_reference_lead=True, max_episode_steps=6)
+    direct = make_vec("spejbl", 2, **kwargs)
+    sb3 = BatchedVecEnv(make_vec("spejbl", 2, **kwargs), seed=5)
+    assert sb3.action_space.shape == (13,) == direct.single_action_space.shape
+    assert sb3.observation_space.shape == direct.single_observation_space.shape
+    a, _ = direct.reset(seed=5)
+    b = sb3.reset()
+    assert np.array_equal(a, b)
+    rng, ended = np.random.default_rng(3), 0
+    for _ in range(8):
+        actions = _actions(rng, 2, 13, 0.5)
+        a, ra, terminated, truncated, info = direct.step(actions)
+        b, rb, dones, infos = sb3.step(actions)
+        assert np.array_equal(a, b) and np.array_equal(np.float32(ra), rb)  # SB3 keeps float32 rewards
+        assert np.array_equal(dones, terminated | truncated)
+        for i in np.flatnonzero(dones):  # the ended episode's last observation, for SB3's bootstrapping
+            assert np.array_equal(infos[i]["terminal_observation"], info["final_obs"][i])
+            ended += 1
+    assert ended >= 2
+    assert not np.array_equal(info["reference_rate"], np.ones(2))
+    direct.close()
+    sb3.close()
+
+
+def test_the_batch_track_serves_windows_longer_than_its_chunks():
+    """A window longer than the chunks (a count beyond them) refills every robot's: each robot's values are
+    its single track's."""
+    from biped_envs.reference_track import BatchTrack
+
+    env = gym.make(ENV_IDS["spejbl"], engine="mujoco").unwrapped
+    batch = BatchTrack(env.track, 3, chunk=8)
+    t0s, ticks = np.array([0.01, 0.2, 0.37]), np.array([0, 5, 2])
+    batch.start(np.arange(3), t0s)
+    batch.window(ticks, 4)
+    for count in (4, 20):
+        window = batch.window(ticks, count)
+        for i in range(3):
+            env.track.start(t0s[i])
+            q, qd, tau = env.track.window(int(ticks[i]), count)
+            assert np.array_equal(window["q"][i], q) and np.array_equal(window["qd"][i], qd)
+            assert np.array_equal(window["tau"][i], tau)
+            assert np.array_equal(window["gain_row"][i], env.track.extra("gain_row", int(ticks[i]), count))
+    env.close()
