@@ -165,33 +165,34 @@ def _hulls(points, valid):
     """Counter-clockwise convex hulls of (M, k, 2) points (those where ``valid`` (M, k)), each from its
     lowest (x, y), without collinear vertices (the vertex sequence of :func:`_hull`'s monotone chain):
     (hulls (M, k, 2) padded by the first vertex, sizes (M,)). Array code over the batch: an edge a -> b
-    is the hull's when every other point lies left of it, or on its segment; the hull is then walked
-    from its lowest point along each vertex's one such edge."""
+    is the hull's when every other point lies left of it, or on its segment; the hull's vertices (those
+    with such an edge, a repeated point once) are then ordered by their turn about the lowest one."""
     count, k, _ = points.shape
     rows = np.arange(count)
     x, y = points[..., 0], points[..., 1]
-    ex, ey = x[:, None, :] - x[:, :, None], y[:, None, :] - y[:, :, None]  # b - a, (M, a, b)
-    rx, ry = x[:, None, :] - x[:, :, None], y[:, None, :] - y[:, :, None]  # p - a, (M, a, p)
-    cross = ex[..., None] * ry[:, :, None, :] - ey[..., None] * rx[:, :, None, :]  # (M, a, b, p)
-    along = ex[..., None] * rx[:, :, None, :] + ey[..., None] * ry[:, :, None, :]
-    length_square = (ex * ex + ey * ey)[..., None]
+    dx, dy = x[:, None, :] - x[:, :, None], y[:, None, :] - y[:, :, None]  # b - a and p - a, (M, a, b)
+    cross = dx[..., None] * dy[:, :, None, :] - dy[..., None] * dx[:, :, None, :]  # (M, a, b, p)
+    along = dx[..., None] * dx[:, :, None, :] + dy[..., None] * dy[:, :, None, :]
+    length_square = (dx * dx + dy * dy)[..., None]
     on_segment = (cross == 0) & (along >= 0) & (along <= length_square)
     left = (cross > 0) | on_segment | ~valid[:, None, None, :]
     edge = left.all(axis=3) & (length_square[..., 0] > 0) & valid[:, :, None] & valid[:, None, :]
-    following = np.argmax(edge, axis=2)  # each vertex's next one (the first such edge; duplicates alike)
+    same = (dx == 0) & (dy == 0)
+    earlier = np.tril(np.ones((k, k), dtype=bool), -1)  # b < a
+    repeated = (same & earlier & valid[:, None, :]).any(axis=2)  # a repeats an earlier valid point
+    vertex = edge.any(axis=2) & ~repeated
     start = np.lexsort((np.where(valid, y, np.inf), np.where(valid, x, np.inf)), axis=-1)[:, 0]
-    hulls = np.repeat(points[rows, start][:, None], k, axis=1)
-    sizes = np.ones(count, dtype=np.int64)
-    has_edge = edge[rows, start].any(axis=1)
-    current, open_ = start, has_edge.copy()
-    for step in range(1, k):
-        current = following[rows, current]
-        here = points[rows, current]
-        open_ &= ~((here == hulls[:, 0]).all(axis=1))  # back at the start: closed
-        if not open_.any():
-            break
-        hulls[open_, step] = here[open_]
-        sizes[open_] += 1
+    # counter-clockwise from the lowest point: the other vertices by the angle of their direction from it
+    # (all within [-pi/2, pi/2]: the lowest x is leftmost), the start itself first
+    sx, sy = x[rows, start][:, None], y[rows, start][:, None]
+    angle = np.arctan2(y - sy, x - sx)
+    angle[rows, start] = -np.inf
+    order = np.argsort(np.where(vertex, angle, np.inf), axis=1, kind="stable")
+    sizes = vertex.sum(axis=1)
+    sizes[sizes == 0] = 1  # a point alone (or repeated): its hull is itself
+    ordered = points[rows[:, None], order]
+    slot = np.arange(k)[None, :]
+    hulls = np.where((slot < sizes[:, None])[..., None], ordered, points[rows, start][:, None])
     return hulls, sizes
 
 
