@@ -216,6 +216,21 @@ class Loop:
         return np.stack([d.qvel for d in self.datas])
 
 
+def batched_pd(stepper, biases, gains, step) -> None:
+    """One control step of a batched option (``stepper``: its ``rec``, (N, 2n, 1) ``x``, ``tau``, views ``q``,
+    ``qd``, ``ctrl``): per substep the PD of every robot in one numpy operation into ``ctrl``, then ``step()``."""
+    rec, n = stepper.rec, stepper.rec.n
+    x, tau, ctrl, low, high = stepper.x, stepper.tau[..., 0], stepper.ctrl, rec.low, rec.high
+    for s in range(rec.fs):
+        x[:, :n, 0] = stepper.q
+        x[:, n:, 0] = stepper.qd
+        np.matmul(gains[s], x, out=stepper.tau)
+        np.subtract(biases[s], tau, out=tau)
+        np.minimum(tau, high, out=tau)
+        np.maximum(tau, low, out=ctrl)
+        step()
+
+
 class Multi:
     """(b): robots lo..hi-1 in one model, the PD as one batched op on (N, .) views, one mj_step a substep."""
 
@@ -239,17 +254,9 @@ class Multi:
             self.d.qpos.reshape(self.hi - self.lo, -1)[:, 1] += self.spacing * np.arange(self.hi - self.lo)
 
     def control_step(self, k):
-        rec, n, m, d = self.rec, self.rec.n, self.m, self.d
-        x, tau, ctrl, low, high = self.x, self.tau[..., 0], self.ctrl, rec.low, rec.high
-        biases, gains = rec.biases[k, :, self.lo:self.hi], rec.gains[k, :, self.lo:self.hi]
-        for s in range(rec.fs):
-            x[:, :n, 0] = self.q
-            x[:, n:, 0] = self.qd
-            np.matmul(gains[s], x, out=self.tau)
-            np.subtract(biases[s], tau, out=tau)
-            np.minimum(tau, high, out=tau)
-            np.maximum(tau, low, out=ctrl)
-            mujoco.mj_step(m, d)
+        m, d = self.m, self.d
+        batched_pd(self, self.rec.biases[k, :, self.lo:self.hi], self.rec.gains[k, :, self.lo:self.hi],
+                   lambda: mujoco.mj_step(m, d))
 
     def qpos(self):
         return self.d.qpos.reshape(self.hi - self.lo, -1).copy()
@@ -344,17 +351,7 @@ class Batched:
         self.batch.state[:] = self.rec.starts[:self.count]
 
     def control_step(self, k):
-        rec, n, b = self.rec, self.rec.n, self.batch
-        x, tau, ctrl, low, high = self.x, self.tau[..., 0], self.ctrl, rec.low, rec.high
-        biases, gains = rec.biases[k, :, :self.count], rec.gains[k, :, :self.count]
-        for s in range(rec.fs):
-            x[:, :n, 0] = self.q
-            x[:, n:, 0] = self.qd
-            np.matmul(gains[s], x, out=self.tau)
-            np.subtract(biases[s], tau, out=tau)
-            np.minimum(tau, high, out=tau)
-            np.maximum(tau, low, out=ctrl)
-            b.step()
+        batched_pd(self, self.rec.biases[k, :, :self.count], self.rec.gains[k, :, :self.count], self.batch.step)
 
     def qpos(self):
         return self.batch.bind("qpos").copy()
