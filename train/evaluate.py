@@ -1,5 +1,5 @@
-"""Evaluation of a policy in the env: distance walked, falls, torque cost per metre, ZMP margin,
-tracking error, return — and the traces the plots need."""
+"""Evaluation of a policy in the env: distance walked, its speed over the planned one, falls, torque cost
+per metre, ZMP margin, tracking error, return — and the traces the plots need."""
 from __future__ import annotations
 
 import numpy as np
@@ -51,6 +51,8 @@ def evaluate(policy, config, normalizer, episodes: int, steps: int, seed: int, f
         defined = np.any(np.isfinite(margins))
         rows.append({"return": total, "steps": k + 1, "distance [m]": distance, "fell": fell,
                      "half steps": (k + 1) * u.dt / u.gait.half_period,
+                     # the walk's mean forward speed over the planned one (1: the planned speed)
+                     "speed / planned": distance / ((k + 1) * u.dt) / u.gait.speed,
                      # J_r of a run that did not walk (1 mm or less) is undefined, not infinite
                      "J_r [N^2 m s]": square / distance if distance > 1e-3 else float("nan"),
                      "ZMP margin mean [mm]": 1e3 * float(np.nanmean(margins)) if defined else float("nan"),

@@ -36,7 +36,7 @@ import numpy as np
 from .config import PUSH_SCAN_HELP, comma_floats, json_object
 from .statistics import aggregate
 
-METRICS = ("return", "half steps", "falls per episode", "J_r [N^2 m s]", "ZMP margin min [mm]",
+METRICS = ("return", "half steps", "speed / planned", "falls per episode", "J_r [N^2 m s]", "ZMP margin min [mm]",
            "joint rms error [rad]")
 """The evaluation entries the report aggregates (:func:`train.evaluate.evaluate`'s summary)."""
 
