@@ -162,9 +162,10 @@ class TrainConfig:
     the robots of one native vector env."""
     ppo_batched: bool = False
     """PPO on the native vector env (:mod:`biped_envs.vector_env`): ``ppo_n_envs`` robots stepped together
-    in one process by MuJoCo's batch (``env_kwargs`` must give ``engine = "mujoco"``); every policy is then
-    also evaluated zero-shot on PyBullet, the mission's engine. False: ``ppo_n_envs`` single envs in
-    subprocesses."""
+    in one process by MuJoCo's batch (``env_kwargs`` must give ``engine = "mujoco"``), and the expert's
+    datasets and DAgger's rollouts on it too (their episodes side by side, the expert relabelling them in
+    one call: :func:`train.data.collect_batched`); every policy is then also evaluated zero-shot on
+    PyBullet, the mission's engine. False: ``ppo_n_envs`` single envs in subprocesses."""
     ppo_n_steps: int = 1024
     """Rollout length per env per PPO update."""
     ppo_batch_size: int = 256

@@ -88,7 +88,10 @@ def collect(config, episodes: int, steps: int, dart_sigma: float, seed: int, stu
             log=print) -> dict:
     """Roll out the expert (or ``student``, a function of the normalised obs) and label every visited
     state with the expert's action. The executed action is the expert's (or the student's) plus Gaussian
-    noise of std ``dart_sigma``, clipped to the action space."""
+    noise of std ``dart_sigma``, clipped to the action space. With ``config.ppo_batched`` the episodes run
+    side by side on the native vector env (:func:`collect_batched`)."""
+    if config.ppo_batched:
+        return collect_batched(config, episodes, steps, dart_sigma, seed, student, normalizer, log)
     env = make_env(config, max_episode_steps=steps, world=config.imitate_in_train_world)
     expert = make_teacher(config, env)
     rng = np.random.default_rng(seed)
@@ -110,6 +113,43 @@ def collect(config, episodes: int, steps: int, dart_sigma: float, seed: int, stu
     env.close()
     return {"obs": np.array(obs_list, dtype=np.float32), "actions": np.array(labels, dtype=np.float32),
             "executed": np.array(executed, dtype=np.float32), "episode": np.array(episode, dtype=np.int64)}
+
+
+def collect_batched(config, episodes: int, steps: int, dart_sigma: float, seed: int, student=None, normalizer=None,
+                    log=print) -> dict:
+    """:func:`collect` on the native vector env: the ``episodes`` episodes as its robots, side by side (robot
+    e seeded ``seed + e``, as :func:`collect`'s episode e), each labelled by the expert — every robot's
+    state relabelled in one call — and driven by it or by ``student`` (one call for the batch), with the
+    DART noise; each robot's samples up to its episode's end, the episodes in order."""
+    if config.teacher != "planner":
+        raise ValueError(f"a batched collection's teacher is the planner's expert, got teacher={config.teacher!r}")
+    vec = gym.make_vec(config.env_id, num_envs=episodes, vectorization_mode="vector_entry_point",
+                       max_episode_steps=steps, **env_keywords(config, world=config.imitate_in_train_world))
+    task = vec.unwrapped.task
+    if not task.gait.periodic:
+        vec.close()
+        raise ValueError("a batched collection needs a cyclic gait (a speed ladder's expert reads its env's episode)")
+    expert = biped_envs.make_expert(task)
+    rng = np.random.default_rng(seed)
+    obs, _ = vec.reset(seed=seed)
+    alive = np.ones(episodes, dtype=bool)
+    rows = []  # (step, obs, label, executed) of the robots still in their episode
+    for k in range(steps):
+        labels, _ = expert.predict(obs, deterministic=True)
+        act = labels if student is None else student(normalizer(obs))
+        act = np.clip(act + dart_sigma * rng.standard_normal(act.shape), -1.0, 1.0).astype(np.float32)
+        rows.append((alive.copy(), obs.copy(), labels, act))
+        obs, _, terminated, truncated, _ = vec.step(act)
+        alive &= ~(terminated | truncated)
+        if not alive.any():
+            break
+    vec.close()
+    kept = np.stack([r[0] for r in rows], axis=1)  # (episodes, steps taken)
+    pick = lambda j: np.stack([r[j] for r in rows], axis=1)[kept]  # noqa: E731  (episode-major order)
+    episode = np.repeat(np.arange(episodes), kept.sum(axis=1))
+    log(f"  {'expert' if student is None else 'student'}: {episodes} episodes side by side, {kept.sum()} samples")
+    return {"obs": pick(1).astype(np.float32), "actions": pick(2).astype(np.float32),
+            "executed": pick(3).astype(np.float32), "episode": episode.astype(np.int64)}
 
 
 def save_dataset(path, data: dict, metadata: dict) -> None:

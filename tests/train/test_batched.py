@@ -94,3 +94,21 @@ def test_ppo_on_the_vector_env_raises_its_return_over_an_unlearning_control():
     episodes end first)."""
     learned, control = _final_return(1e-3, 0), _final_return(0.0, 0)
     assert learned > 1.3 * control, (learned, control)
+
+
+def test_a_batched_collection_is_the_single_envs_episode_by_episode():
+    """Without DART noise the vector env's collection (its episodes side by side, the expert relabelling the
+    batch in one call) equals the single MuJoCo env's episode after episode, bit for bit; with noise and a
+    student driving, each episode's samples stay in order and within the action space."""
+    from train.config import load_config, with_engine
+    from train.data import collect
+
+    single = with_engine(load_config("spejbl", quick=True), "mujoco")
+    batched = with_engine(single, batched=8)
+    alone = collect(single, 3, 40, 0.0, 5, log=lambda *a: None)
+    together = collect(batched, 3, 40, 0.0, 5, log=lambda *a: None)
+    assert all(np.array_equal(alone[k], together[k]) for k in alone)
+    zero = lambda obs: np.zeros((len(obs), 12), dtype=np.float32)  # noqa: E731
+    driven = collect(batched, 2, 30, 0.1, 5, student=zero, normalizer=lambda o: o, log=lambda *a: None)
+    assert (np.diff(driven["episode"]) >= 0).all() and np.abs(driven["executed"]).max() <= 1.0
+    assert not np.array_equal(driven["executed"], driven["actions"])
