@@ -144,9 +144,13 @@ class MujocoBatch:
         self.batch.forward(ids)
 
     def close(self) -> None:
-        """Release the batch's threads and simulations (idempotent)."""
+        """Release the batch's threads and simulations (idempotent): the batch and every array viewing its
+        rows (a view keeps its batch alive, threads and all)."""
         if not self._closed:
-            self.batch = None
+            for name in ("batch", "_q", "_qd", "_ctrl", "_xfrc", "_xpos", "_xmat", "_xquat", "_cvel",
+                         "_subtree_com", "_xipos", "_sensors"):
+                setattr(self, name, None)
+            self.template.close()
             self._closed = True
 
     @property
@@ -257,7 +261,7 @@ class MujocoBatch:
         corners = self._sole_corners_xy(np.array(t.foot_bodies))
         return BatchFrame(
             q=self._q.copy(), qd=self._qd.copy(), torso_quaternion=quaternion[:, [1, 2, 3, 0]],
-            torso_angular_velocity=w, hip=hip, hip_velocity=v_origin + _cross(w, hip_offset),
+            torso_angular_velocity=w.copy(), hip=hip, hip_velocity=v_origin + _cross(w, hip_offset),
             torso_up=R @ t._up_in_torso, base_velocity=v_root, foot_forces=normal.sum(axis=2), cop=cop,
             ground_contact=(sensors[:, self._touch_rows] > 0).any(axis=1), sole_corners_xy=corners)
 

@@ -163,3 +163,37 @@ def test_bad_arguments_name_themselves():
     batch.close()
     batch.close()
     assert batch.closed
+
+
+def test_closing_a_batch_frees_its_threads_and_memory():
+    """20 batches of 8 robots on 2 threads, each stepped and closed — and kept, so that close() itself must
+    release them — leave the process's threads as they were after the first and its resident set within
+    20 MB of it (a batch that kept its thread pool or its simulations would add threads and megabytes
+    each)."""
+    import gc
+    import os
+
+    def threads():
+        return len(os.listdir("/proc/self/task"))
+
+    def resident_mb():
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2 ** 20
+
+    robot = gym.make(ENV_IDS["spejbl"], engine="mujoco").unwrapped.robot
+
+    closed = []
+
+    def make_step_close():
+        batch = MujocoBatch(robot, 8, threads=2)
+        batch.step_pd(np.zeros((8, 10, 12)), None)
+        batch.close()
+        closed.append(batch)
+        gc.collect()
+
+    make_step_close()
+    before_threads, before_memory = threads(), resident_mb()
+    for _ in range(20):
+        make_step_close()
+    assert threads() == before_threads
+    assert resident_mb() - before_memory < 20.0
