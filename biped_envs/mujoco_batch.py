@@ -115,7 +115,12 @@ class MujocoBatch:
         self._closed = False
 
     # ------------------------------------------------------------------ lifecycle
+    def _check_open(self) -> None:
+        if self._closed:
+            raise RuntimeError("this MujocoBatch is closed (its simulations are released): make a new one")
+
     def _ids(self, ids) -> np.ndarray:
+        self._check_open()
         ids = np.arange(self.count) if ids is None else np.asarray(ids, dtype=np.int64).reshape(-1)
         if ids.size and (ids.min() < 0 or ids.max() >= self.count):
             raise ValueError(f"robot ids must lie in 0..{self.count - 1}, got {ids.tolist()}")
@@ -163,6 +168,7 @@ class MujocoBatch:
         ``bias`` (N, k, n) [N m], ``gains`` (N, n, 2n) or one per step (N, k, n, 2n) (None: no feedback,
         the torques clip(bias_k), as :meth:`MujocoSim.step`), ``external`` (N, k, 3) world forces [N] on
         each torso's centre of mass (or None); returns the torques (N, k, n)."""
+        self._check_open()
         if self._stale.any():
             self._refresh(np.flatnonzero(self._stale))
         bias = np.asarray(bias, dtype=float)
@@ -239,6 +245,7 @@ class MujocoBatch:
     def read(self) -> BatchFrame:
         """Every robot's :class:`BatchFrame` at the current state (kinematics of the state now; contacts
         and their forces those of the last physics step, as :meth:`MujocoSim.read`)."""
+        self._check_open()
         t = self.template
         b, root = t.torso_body, t.foot_bodies[0]
         xpos, xmat = self._xpos, self._xmat

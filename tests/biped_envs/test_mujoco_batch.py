@@ -163,6 +163,10 @@ def test_bad_arguments_name_themselves():
     batch.close()
     batch.close()
     assert batch.closed
+    for call in (batch.read, lambda: batch.step_pd(np.zeros((2, 1, 12)), None),
+                 lambda: batch.set_friction_scales([0], [1.0])):
+        with pytest.raises(RuntimeError, match="closed"):
+            call()
 
 
 def test_closing_a_batch_frees_its_threads_and_memory():
