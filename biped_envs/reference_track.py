@@ -104,16 +104,35 @@ class BatchTrack:
     one robot's track's (the planner's at its grid times t0 + i dt, its torque table's, its extras');
     chunks are refilled for the robots that need them, all in one planner call.
 
+    Where each robot has a gait of its own (``tracks``: a speed ladder each, following its robot's command
+    schedule) a robot's chunks are its own track's: refilled when and as its single env's track refills
+    them (:meth:`ReferenceTrack._fill`'s ticks and sizes), one planner call per refilled robot. The same
+    times must go to the planner in the same calls: a transition half step's values depend in their last
+    bits on the batch they are computed in (BLAS blocking; up to 9e-14 rad measured), which the cyclic
+    gaits' do not.
+
     Args:
         track: the single env's :class:`ReferenceTrack` (its gait, timestep, torques and extras).
-        count: N, the robots. chunk: physics steps held per robot.
+        count: N, the robots. chunk: physics steps held per robot (one gait).
+        tracks: None (every robot's reference is ``track``'s gait), or N :class:`ReferenceTrack` (one per
+            robot, of its own gait, with ``track``'s timestep, torques and extras), each robot's values
+            then its own track's, in its chunks.
     """
 
-    def __init__(self, track: ReferenceTrack, count: int, chunk: int = 320):
+    def __init__(self, track: ReferenceTrack, count: int, chunk: int = 320, tracks=None):
         self.track, self.count, self.chunk = track, int(count), int(chunk)
+        if tracks is not None:
+            tracks = list(tracks)
+            if len(tracks) != self.count or any(t.timestep != track.timestep or t.with_torques != track.with_torques
+                                                or set(t.extras) != set(track.extras) for t in tracks):
+                raise ValueError(f"tracks must be {self.count} ReferenceTracks of the timestep, torques and extras "
+                                 f"of track, got {len(tracks)}")
+        self.tracks = tracks
         self.timestep = track.timestep
         self.t0 = np.zeros(self.count)
         self._first = np.zeros(self.count, dtype=np.int64)
+        self._size = np.zeros(self.count, dtype=np.int64)
+        """Each robot's chunk length (``tracks``: its own track's rule; else ``chunk``)."""
         self._valid = np.zeros(self.count, dtype=bool)
         self._buffers = None
 
@@ -126,32 +145,70 @@ class BatchTrack:
         """Reference time [s] of each robot's physics tick (N,)."""
         return self.t0 + ticks * self.timestep
 
-    def window(self, ticks, count: int) -> dict:
+    def window(self, ticks, count: int, counts=None) -> dict:
         """{"q", "qd" (N, count, n), "tau" (N, count, n) or absent, and each extra (N, count, ...)} at each
-        robot's ticks tick_i .. tick_i + count - 1."""
+        robot's ticks tick_i .. tick_i + count - 1. ``counts`` (N,) <= count: with ``tracks``, the ticks each
+        robot reads (its single env's request: its chunks are refilled for these; beyond them its entries are
+        undefined); None: ``count`` each."""
         ticks = np.asarray(ticks, dtype=np.int64)
+        if self.tracks is not None:
+            return self._window_each(ticks, count, counts)
         if count > self.chunk:  # longer chunks for every robot (each refilled now: the buffers are new)
             self.chunk, self._buffers = int(count), None
             self._valid[:] = False
         stale = ~self._valid | (ticks < self._first) | (ticks + count > self._first + self.chunk)
         if stale.any():
-            self._fill(np.flatnonzero(stale), ticks[stale], count)
+            self._fill(np.flatnonzero(stale), ticks[stale])
         index = (ticks - self._first)[:, None] + np.arange(count)
         rows = np.arange(self.count)[:, None]
         return {name: buffer[rows, index] for name, buffer in self._buffers.items()}
 
-    def _fill(self, ids, ticks, count) -> None:
-        track, size = self.track, self.chunk  # >= count (window)
+    def _fill(self, ids, ticks) -> None:
+        """One gait: robots ``ids``' chunks from ``ticks``, in one planner call."""
+        size = self.chunk  # >= count (window)
         times = (self.t0[ids, None] + self.timestep * (ticks[:, None] + np.arange(size))).ravel()
+        self._store(ids, self._values(self.track, times), size, size)
+        self._first[ids], self._size[ids] = ticks, size
+        self._valid[ids] = True
+
+    def _window_each(self, ticks, count, counts) -> dict:
+        """:meth:`window` with a track per robot: each robot's chunk refilled as its own track would be."""
+        needs = np.full(self.count, count, dtype=np.int64) if counts is None else np.asarray(counts, dtype=np.int64)
+        stale = ~self._valid | (ticks < self._first) | (ticks + needs > self._first + self._size)
+        # a loop over the robots refilled only (one planner call each, on its own gait), amortised over its
+        # chunk: up to ``track.chunk`` physics steps (640: 64 control steps at 10 substeps)
+        for i in np.flatnonzero(stale).tolist():
+            track, tick, need = self.tracks[i], int(ticks[i]), int(needs[i])
+            size = max(min(track.chunk, 64 + 2 * (tick + need)), need)  # ReferenceTrack._fill's chunk
+            times = self.t0[i] + self.timestep * np.arange(tick, tick + size)
+            capacity = max(self.chunk, track.chunk, size, count)
+            self._store(np.array([i]), self._values(track, times), size, capacity)
+            self._first[i], self._size[i], self._valid[i] = tick, size, True
+        capacity = next(iter(self._buffers.values())).shape[1]
+        index = np.minimum((ticks - self._first)[:, None] + np.arange(count), capacity - 1)
+        rows = np.arange(self.count)[:, None]
+        return {name: buffer[rows, index] for name, buffer in self._buffers.items()}
+
+    @staticmethod
+    def _values(track, times) -> dict:
+        """{"q", "qd", "tau" (with torques), each extra}: ``track``'s values at ``times`` (k,) [s], as its
+        :meth:`ReferenceTrack._fill` computes them."""
         q, qd, _ = track.gait.sample(times)
         values = {"q": q, "qd": qd}
         if track.with_torques:
             values["tau"] = track.torques(times)
         values.update({name: f(times) for name, f in track.extras.items()})
-        if self._buffers is None:
-            self._buffers = {name: np.zeros((self.count, size) + v.shape[1:], dtype=v.dtype)
+        return values
+
+    def _store(self, ids, values, size, capacity) -> None:
+        """Robots ``ids``' chunks (``values``, (len(ids) size, ...) each) into the buffers, made (or grown) to
+        hold ``capacity`` ticks per robot."""
+        if self._buffers is None or next(iter(self._buffers.values())).shape[1] < capacity:
+            old = self._buffers
+            self._buffers = {name: np.zeros((self.count, capacity) + v.shape[1:], dtype=v.dtype)
                              for name, v in values.items()}
+            if old is not None:
+                for name, buffer in old.items():
+                    self._buffers[name][:, :buffer.shape[1]] = buffer
         for name, v in values.items():
-            self._buffers[name][ids] = v.reshape((len(ids), size) + v.shape[1:])
-        self._first[ids] = ticks
-        self._valid[ids] = True
+            self._buffers[name][ids, :size] = v.reshape((len(ids), size) + v.shape[1:])

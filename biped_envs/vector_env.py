@@ -28,8 +28,9 @@ Autoreset: ``SAME_STEP`` (Gymnasium 1.x's :class:`~gymnasium.vector.AutoresetMod
 times out is reset within the step that ended its episode; the observation returned is its new
 episode's first, and ``info["final_obs"]`` and ``info["final_info"]`` (masked by ``info["_final_obs"]``,
 ``info["_final_info"]``) hold the ended episode's last, and ``info["randomization"]`` (masked by
-``info["_randomization"]``) the new episodes' worlds. ``info`` is a dict of arrays (N, ...) with Gymnasium's
-``_key`` masks, nested for ``reward_terms``, ``push`` and ``randomization``.
+``info["_randomization"]``) the new episodes' worlds (and ``info["command"]`` their commands). ``info`` is a
+dict of arrays (N, ...) with Gymnasium's ``_key`` masks, nested for ``reward_terms``, ``push``,
+``randomization`` and ``command``.
 
 The timing action (``timing_scale``, ``timing_time_constant``; :mod:`biped_envs.timing`) is batched: each
 robot's reference clock is a fractional tick and a rate, rows of two arrays, advanced as
@@ -42,9 +43,24 @@ observation's last entry; ``reference_leads()``, every robot's lead now, the sin
 is batched in both frames (``reference_lead_frame``): the world's origin taken at each episode's first reading,
 the feet's from the soles' corners.
 
-Not yet batched (each refused by name, ValueError): speed commands (``planner="library"``, and the reset
-option ``command``), terrain, rendering; ``engine="pybullet"`` (the batch is MuJoCo's: for PyBullet,
-``vectorization_mode="async"``).
+Speed commands (``planner="library"`` or a GaitLibrary; ``command``, ``command_hold``, ``command_speeds``,
+``command_half_steps``) are batched: each robot draws its command plan from its generator at its reset (first,
+as the single env's reset does) and walks its own :class:`~reference.optimal.ladder.LadderGait` on the plan's
+schedule, with its own reference track, torso reference, gain-row schedule and reset sampler made on it — all
+views of the library's tables, cached per library and shared (none rebuilt). The reference track's chunks are
+each robot's single env's (the same planner calls: a transition's values depend in their last bits on the batch
+they are computed in), refilled robot by robot, amortised over a chunk; a step's work is array code: one gather
+of the reference, and per robot per half step, tabulated at its reset, what the single env's ``_command_info``
+gives — the observation's ``command`` and ``reference_speed`` entries, the progress term's target (the command
+the step was taken under) and ``info["command"]`` (``speed``, ``reference_speed``, ``grid_speed``, ``half_step``
+(N,) each; at an autoreset the new episode's, the ended one's in ``final_info``). The reference lead reads each
+robot's ladder footprints, composed as its half steps are entered. ``reset(options={"command": c})``: a speed
+or a flat sequence of speeds per half step for every robot reset, or a list of N — a speed, a sequence, or None
+(the robot's source) each, some entry a sequence or None (per-robot constants: ``[[v0], [v1], ...]``) —, or a
+2-D array's rows; checked before any robot is reset.
+
+Not yet batched (each refused by name, ValueError): terrain, rendering; ``engine="pybullet"`` (the batch is
+MuJoCo's: for PyBullet, ``vectorization_mode="async"``).
 """
 from __future__ import annotations
 
@@ -55,14 +71,19 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from .commands import CommandPlan
 from .config import EnvConfig
 from .contact import support_polygons, zmp_margins
-from .control import AIRBORNE
+from .control import AIRBORNE, GainSchedule
+from .gait_tables import gait_table
 from .mujoco_batch import MujocoBatch
 from .pushes import Push, PushSchedule
 from .randomization import Randomizer
-from .reference_track import BatchTrack
+from .reference_torso import ReferenceTorso
+from .reference_track import BatchTrack, ReferenceTrack
+from .reset import ResetSampler
 from .rewards import TERMS, weighted_terms
+from .simulation import body_points
 from .walk_env import RESET_OPTIONS, WORLD_GROUPS, BipedWalkEnv
 
 NEVER = np.iinfo(np.int64).max
@@ -80,14 +101,157 @@ def _check_count(num_envs) -> int:
 def unbatched_keywords(config) -> list:
     """The keywords of ``config`` the vector env does not batch yet, with their values."""
     out = []
-    if config.walks_library:
-        out.append(f"planner={config.planner!r} (speed commands)")
     t = config.terrain
     if t.slope_pitch or t.slope_roll or t.roughness:
         out.append("terrain keywords (slope_pitch, slope_roll, roughness)")
     if config.render.mode is not None:
         out.append(f"render_mode={config.render.mode!r}")
     return out
+
+
+class _Ladders:
+    """Speed commands over the robots (``planner="library"`` or a GaitLibrary): each robot's command plan and
+    its own :class:`~reference.optimal.ladder.LadderGait` following the plan's schedule, with the single env's
+    parts made on it — its reference track (the torso and gain-row extras), torso reference, gain schedule
+    and reset sampler — and, per robot per half step, what the single env's ``_command_info`` gives, as rows of
+    arrays (a step's command entries, progress target and ``info["command"]`` one gather).
+
+    A ladder is cheap to make (its library's pieces and a dict; about 20 us, and 25 us to follow a schedule),
+    and every table made from it is the library's, cached per library (:mod:`biped_envs.gait_tables`): the
+    robots' ladders share the task's torque, torso and gain tables (checked here), none is rebuilt.
+    """
+
+    def __init__(self, task, count: int):
+        from reference.optimal.ladder import LadderGait
+
+        self.source = source = task.commands
+        library, config = source.library, task.config
+        self.template = template = task.gait
+        self.count = count
+        self._split = template.split  # every ladder's half steps last the library's Ts
+        up, timestep = body_points(task.robot).up_in_torso, config.sim.timestep
+        schedule = task.controller.schedule
+        self.gaits, self.torsos, self.tracks, self.samplers = [], [], [], []
+        for _ in range(count):
+            gait = LadderGait(library)
+            torso = ReferenceTorso(gait, timestep, up)
+            gains = GainSchedule(task.robot, gait, schedule.frequency, schedule.damping, schedule._stance_ankle_gain,
+                                 task.dt, schedule.pivoting)
+            track = ReferenceTrack(gait, timestep, chunk=task.track.chunk, torques=task.track.with_torques,
+                                   extras={"torso": torso.at, "gain_row": gains.rows})
+            shared = torso.local is task.torso_reference.local and gains.table is schedule.table and \
+                (not track.with_torques or track._torque_table is task.track._torque_table)
+            if not shared:
+                raise RuntimeError("a robot's ladder rebuilt the library's tables instead of sharing the task's")
+            self.gaits.append(gait)
+            self.torsos.append(torso)
+            self.tracks.append(track)
+            self.samplers.append(ResetSampler(gait, config.reset, task.dt))
+        self._feasible_speeds = np.array([p.speed for p in library.feasible])
+        self._torso = task.torso_reference
+        self._over_feet = None  # the ladder's hip-over-feet table, on first use
+        self.plans = [None] * count
+        self.width = 0
+        """Columns of the per-half-step rows: half steps 0 .. width - 1, the last one's values holding beyond
+        (every plan's half steps and one more: beyond its schedule a ladder walks its last speed's gait)."""
+        self.speed = self.reference_speed = self.grid_speed = np.zeros((count, 0))
+        self.pieces = np.zeros((count, 0), dtype=np.int64)
+        self._footprints = np.zeros((count, 0, 4, 4))
+        self._placed = np.zeros(count, dtype=np.int64)
+        """Each robot's half steps whose stance footprints are in ``_footprints`` (the reference lead's)."""
+        # a robot never reset walks the ladder's default (its least-cost speed, held)
+        default = template.schedule.copy()
+        for i in range(count):
+            self.begin(i, CommandPlan(self._feasible_speeds[default], default))
+
+    def draw(self, rng, override=None) -> CommandPlan:
+        """A robot's episode plan, as the single env's reset draws it (:meth:`CommandSource.draw`)."""
+        return self.source.draw(rng, override)
+
+    def begin(self, i: int, plan: CommandPlan) -> None:
+        """Robot i's new episode under ``plan``: its ladder follows the schedule; its rows per half step."""
+        gait = self.gaits[i]
+        gait.follow(plan.schedule)
+        self.plans[i] = plan
+        width = len(plan.speeds) + 1
+        if width > self.width:  # wider rows: the others' last column holds beyond their plans
+            extra = width - self.width
+
+            def widen(a):
+                tail = a[:, -1:] if a.shape[1] else np.zeros((self.count, 1), dtype=a.dtype)
+                return np.concatenate([a, np.repeat(tail, extra, axis=1)], axis=1)
+
+            self.speed, self.reference_speed = widen(self.speed), widen(self.reference_speed)
+            self.grid_speed, self.pieces = widen(self.grid_speed), widen(self.pieces)
+            self.width = width
+        k = np.arange(self.width)
+        # the single env's _command_info of each half step: plan.command(k), half_step_speed(k), grid_index(k)
+        self.speed[i] = plan.speeds[np.minimum(k, len(plan.speeds) - 1)]
+        self.reference_speed[i] = gait.half_step_speed(k)
+        self.grid_speed[i] = self._feasible_speeds[gait.grid_index(k)]
+        self.pieces[i] = gait.piece_of(k)
+        self._placed[i] = 0
+
+    def half_steps(self, times) -> np.ndarray:
+        """The half step (N,) of each robot's reference time [s] (``gait.half_step_index``'s arithmetic)."""
+        return self._split(times)[0]
+
+    def info(self, k) -> dict:
+        """``info["command"]`` of every robot in half step k (N,): fresh arrays (N,)."""
+        column, rows = np.minimum(k, self.width - 1), np.arange(self.count)
+        return {"speed": self.speed[rows, column], "reference_speed": self.reference_speed[rows, column],
+                "grid_speed": self.grid_speed[rows, column], "half_step": np.array(k, dtype=np.int64)}
+
+    def command(self, k) -> np.ndarray:
+        """Every robot's commanded speed [m/s] in half step k (N,)."""
+        return self.speed[np.arange(self.count), np.minimum(k, self.width - 1)]
+
+    # ------------------------------------------------------------------ the reference lead, over the robots
+    def footprints(self, ids, k) -> np.ndarray:
+        """(len(ids), 4, 4) robots ``ids``' stance footprints in their half steps k, each its ladder's
+        ``footprint(k)``; the half steps not placed yet are composed now (a loop over the robots entering them)."""
+        short = k >= self._placed[ids]
+        if short.any():
+            need = int(k[short].max()) + 1
+            if need > self._footprints.shape[1]:
+                grown = np.zeros((self.count, max(need, 2 * self._footprints.shape[1]), 4, 4))
+                grown[:, :self._footprints.shape[1]] = self._footprints
+                self._footprints = grown
+            for i, last in zip(ids[short].tolist(), k[short].tolist()):
+                gait = self.gaits[i]
+                for j in range(int(self._placed[i]), last + 1):
+                    self._footprints[i, j] = gait.footprint(j)
+                self._placed[i] = last + 1
+        return self._footprints[ids, k]
+
+    def _rows(self, ids, local, spacing, times):
+        """:meth:`ReferenceTorso._ladder_rows` over robots ``ids`` at their times (len(ids),): each robot's
+        ladder table rows (its piece of each half step) and its stance footprints."""
+        k, t_step = self._split(times)
+        x = t_step / spacing
+        i = np.minimum(x.astype(np.int64), local.shape[2] - 2)
+        a = (x - i)[:, None]
+        p, leg = self.pieces[ids, np.minimum(k, self.width - 1)], k % 2
+        rows = (1.0 - a) * local[p, leg, i] + a * local[p, leg, i + 1]
+        return rows, self.footprints(ids, k)
+
+    def hip_position(self, ids, times) -> np.ndarray:
+        """(len(ids), 3) robots ``ids``' reference hip centres [m] at their times: each robot's
+        :meth:`ReferenceTorso.hip_position` (a ladder's), as arrays."""
+        torso = self._torso
+        local, F = self._rows(ids, torso.local[..., :3], torso.spacing, times)
+        return np.einsum("kij,kj->ki", F[:, :3, :3], local) + F[:, :3, 3]
+
+    def hip_over_feet(self, ids, times) -> np.ndarray:
+        """(len(ids), 3) robots ``ids``' reference hip over the midpoint of its soles [m] at their times: each
+        robot's :meth:`ReferenceTorso.hip_over_feet` (a ladder's), as arrays."""
+        if self._over_feet is None:  # the ladder's table, as ReferenceTorso.hip_over_feet makes it (shared)
+            gait, spacing = self.template, self._torso.spacing
+            self._over_feet = gait_table(gait, ("hip over feet on footprint", spacing),
+                                         lambda: ReferenceTorso._build_hip_over_feet_local(gait, spacing))
+        spacing, local = self._over_feet
+        rows, F = self._rows(ids, local, spacing, times)
+        return np.einsum("kij,kj->ki", F[:, :3, :3], rows)
 
 
 class _World:
@@ -148,7 +312,9 @@ class BipedWalkVectorEnv(VectorEnv):
         self.render_mode = None
         sim = task.config.sim
         self.physics = MujocoBatch(task.robot, count, sim.timestep, sim.friction_combination, threads)
-        self.track = BatchTrack(task.track, count)
+        # speed commands: each robot its own plan and ladder (None: every robot walks the task's one gait)
+        self._ladders = _Ladders(task, count) if task.commands is not None else None
+        self.track = BatchTrack(task.track, count, tracks=None if self._ladders is None else self._ladders.tracks)
         controller = task.controller
         self._mode, self._controller = controller.mode, controller
         self._table = controller.schedule.table
@@ -377,8 +543,7 @@ class BipedWalkVectorEnv(VectorEnv):
         if unknown:
             raise ValueError(f"reset options must be among {sorted(RESET_OPTIONS | {'reset_mask'})}, got {unknown}")
         singles = self._single_pushes(options.pop("push")) if "push" in options else None
-        if options:
-            raise ValueError(f"reset options {sorted(options)} are not batched yet (a command)")
+        plans = self._command_plans(options.pop("command")) if "command" in options else None
         if mask is None:
             mask = np.ones(count, dtype=bool)
         mask = np.asarray(mask)
@@ -396,7 +561,7 @@ class BipedWalkVectorEnv(VectorEnv):
         for i in ids:
             if seeds[i] is not None or self._rngs[i] is None:
                 self._rngs[i], _ = gym.utils.seeding.np_random(seeds[i])
-        self._reset_robots(ids, singles)
+        self._reset_robots(ids, singles, plans)
         frame = self.physics.read()
         self._frame = frame
         self._start_leads(ids, frame)
@@ -409,7 +574,32 @@ class BipedWalkVectorEnv(VectorEnv):
         info = {"time": self.track.time(self._reference_ticks()), "randomization": self._world_info()}
         if self._timed:
             info["reference_rate"] = self._rates.copy()
+        if self._ladders is not None:
+            info["command"] = self._ladders.info(self._command_half_steps)
         return self._obs.copy(), self._masked(info, mask)
+
+    def _command_plans(self, option) -> list:
+        """``options["command"]`` as one CommandPlan or None (the robot draws its own) per robot, each checked
+        as the single env checks its option (ValueError naming what is wrong, before any robot is reset): a
+        speed [m/s] or a flat sequence of speeds per half step for every robot reset, or a list of N — each a
+        speed, a sequence, or None (its configured source) — with some entry a sequence or None (a flat list
+        of numbers is one schedule: per robot constants are [[v0], [v1], ...]; a 2-D array's rows, per robot)."""
+        if self._ladders is None:
+            raise ValueError(f'options["command"] is for a speed-command env (planner="library"); this env walks '
+                             f"one gait at {self.gait.speed:.4f} m/s")
+        count = self.num_envs
+        if option is None:  # as the single env's: no override, every robot draws from its source
+            return None
+        if isinstance(option, np.ndarray):
+            option = option.tolist()
+        per_robot = isinstance(option, (list, tuple)) and any(
+            entry is None or isinstance(entry, (list, tuple, np.ndarray)) for entry in option)
+        if not per_robot:
+            return [self._ladders.draw(None, option)] * count  # (an override draws nothing from the generator)
+        if len(option) != count:
+            raise ValueError(f'options["command"] per robot must be a list of {count} (a speed, a list of speeds '
+                             f"per half step, or None each), got {len(option)} entries: {option!r:.80}")
+        return [None if entry is None else self._ladders.draw(None, entry) for entry in option]
 
     def _single_pushes(self, option) -> list:
         """``options["push"]`` as one Push or None per robot (ValueError naming what is wrong)."""
@@ -422,22 +612,28 @@ class BipedWalkVectorEnv(VectorEnv):
                              f"(a push's dict or None each), got {option!r:.80}")
         return [None if entry is None else Push.from_options(entry) for entry in option]
 
-    def _reset_robots(self, ids, singles=None) -> None:
+    def _reset_robots(self, ids, singles=None, plans=None) -> None:
         """New episodes of robots ``ids`` from their generators, as the single env's reset draws them in its
-        order, robot by robot (its draws are the robot's own): a start phase and a perturbed state on the
-        reference, the episode's world, then its pushes (``singles``: a single push or None per robot)."""
+        order, robot by robot (its draws are the robot's own): under speed commands its command plan (``plans``:
+        a CommandPlan of the reset option or None per robot) and its ladder's schedule, a start phase and a
+        perturbed state on the reference, the episode's world, then its pushes (``singles``: a single push or
+        None per robot)."""
         if len(ids) == 0:
             return
         self._take_worlds(ids)
-        task, fs = self.task, self.frame_skip
-        sampler, timestep = task.reset_sampler, task.config.sim.timestep
+        task, fs, ladders = self.task, self.frame_skip, self._ladders
+        sampler, gait, timestep = task.reset_sampler, self.gait, task.config.sim.timestep
         starts, draws = [], []
         t0s = np.empty(len(ids))
         worlds, world_of = self._worlds, self._world_of
         for row, i in enumerate(ids):
             rng = self._rngs[i]
+            if ladders is not None:  # the plan first (the single env's reset), then the robot's own ladder
+                plan = None if plans is None else plans[i]
+                ladders.begin(i, ladders.draw(rng) if plan is None else plan)
+                sampler, gait = ladders.samplers[i], ladders.gaits[i]
             t0 = sampler.phase(rng)
-            q_ref, qd_ref, _ = self.gait.sample(np.array([t0, t0 + fs * timestep]))
+            q_ref, qd_ref, _ = gait.sample(np.array([t0, t0 + fs * timestep]))
             starts.append(sampler.state(rng, t0, q_ref[0], qd_ref[0]))
             t0s[row] = t0
             self._reference_now[0][i], self._reference_now[1][i] = q_ref[0], qd_ref[0]
@@ -459,6 +655,8 @@ class BipedWalkVectorEnv(VectorEnv):
             raise gym.error.ResetNeeded("call reset() before step()")
         actions = self._delay_and_noise(self._check_actions(actions))
         task, fs = self.task, self.frame_skip
+        # the command the step is taken under (the observation's before it): the progress term's target
+        commanded = None if self._ladders is None else self._ladders.command(self._command_half_steps)
         if self._timed:  # the last entry sets the reference's rate over the step; the others act on the joints
             window, torso = self._advance_clocks(actions[:, -1])
             actions = actions[:, :-1]
@@ -478,7 +676,7 @@ class BipedWalkVectorEnv(VectorEnv):
         status = self._status(frame, torso, nonfinite)
         scaled = (taus * task._inverse_torque_limits).reshape(self.num_envs, -1)
         torque_cost = np.einsum("ij,ij->i", scaled, scaled) / scaled.shape[1]
-        rewards, terms = self._rewards(frame, status, torque_cost)
+        rewards, terms = self._rewards(frame, status, torque_cost, commanded)
         terminated = status["fall"] | status["ground_contact"] | status["diverged"]
         truncated = np.zeros(self.num_envs, dtype=bool) if self.max_episode_steps is None else \
             self._steps >= self.max_episode_steps  # as TimeLimit: also on a step that terminates
@@ -489,6 +687,8 @@ class BipedWalkVectorEnv(VectorEnv):
                     push=push)
         if self._timed:
             info["reference_rate"] = self._rates.copy()
+        if self._ladders is not None:
+            info["command"] = self._ladders.info(self._command_half_steps)
         self._x_prev = frame.hip[:, 0].copy()
         self._loads = frame.foot_forces * task._inverse_weight
         everyone = np.ones(self.num_envs, dtype=bool)
@@ -504,6 +704,8 @@ class BipedWalkVectorEnv(VectorEnv):
             obs[ids] = new_obs[ids]
             self._x_prev[ids] = frame.hip[ids, 0]
             self._loads[ids] = frame.foot_forces[ids] * task._inverse_weight
+            if self._ladders is not None:  # the new episodes' command (as the observation's), the others' alike
+                info["command"] = self._ladders.info(self._command_half_steps)
             info = self._masked(info, everyone)
             info.update(self._masked({"randomization": self._world_info()}, done))
             info.update(final_obs=final_obs, _final_obs=done.copy(), final_info=final_info, _final_info=done.copy())
@@ -513,6 +715,13 @@ class BipedWalkVectorEnv(VectorEnv):
         return obs, rewards, terminated, truncated, self._masked(info, everyone)
 
     # ------------------------------------------------------------------ the task, over the robots
+    @property
+    def _command_half_steps(self) -> np.ndarray:
+        """Under speed commands, the half step (N,) each robot's reference is in now, at the single env's
+        ``_reference_tick()`` (its physics tick, or its timing clock's nearest whole one)."""
+        ticks = np.floor(self._clock_ticks + 0.5).astype(np.int64) if self._timed else self._ticks
+        return self._ladders.half_steps(self.track.time(ticks))
+
     def _reference_ticks(self) -> np.ndarray:
         """Each robot's reference time now in physics ticks (N,): its physics tick, or its timing clock's (float)."""
         return self._clock_ticks if self._timed else self._ticks
@@ -533,7 +742,7 @@ class BipedWalkVectorEnv(VectorEnv):
         points[:, fs + 1:] = points[:, fs:fs + 1] + self._lookahead
         first = np.floor(points[:, 0]).astype(np.int64)
         counts = np.floor(points[:, -1]).astype(np.int64) - first + 2  # each robot's own window, as the clock's
-        track = self.track.window(first, max(self._clock_count, int(counts.max())))
+        track = self.track.window(first, max(self._clock_count, int(counts.max())), counts)
         x = points - first[:, None]
         i = np.minimum(x.astype(np.int64), (counts - 2)[:, None])
         a = (x - i)[:, :, None]
@@ -572,19 +781,30 @@ class BipedWalkVectorEnv(VectorEnv):
         single env's :meth:`~biped_envs.walk_env.BipedWalkEnv.reference_lead`: in the world, the reference's x
         run since the episode's start minus the hip's; over the feet, the hip's x over the midpoint of the
         soles' centres, the reference's minus the robot's."""
-        torso, hip_x = self.task.torso_reference, frame.hip[:, 0]
+        torso, hip_x, ladders = self.task.torso_reference, frame.hip[:, 0], self._ladders
+        if ladders is None:  # one gait: the task's torso reference over every robot's time
+            def hip_position(ids, t):
+                return torso.hip_position(t)
+
+            def hip_over_feet(t):
+                return torso.hip_over_feet(t)
+        else:  # each robot's own ladder (its pieces and footprints), as arrays
+            hip_position = ladders.hip_position
+
+            def hip_over_feet(t):
+                return ladders.hip_over_feet(self._all, t)
         if self._lead_over_feet:
             corners = frame.sole_corners_xy[..., 0].reshape(self.num_envs, -1)  # right's corners, then left's
             feet_x = corners[:, 0]
             for k in range(1, corners.shape[1]):  # summed in the single env's order (as many per foot)
                 feet_x = feet_x + corners[:, k]
             feet_x = feet_x / corners.shape[1]
-            return torso.hip_over_feet(times)[:, 0] - (hip_x - feet_x)
+            return hip_over_feet(times)[:, 0] - (hip_x - feet_x)
         pending = np.isnan(self._lead_reference)
         if pending.any():  # the reference hip at the episodes' starts (tick 0: the reference's t0)
             ids = np.flatnonzero(pending)
-            self._lead_reference[ids] = torso.hip_position(self.track.t0[ids])[:, 0]
-        return (torso.hip_position(times)[:, 0] - self._lead_reference) - (hip_x - self._lead_x)
+            self._lead_reference[ids] = hip_position(ids, self.track.t0[ids])[:, 0]
+        return (hip_position(self._all, times)[:, 0] - self._lead_reference) - (hip_x - self._lead_x)
 
     def _check_actions(self, actions) -> np.ndarray:
         shape = self.action_space.shape
@@ -656,6 +876,10 @@ class BipedWalkVectorEnv(VectorEnv):
         q_ref, qd_ref = self._reference_next
         parts = [frame.q, frame.qd, quat, frame.torso_angular_velocity, frame.hip[:, 2:3], frame.hip_velocity,
                  frame.foot_forces * scale, np.sin(phase)[:, None], np.cos(phase)[:, None], q_ref, qd_ref]
+        if self._ladders is not None:  # the command of the half step each robot's reference is in now
+            ladders = self._ladders
+            column = np.minimum(self._command_half_steps, ladders.width - 1)
+            parts += [ladders.speed[self._all, column, None], ladders.reference_speed[self._all, column, None]]
         if self._observes_lead:
             parts.append(self._reference_leads(frame, self.track.time(ticks))[:, None])
         obs = np.concatenate(parts, axis=1).astype(np.float32)
@@ -685,14 +909,15 @@ class BipedWalkVectorEnv(VectorEnv):
                 "q_error": np.sqrt(np.einsum("ij,ij->i", error, error) / robot.n_joints),
                 "foot_forces": frame.foot_forces.copy(), "torso_tilt": tilt}
 
-    def _rewards(self, frame, status, torque_cost):
-        """(rewards (N,), {term: (N,)}): the single env's named terms (:mod:`biped_envs.rewards`) as arrays."""
+    def _rewards(self, frame, status, torque_cost, commanded=None):
+        """(rewards (N,), {term: (N,)}): the single env's named terms (:mod:`biped_envs.rewards`) as arrays;
+        ``commanded`` (N,) [m/s]: under speed commands, the progress term's target (the step's command)."""
         task, config = self.task, self.config.reward
         scales = config.scales
         qd_error = frame.qd - self._reference_now[1]
         e_qd = np.einsum("ij,ij->i", qd_error, qd_error) / self.robot.n_joints
         speed = (frame.hip[:, 0] - self._x_prev) / self.dt
-        reference_speed = task._reference_speed
+        reference_speed = task._reference_speed if commanded is None else commanded
         height_error = frame.hip[:, 2] - status["reference_hip_height"]
         margin = status["zmp_margin"]
         values = {

@@ -49,6 +49,16 @@ def _compare_step(single_step, batch_step, i, atol):
     assert b_push["active"][i] == push["active"] and b_push["count"][i] == push["count"], (i, push)
     for name in ("force", "dv", "heading"):
         np.testing.assert_allclose(b_push[name][i], push[name], rtol=0, atol=atol, err_msg=f"robot {i}: push {name}")
+    _compare_command(info, b_info, i)
+
+
+def _compare_command(info, b_info, i):
+    """A speed-command env's ``info["command"]``: robot i's entries are the single env's, bit for bit."""
+    assert ("command" in info) == ("command" in b_info), i
+    if "command" in info:
+        assert b_info["_command"][i], i
+        for name, value in info["command"].items():
+            assert b_info["command"][name][i] == value and b_info["command"]["_" + name][i], (i, name)
 
 
 def _compare_reset(obs, info, b_obs, b_info, i, atol):
@@ -57,6 +67,7 @@ def _compare_reset(obs, info, b_obs, b_info, i, atol):
     assert b_info["_randomization"][i]
     for name, value in info["randomization"].items():
         np.testing.assert_array_equal(b_info["randomization"][name][i], value, err_msg=f"robot {i}: {name}")
+    _compare_command(info, b_info, i)
 
 
 @pytest.mark.parametrize("robot, planner, control", [
@@ -178,7 +189,7 @@ def test_bad_input_is_refused_by_name():
         vec.reset(options={"push": [{"time": 0.1, "dv": 0.2, "direction": "left"}]})  # a list of 1 for 2 robots
     with pytest.raises(ValueError, match="direction"):
         vec.reset(options={"push": {"time": 0.1, "dv": 0.2, "direction": "up"}})
-    with pytest.raises(ValueError, match="command"):
+    with pytest.raises(ValueError, match="speed-command env"):
         vec.reset(options={"command": 0.3})
     with pytest.raises(ValueError, match="set_world takes"):
         vec.set_world(slope_pitch=0.1)
@@ -198,19 +209,24 @@ within the step the last one ended in)."""
 
 
 def _run_against_singles(robot, count, kwargs, steps=40, seed=7, limit=12, scale=0.3, options=None, events=None,
-                         timing=None, record=None):
+                         timing=None, record=None, single_options=None, exact=False):
     """Robot i of a vector env against a single MuJoCo env of seed + i over ``steps`` steps of random actions,
     both truncated at ``limit`` steps, the singles reset (unseeded: their generators go on) where the robot's
     episode ended; ``events`` {step: fn(vec, singles)} before that step; ``timing``: the timing entry's
     random range (the last action entry, drawn apart from the joints'); ``record``: a list each step's
-    vector env info is appended to. Returns (episodes begun, pushes seen acting, per-robot latencies drawn)."""
+    vector env info is appended to; ``single_options``: each single env's first reset options (default: those
+    of ``options["push"]``); ``exact``: also each robot's state (q, qd in float64) bit for bit after every step
+    of its episode. Returns (episodes begun, pushes seen acting, per-robot latencies drawn)."""
     vec = make_vec(robot, count, max_episode_steps=limit, **kwargs)
     singles = [gym.make(ENV_IDS[robot], engine="mujoco", max_episode_steps=limit, **kwargs) for _ in range(count)]
     b_obs, b_info = vec.reset(seed=seed, options=options)
     for i, env in enumerate(singles):
-        single_options = options if options is None or isinstance(options["push"], dict) else \
-            (None if options["push"][i] is None else {"push": options["push"][i]})
-        obs, info = env.reset(seed=seed + i, options=single_options)
+        if single_options is not None:
+            first_options = single_options[i]
+        else:
+            first_options = options if options is None or isinstance(options["push"], dict) else \
+                (None if options["push"][i] is None else {"push": options["push"][i]})
+        obs, info = env.reset(seed=seed + i, options=first_options)
         _compare_reset(obs, info, b_obs, b_info, i, 1e-9)
         if "reference_rate" in info:
             assert b_info["_reference_rate"][i] and b_info["reference_rate"][i] == info["reference_rate"] == 1.0
@@ -229,6 +245,9 @@ def _run_against_singles(robot, count, kwargs, steps=40, seed=7, limit=12, scale
         for i, env in enumerate(singles):
             single = env.step(actions[i])
             _compare_step(single, batch, i, 1e-9)
+            if exact and not (single[2] or single[3]):
+                frame, b_frame = env.unwrapped.frame, vec.unwrapped._frame
+                assert np.array_equal(b_frame.q[i], frame.q) and np.array_equal(b_frame.qd[i], frame.qd), (k, i)
             if single[2] or single[3]:
                 obs, info = env.reset()
                 _compare_reset(obs, info, batch[0], batch[4], i, 1e-9)
@@ -466,3 +485,210 @@ def test_the_batch_track_serves_windows_longer_than_its_chunks():
             assert np.array_equal(window["tau"][i], tau)
             assert np.array_equal(window["gain_row"][i], env.track.extra("gain_row", int(ticks[i]), count))
     env.close()
+
+
+# ---------------------------------------------------------------------- speed commands
+LIBRARY = {"planner": "library"}
+MOVING = {"planner": "library", "command_hold": (1, 1)}
+"""A random schedule that moves to a new target after every half step held: transitions in most half steps."""
+
+
+def _commands_seen(record):
+    """(half steps reached, whether some half step was a transition (its own speed off the grid speed), the
+    distinct commanded speeds) over a run's recorded vector env infos."""
+    half_steps = max(int(info["command"]["half_step"].max()) for info in record)
+    moved = any((info["command"]["reference_speed"] != info["command"]["grid_speed"]).any() for info in record)
+    speeds = {float(v) for info in record for v in info["command"]["speed"]}
+    return half_steps, moved, speeds
+
+
+@pytest.mark.parametrize("control, command", [("residual", LIBRARY), ("residual", MOVING), ("pd", MOVING),
+                                              ("residual", dict(LIBRARY, command=0.2)),
+                                              ("pd", dict(LIBRARY, command=(0.1, 0.3)))])
+def test_with_speed_commands_robot_i_is_still_the_single_env_of_seed_s_plus_i(control, command):
+    """planner="library": each robot its own command plan (drawn from its generator at its reset, in the single
+    env's order) and its own ladder on the plan's schedule — the random schedule, a constant, a (low, high)
+    range —, for residual and pd control: robot i's observation (its command entries too), reward and terms
+    (progress against the step's command), flags and info, ``info["command"]`` bit for bit, and each new
+    episode's, equal the single MuJoCo env's of seed s + i across autoresets, over several half steps."""
+    record = []
+    episodes, _, _ = _run_against_singles("spejbl", 3, {"control": control, **command}, steps=140, limit=70,
+                                          scale=0.2, record=record, exact=True)
+    half_steps, moved, speeds = _commands_seen(record)
+    assert episodes >= 6 and half_steps >= 2
+    if command is MOVING:
+        assert moved and len(speeds) >= 4  # transitions walked, many commands
+    if "command" in command and np.isscalar(command["command"]):
+        assert speeds == {0.2}
+
+
+@pytest.mark.parametrize("control", ["residual", "pd"])
+def test_speed_commands_with_every_randomisation_and_random_pushes(control):
+    """Speed commands (a moving random schedule) with every randomisation keyword and frequent random pushes on:
+    robot i is still the single env of seed s + i across autoresets (the plan drawn first at each reset, then the
+    phase, state, world and pushes from the same generator)."""
+    episodes, pushed, latencies = _run_against_singles("spejbl", 3, {"control": control, **MOVING, **WORLD, **PUSHES},
+                                                       steps=100, limit=40, scale=0.2, exact=True)
+    assert episodes >= 6 and pushed > 0 and len(latencies) >= 2
+
+
+@pytest.mark.parametrize("frame", ["world", "feet"])
+def test_speed_commands_with_the_timing_action_and_the_lead(frame):
+    """Speed commands with the timing action (lagged) and the reference lead in either frame: the command of the
+    clock's nearest tick, each robot's lead on its own ladder's footprints; ``reference_leads()`` is each single
+    env's ``reference_lead()`` bit for bit."""
+    kwargs = {**MOVING, **LAGGED, "observe_reference_lead": True, "reference_lead_frame": frame}
+    record = []
+    episodes, _, _ = _run_against_singles("spejbl", 3, kwargs, steps=120, limit=60, scale=0.2, timing=1.0,
+                                          record=record, exact=True)
+    assert episodes >= 6 and _commands_seen(record)[0] >= 2
+    count = 3
+    vec = make_vec("spejbl", count, max_episode_steps=80, **kwargs)
+    singles = [gym.make(ENV_IDS["spejbl"], engine="mujoco", **kwargs).unwrapped for _ in range(count)]
+    vec.reset(seed=12)
+    for i, env in enumerate(singles):
+        env.reset(seed=12 + i)
+    rng, alive, compared = np.random.default_rng(2), np.ones(count, dtype=bool), 0
+    for _ in range(80):
+        actions = _actions(rng, count, 13, 0.2)
+        _, _, terminated, truncated, _ = vec.step(actions)
+        leads = vec.unwrapped.reference_leads()
+        for i in np.flatnonzero(alive):
+            singles[i].step(actions[i])
+            if terminated[i] or truncated[i]:
+                alive[i] = False
+                continue
+            assert leads[i] == singles[i].reference_lead(), i
+            compared += 1
+    assert compared >= 100
+    vec.close()
+    for env in singles:
+        env.close()
+
+
+def test_the_command_reset_option_for_every_robot_or_one_each():
+    """``options["command"]``: a speed or a schedule (speeds per half step) for every robot reset, or a list of N
+    (a speed or a schedule each, or None: the robot's source), or a 2-D array's rows; robot i equals the single
+    env reset with its own option, and its autoresets draw from its source again."""
+    schedule = [0.06, 0.1, 0.14, 0.18, 0.22, 0.18]
+    cases = [(0.3, [0.3] * 3), (schedule, [schedule] * 3),
+             ([[0.1], None, schedule], [[0.1], None, schedule]),
+             (np.array([[0.1, 0.14], [0.3, 0.26], [0.2, 0.2]]), [[0.1, 0.14], [0.3, 0.26], [0.2, 0.2]])]
+    for option, each in cases:
+        record = []
+        _run_against_singles("spejbl", 3, MOVING, steps=90, limit=45, scale=0.2, options={"command": option},
+                             single_options=[None if c is None else {"command": c} for c in each], record=record,
+                             exact=True)
+        assert _commands_seen(record)[0] >= 1
+    vec = make_vec("spejbl", 3, **MOVING)
+    _, info = vec.reset(seed=0, options={"command": [[0.1], None, schedule]})
+    command = info["command"]
+    assert command["speed"][0] == 0.1 and command["speed"][2] == schedule[command["half_step"][2]]
+    _, info = vec.reset(options={"command": 0.3, "reset_mask": np.array([False, True, False])})
+    assert info["command"]["speed"][1] == 0.3 and info["_command"].tolist() == [False, True, False]
+    vec.close()
+
+
+def test_bad_commands_are_refused_by_name_before_any_robot_resets():
+    vec = make_vec("spejbl", 2, **LIBRARY)
+    obs, _ = vec.reset(seed=0)
+    for bad, match in [(5.0, r'options\["command"\] must ask speeds'), (-0.1, r'options\["command"\]'),
+                       ("fast", r'options\["command"\]'), ([0.1, None, [0.2]], "list of 2"),
+                       ([None, 9.0], r'options\["command"\] must ask speeds')]:
+        with pytest.raises(ValueError, match=match):
+            vec.reset(options={"command": bad})
+    again, *_ = vec.step(np.zeros((2, 12)))
+    fresh = make_vec("spejbl", 2, **LIBRARY)
+    fresh.reset(seed=0)
+    assert np.array_equal(again, fresh.step(np.zeros((2, 12)))[0])  # the refused resets touched nothing
+    vec.close()
+    fresh.close()
+    with pytest.raises(ValueError, match="command"):
+        make_vec("spejbl", 2, **LIBRARY, command=2.0)
+
+
+def test_each_robot_walks_its_own_ladder_on_the_librarys_shared_tables():
+    """Every robot has its own LadderGait (its own schedule), and their reference tracks, torso references and
+    gain schedules are views of the task's tables (none rebuilt); the batch track's values for robots on
+    different schedules are each robot's single track's."""
+    from biped_envs.reference_track import BatchTrack
+
+    vec = make_vec("spejbl", 3, **MOVING)
+    env = vec.unwrapped
+    env.reset(seed=4)
+    ladders, task = env._ladders, env.task
+    assert len({id(g) for g in ladders.gaits}) == 3 and all(g is not task.gait for g in ladders.gaits)
+    assert len({tuple(g.schedule) for g in ladders.gaits}) == 3  # three plans
+    for gait, track, torso in zip(ladders.gaits, ladders.tracks, ladders.torsos):
+        assert track.gait is gait and torso.gait is gait and track._torque_table is task.track._torque_table
+        assert torso.local is task.torso_reference.local
+    batch = BatchTrack(task.track, 3, chunk=16, tracks=ladders.tracks)
+    t0s, ticks = np.array([0.0, 0.51, 0.97]), np.array([0, 70, 600])  # across half steps (580 ticks each)
+    batch.start(np.arange(3), t0s)
+    single = gym.make(ENV_IDS["spejbl"], engine="mujoco", **MOVING).unwrapped
+    for count in (12, 40):
+        window = batch.window(ticks, count)
+        for i in range(3):
+            single.gait.follow(ladders.gaits[i].schedule)
+            single.track.start(t0s[i])
+            q, qd, tau = single.track.window(int(ticks[i]), count)
+            assert np.array_equal(window["q"][i], q) and np.array_equal(window["tau"][i], tau)
+            for name in ("torso", "gain_row"):
+                assert np.array_equal(window[name][i], single.track.extra(name, int(ticks[i]), count)), name
+    with pytest.raises(ValueError, match="tracks"):
+        BatchTrack(task.track, 2, tracks=ladders.tracks)
+    single.close()
+    vec.close()
+
+
+def test_each_robots_command_rows_are_its_single_envs_command_info_at_every_half_step():
+    """The per-robot rows tabulated at a reset (plans of different lengths: a long schedule after short ones
+    widens every robot's rows) give, at any half step — within the plan and beyond it —, what the single env's
+    ``_command_info`` gives for the same plan."""
+    vec = make_vec("spejbl", 3, **MOVING)
+    env = vec.unwrapped
+    long = [0.06 + 0.04 * (k % 8) for k in range(80)]
+    env.reset(seed=1, options={"command": [[0.3], None, [0.1, 0.14]]})
+    env.reset(options={"command": [long, None, None], "reset_mask": np.array([True, False, False])})
+    single = gym.make(ENV_IDS["spejbl"], engine="mujoco", **MOVING).unwrapped
+    ladders = env._ladders
+    for k in (0, 1, 2, 3, 10, 63, 64, 65, 79, 80, 81, 200):
+        info = ladders.info(np.full(3, k))
+        for i in range(3):
+            single.plan = ladders.plans[i]
+            single.gait.follow(single.plan.schedule)
+            single._commands_by_half_step = {}
+            t = (k + 0.5) * single.gait.half_period  # the middle of half step k
+            single.track.start(t)
+            expected = single._command_info(0)
+            assert expected["half_step"] == k
+            for name, value in expected.items():
+                assert info[name][i] == value, (k, i, name)
+    single.close()
+    vec.close()
+
+
+def test_under_the_timing_action_the_command_is_the_clocks_nearest_ticks():
+    """A clock that stops 0.3 physics ticks short of a half step's end is in the next half step (the single env's
+    nearest whole tick): the observation's command entries, the progress target and ``info["command"]`` of that
+    step and the next are the next half step's, as the single env's."""
+    kwargs = {**MOVING, **TIMING, "reference_state_init": False}
+    vec = make_vec("spejbl", 2, **kwargs)
+    singles = [gym.make(ENV_IDS["spejbl"], engine="mujoco", **kwargs) for _ in range(2)]
+    vec.reset(seed=6)
+    for i, env in enumerate(singles):
+        env.reset(seed=6 + i)
+    steps = 580 // 10 - 1  # to tick 570 at rate 1, then one step to 579.7
+    for k in range(steps + 2):
+        actions = np.zeros((2, 13), dtype=np.float32)
+        if k == steps:
+            actions[:, -1] = -0.05  # rate 0.97
+        batch = vec.step(actions)
+        for i, env in enumerate(singles):
+            _compare_step(env.step(actions[i]), batch, i, 1e-9)
+        if k == steps:
+            ticks = vec.unwrapped._clock_ticks
+            assert (579 < ticks).all() and (ticks < 580).all() and (batch[4]["command"]["half_step"] == 1).all()
+    vec.close()
+    for env in singles:
+        env.close()
