@@ -140,10 +140,13 @@ class PlannerExpert:
                 if airborne.any() else self.schedule.table[rows]
             Kp, Kd = G[:, :, :n], G[:, :, n:]
 
-            def kp_solve(b):  # (k, n)
-                if self._kp_inverse is None or airborne.any():
+            def kp_solve(b):  # (k, n), each row as _act solves it: Kp^-1 b, or a solve in the air
+                if self._kp_inverse is None:
                     return np.linalg.solve(Kp, b[..., None])[..., 0]
-                return np.matmul(self._kp_inverse[rows], b[..., None])[..., 0]
+                out = np.matmul(self._kp_inverse[rows], b[..., None])[..., 0]
+                if airborne.any():
+                    out[airborne] = np.linalg.solve(Kp[airborne], b[airborne][..., None])[..., 0]
+                return out
 
             if self.control == "residual":
                 raw = kp_solve(tau_ff) / self.residual_scale

@@ -18,15 +18,17 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
 def batched_vec_env(config, normalizer, count: int):
     """PPO's env of a :class:`~train.config.TrainConfig` with ``ppo_batched``: its training world's native
-    vector env of ``count`` robots (robot i seeded seed + 1000 + i), normalised, with SB3's episode
-    statistics (VecMonitor)."""
+    vector env of ``count`` robots, normalised, with SB3's episode statistics (VecMonitor). Seeded as SB3
+    seeds its vector envs: the model's seed s (``PPO(seed=s)``, :func:`train.learning.new_model`) gives
+    robot i the seed s + i at the first reset, as a DummyVecEnv's or SubprocVecEnv's env i; seed + 1000 + i
+    if the env is used unseeded."""
     from stable_baselines3.common.vec_env import VecMonitor
 
     from .data import env_keywords
 
     vec = gym.make_vec(config.env_id, num_envs=count, vectorization_mode="vector_entry_point",
                        **env_keywords(config, world=True))
-    return VecMonitor(BatchedVecEnv(vec, normalizer, seed=config.seed + 1000))
+    return VecMonitor(BatchedVecEnv(vec, normalizer, seed=config.seed + 1000))  # PPO(seed=s) then seeds s + i
 
 
 class BatchedVecEnv(VecEnv):
@@ -35,7 +37,8 @@ class BatchedVecEnv(VecEnv):
     Args:
         vec: a Gymnasium VectorEnv with ``metadata["autoreset_mode"] == AutoresetMode.SAME_STEP``.
         normalizer: a :class:`~train.data.Normalizer` applied to every observation (None: raw).
-        seed: the first reset's seed (robot i: seed + i); None: unseeded.
+        seed: the first reset's seed (robot i: seed + i) unless :meth:`seed` gives others first (SB3's model
+            does); None: unseeded.
     """
 
     def __init__(self, vec, normalizer=None, seed: int | None = None):
@@ -56,9 +59,13 @@ class BatchedVecEnv(VecEnv):
         return obs if self.normalizer is None else self.normalizer(obs)
 
     def reset(self):
+        """Every robot's new episode: seeded by :meth:`seed`'s seeds if it was called since the last reset
+        (SB3 calls it with the model's seed), else at the first reset by the constructor's ``seed`` (robot
+        i: seed + i), else from each robot's own generator."""
         seeds = self._seeds if any(s is not None for s in self._seeds) else None
         if seeds is None and self._first_seed is not None:
-            seeds, self._first_seed = [self._first_seed + i for i in range(self.num_envs)], None
+            seeds = [self._first_seed + i for i in range(self.num_envs)]
+        self._first_seed = None  # the first reset only, whatever seeded it
         obs, _ = self.vec.reset(seed=seeds)
         self._reset_seeds()
         self.reset_infos = [{} for _ in range(self.num_envs)]

@@ -245,9 +245,9 @@ class TrainConfig:
                                                               **self.train_world}, self.scratch_control or self.control)
         if not isinstance(self.ppo_batched, bool):
             raise ValueError(f"ppo_batched must be true or false, got {self.ppo_batched!r}")
-        if self.ppo_batched and self.env_kwargs.get("engine") != "mujoco":
-            raise ValueError(f"ppo_batched runs PPO on MuJoCo's batch: env_kwargs must give engine = 'mujoco', got "
-                             f"engine={self.env_kwargs.get('engine', 'pybullet')!r}")
+        if self.ppo_batched and self.teacher != "planner":
+            raise ValueError(f"ppo_batched collects the datasets on the vector env, whose teacher is the planner's "
+                             f"expert: teacher must be 'planner', got {self.teacher!r}")
         for where, (keywords, control) in envs.items():
             try:
                 env = EnvConfig.from_kwargs(robot=self.robot, **{**keywords, "control": control,
@@ -257,6 +257,9 @@ class TrainConfig:
             if self.ppo_batched:
                 from biped_envs.vector_env import unbatched_keywords
 
+                if env.sim.engine != "mujoco":
+                    raise ValueError(f"ppo_batched runs PPO on MuJoCo's batch: the env keywords of {where} must give "
+                                     f"engine = 'mujoco', got engine={env.sim.engine!r}")
                 unbatched = unbatched_keywords(env)
                 if unbatched:
                     raise ValueError(f"ppo_batched: the vector env does not batch these keywords of {where} yet: "

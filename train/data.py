@@ -125,25 +125,27 @@ def collect_batched(config, episodes: int, steps: int, dart_sigma: float, seed: 
         raise ValueError(f"a batched collection's teacher is the planner's expert, got teacher={config.teacher!r}")
     vec = gym.make_vec(config.env_id, num_envs=episodes, vectorization_mode="vector_entry_point",
                        max_episode_steps=steps, **env_keywords(config, world=config.imitate_in_train_world))
-    task = vec.unwrapped.task
-    if not task.gait.periodic:
+    try:
+        task = vec.unwrapped.task
+        if not task.gait.periodic:
+            raise ValueError("a batched collection needs a cyclic gait (a speed ladder's expert reads its env's "
+                             "episode)")
+        expert = biped_envs.make_expert(task)
+        rng = np.random.default_rng(seed)
+        obs, _ = vec.reset(seed=seed)
+        alive = np.ones(episodes, dtype=bool)
+        rows = []  # (which robots are still in their episode, obs, label, executed) at each step
+        for _ in range(steps):
+            labels, _ = expert.predict(obs, deterministic=True)
+            act = labels if student is None else student(normalizer(obs))
+            act = np.clip(act + dart_sigma * rng.standard_normal(act.shape), -1.0, 1.0).astype(np.float32)
+            rows.append((alive.copy(), obs.copy(), labels, act))
+            obs, _, terminated, truncated, _ = vec.step(act)
+            alive &= ~(terminated | truncated)
+            if not alive.any():
+                break
+    finally:  # the batch's threads and simulations, whatever happened
         vec.close()
-        raise ValueError("a batched collection needs a cyclic gait (a speed ladder's expert reads its env's episode)")
-    expert = biped_envs.make_expert(task)
-    rng = np.random.default_rng(seed)
-    obs, _ = vec.reset(seed=seed)
-    alive = np.ones(episodes, dtype=bool)
-    rows = []  # (step, obs, label, executed) of the robots still in their episode
-    for k in range(steps):
-        labels, _ = expert.predict(obs, deterministic=True)
-        act = labels if student is None else student(normalizer(obs))
-        act = np.clip(act + dart_sigma * rng.standard_normal(act.shape), -1.0, 1.0).astype(np.float32)
-        rows.append((alive.copy(), obs.copy(), labels, act))
-        obs, _, terminated, truncated, _ = vec.step(act)
-        alive &= ~(terminated | truncated)
-        if not alive.any():
-            break
-    vec.close()
     kept = np.stack([r[0] for r in rows], axis=1)  # (episodes, steps taken)
     pick = lambda j: np.stack([r[j] for r in rows], axis=1)[kept]  # noqa: E731  (episode-major order)
     episode = np.repeat(np.arange(episodes), kept.sum(axis=1))
