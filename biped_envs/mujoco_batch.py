@@ -28,7 +28,7 @@ from mujoco import batch as mjbatch
 
 from reference.robots import Robot
 
-from .mujoco_sim import CONTACT_SLOTS, MujocoSim
+from .mujoco_sim import CONTACT_SLOTS, RESETTING_WARNINGS, MujocoSim
 
 VEL = int(mujoco.mjtStage.mjSTAGE_VEL)
 NONE = int(mujoco.mjtStage.mjSTAGE_NONE)
@@ -63,6 +63,9 @@ class BatchFrame:
     """(N,) bool: a link other than a foot touches the ground."""
     sole_corners_xy: np.ndarray
     """(N, 2, 4, 2) [m] world (x, y) of the right and the left sole's corners."""
+    engine_reset: np.ndarray
+    """(N,) bool: MuJoCo reset the robot's simulation since the previous read (a state it cannot go on from,
+    :attr:`biped_envs.simulation.Simulation.engine_reset`)."""
 
 
 class MujocoBatch:
@@ -112,6 +115,7 @@ class MujocoBatch:
         self._corner_axes = (corners[..., 0].copy(), corners[..., 1].copy(), corners[..., 2].copy())
         self._geoms_of_feet = t._foot_geoms
         self.batch.forward()
+        self._warnings_seen = self._resetting_warnings()
         self._closed = False
 
     # ------------------------------------------------------------------ lifecycle
@@ -147,6 +151,7 @@ class MujocoBatch:
         self._xfrc[ids] = 0.0
         self._pushing[ids] = False
         self.batch.forward(ids)
+        self._warnings_seen[ids] = self._resetting_warnings()[ids]
 
     def close(self) -> None:
         """Release the batch's threads and simulations (idempotent): the batch and every array viewing its
@@ -242,10 +247,16 @@ class MujocoBatch:
         return masses[:, bodies].sum(axis=1)
 
     # ------------------------------------------------------------------ what a control step reads
+    def _resetting_warnings(self) -> np.ndarray:
+        """(N,) how many times MuJoCo has warned of a state it resets on, per robot."""
+        return self.batch.warning[:, RESETTING_WARNINGS, 1].sum(axis=1)
+
     def read(self) -> BatchFrame:
         """Every robot's :class:`BatchFrame` at the current state (kinematics of the state now; contacts
         and their forces those of the last physics step, as :meth:`MujocoSim.read`)."""
         self._check_open()
+        warnings = self._resetting_warnings()
+        engine_reset, self._warnings_seen = warnings > self._warnings_seen, warnings
         t = self.template
         b, root = t.torso_body, t.foot_bodies[0]
         xpos, xmat = self._xpos, self._xmat
@@ -270,7 +281,8 @@ class MujocoBatch:
             q=self._q.copy(), qd=self._qd.copy(), torso_quaternion=quaternion[:, [1, 2, 3, 0]],
             torso_angular_velocity=w.copy(), hip=hip, hip_velocity=v_origin + _cross(w, hip_offset),
             torso_up=R @ t._up_in_torso, base_velocity=v_root, foot_forces=normal.sum(axis=2), cop=cop,
-            ground_contact=(sensors[:, self._touch_rows] > 0).any(axis=1), sole_corners_xy=corners)
+            ground_contact=(sensors[:, self._touch_rows] > 0).any(axis=1), sole_corners_xy=corners,
+            engine_reset=engine_reset)
 
     def _sole_corners_xy(self, feet) -> np.ndarray:
         """(N, 2, 4, 2) [m] the soles' corners in the world (x, y), from the feet's quaternions in the

@@ -78,6 +78,9 @@ HEIGHT_BOUND = 0.1
 GROUND_GROUP = 2
 """The ground's geom group (the robot's geoms are in group 0): rays cast for the ground's height see it only."""
 GROUND_ONLY = np.array([int(g == GROUND_GROUP) for g in range(6)], dtype=np.uint8)
+RESETTING_WARNINGS = (int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mjWARN_BADQPOS),
+                      int(mujoco.mjtWarning.mjWARN_BADQVEL))
+"""The warnings on which MuJoCo resets the simulation to its model's initial state (and carries on)."""
 
 
 class RenderError(RuntimeError):
@@ -204,6 +207,7 @@ class MujocoSim(Simulation):
         self._force = np.zeros(6)
         self._renderer = None
         self._closed = False
+        self._warnings_seen = 0
         mujoco.mj_forward(m, self.data)
 
     # ------------------------------------------------------------------ lifecycle
@@ -219,6 +223,7 @@ class MujocoSim(Simulation):
         d.qvel[self._joint_dofs] = qd
         mujoco.mj_forward(m, d)
         self._fresh = True
+        self._warnings_seen, self.engine_reset = self._resetting_warnings(), False
 
     def _place(self, root_pose, root_velocity, qpos, qvel) -> None:
         """Write the root's coordinates of a world pose (4, 4) of the root link (sunk by CONTACT_SINK) and
@@ -380,11 +385,18 @@ class MujocoSim(Simulation):
                 y += f * py
         return forces, (np.array([x / total, y / total]) if total > 0 else None), other
 
+    def _resetting_warnings(self) -> int:
+        """How many times MuJoCo has warned of a state it resets on (:data:`RESETTING_WARNINGS`)."""
+        warning = self.data.warning
+        return sum(warning[w].number for w in RESETTING_WARNINGS)
+
     def read(self) -> SimFrame:
         """Everything a control step reads: poses and velocities at the current state, and the ground
         contacts and their forces of the last physics step (as PyBullet reports them; after a reset, of
         the reset's state). Only the kinematics are recomputed — the next step's ``mj_step`` does the
-        rest anyway."""
+        rest anyway. Sets :attr:`engine_reset` (MuJoCo reset the simulation since the last read)."""
+        warnings = self._resetting_warnings()
+        self.engine_reset, self._warnings_seen = warnings > self._warnings_seen, warnings
         m, d = self.model, self.data
         if self._constants_stale:
             self._refresh_constants()

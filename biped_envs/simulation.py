@@ -92,6 +92,10 @@ class Simulation(ABC):
     robot = None
     timestep: float = 0.0
     torque_limits: np.ndarray
+    engine_reset: bool = False
+    """The engine itself reset the simulation since the previous read (MuJoCo does, on a non-finite or
+    huge state, acceleration or velocity — its BADQACC, BADQPOS, BADQVEL warnings —, and carries on from
+    its model's initial state); the envs end such an episode as diverged. Set by :meth:`read`."""
 
     @abstractmethod
     def reset(self, q, qd, root_pose, root_velocity=None) -> None:

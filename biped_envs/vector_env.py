@@ -92,6 +92,23 @@ DYNAMICS = ("mass_scale", "com_offset", "friction_scale", "motor_strength")
 """The randomised entries that are the physics' (MujocoBatch's per-robot model fields and torque limits)."""
 
 
+def _robot_seeds(seed, count: int) -> list:
+    """Each robot's seed of a vector reset's ``seed`` (None; an int s: s + i; a list of N ints or Nones),
+    checked whole before any robot is seeded (ValueError naming what is wrong)."""
+    def whole(value) -> bool:
+        return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)) and value >= 0
+
+    if seed is None:
+        return [None] * count
+    if whole(seed):
+        return [int(seed) + i for i in range(count)]
+    if isinstance(seed, (list, tuple, np.ndarray)) and len(seed) == count and \
+            all(s is None or whole(s) for s in seed):
+        return [None if s is None else int(s) for s in seed]
+    raise ValueError(f"seed must be None, a whole number >= 0, or a list of {count} such numbers (or None), "
+                     f"got {seed!r:.80}")
+
+
 def _check_count(num_envs) -> int:
     if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
         raise ValueError(f"num_envs must be a whole number of robots >= 1, got {num_envs!r}")
@@ -254,6 +271,35 @@ class _Ladders:
         return np.einsum("kij,kj->ki", F[:, :3, :3], rows)
 
 
+def _copied(info: dict) -> dict:
+    """A copy of an info dict's arrays (nested dicts alike): ``final_info`` shares nothing with ``info``."""
+    return {key: _copied(value) if isinstance(value, dict) else np.array(value, copy=True)
+            for key, value in info.items()}
+
+
+def _same_step(step: dict, reset: dict, done) -> dict:
+    """The masked info of a step in which robots ``done`` were reset, as Gymnasium's SAME_STEP autoreset
+    makes it: an entry of both the step's and the reset's info takes the reset's value in the ended
+    robots' rows (mask every robot), one of the step's alone is masked out there, one of the reset's alone
+    is there only."""
+    everyone = np.ones(len(done), dtype=bool)
+    out = {}
+    for key in list(step) + [k for k in reset if k not in step]:
+        if key in step and key in reset:
+            a, b = step[key], reset[key]
+            if isinstance(a, dict):
+                out[key] = _same_step(a, b, done)
+            else:
+                a, b = np.asarray(a), np.asarray(b)
+                out[key] = np.where(done.reshape((-1,) + (1,) * (a.ndim - 1)), b, a)
+            out["_" + key] = everyone.copy()
+        else:
+            value, mask = (step[key], ~done) if key in step else (reset[key], done.copy())
+            out[key] = BipedWalkVectorEnv._masked(value, mask) if isinstance(value, dict) else value
+            out["_" + key] = mask
+    return out
+
+
 class _World:
     """One world config's parts, shared by the robots in it (the single env's ``_build_world``): its
     randomiser, observation noise (None: off), action noise and push config."""
@@ -293,13 +339,26 @@ class BipedWalkVectorEnv(VectorEnv):
                                               not isinstance(max_episode_steps, (int, np.integer)) or
                                               max_episode_steps < 1):
             raise ValueError(f"max_episode_steps must be a whole number >= 1 or None, got {max_episode_steps!r}")
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 0:
+            raise ValueError(f"threads must be a whole number >= 0 (0: every core), got {threads!r}")
+        # every keyword checked (and the unbatched ones refused) before the task's tables and world are made
+        unbatched = unbatched_keywords(EnvConfig.from_kwargs(robot=robot, planner=planner, engine="mujoco", **keywords))
+        if unbatched:
+            raise ValueError("the vector env does not batch these keywords yet: " + "; ".join(unbatched))
         # the task's parts (gait, tables, control law, reset sampler, layout, spaces) are the single env's:
         # one task, whose per-robot state lives here as arrays
-        self.task = task = BipedWalkEnv(robot, planner, engine="mujoco", **keywords)
-        unbatched = unbatched_keywords(task.config)
-        if unbatched:
-            task.close()
-            raise ValueError("the vector env does not batch these keywords yet: " + "; ".join(unbatched))
+        self.task = BipedWalkEnv(robot, planner, engine="mujoco", **keywords)
+        self.physics = None
+        self._closed = False
+        try:
+            self._build(count, max_episode_steps, threads)
+        except BaseException:  # what was made is released: a failed construction leaves no thread or world
+            self.close_extras()
+            raise
+
+    def _build(self, count: int, max_episode_steps, threads: int) -> None:
+        """The batch, the per-robot state and the world of a constructed task (``__init__``'s second half)."""
+        task = self.task
         self.num_envs, self.max_episode_steps = count, max_episode_steps
         self.config, self.robot, self.gait = task.config, task.robot, task.gait
         self.frame_skip, self.dt = task.frame_skip, task.dt
@@ -381,7 +440,6 @@ class BipedWalkVectorEnv(VectorEnv):
         self._push_dv, self._push_heading = np.zeros(count), np.zeros(count)
         self._push_count = np.zeros(count, dtype=np.int64)
         self._needs_reset = True
-        self._closed = False
 
     # ------------------------------------------------------------------ the varying world
     @property
@@ -549,14 +607,11 @@ class BipedWalkVectorEnv(VectorEnv):
         mask = np.asarray(mask)
         if mask.dtype != bool or mask.shape != (count,):
             raise ValueError(f"options['reset_mask'] must be a bool array of shape ({count},), got {mask!r:.80}")
-        if seed is None:
-            seeds = [None] * count
-        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
-            seeds = [int(seed) + i for i in range(count)]
-        else:
-            seeds = list(seed)
-            if len(seeds) != count:
-                raise ValueError(f"seed must be an int, None or a list of {count} seeds, got {seed!r:.80}")
+        seeds = _robot_seeds(seed, count)
+        unstarted = ~self._started & ~mask
+        if unstarted.any():
+            raise ValueError(f"options['reset_mask'] leaves out robots {np.flatnonzero(unstarted).tolist()[:10]}, "
+                             "never reset: a robot's first reset starts its episode (reset them too)")
         ids = np.flatnonzero(mask)
         for i in ids:
             if seeds[i] is not None or self._rngs[i] is None:
@@ -571,12 +626,17 @@ class BipedWalkVectorEnv(VectorEnv):
         self._x_prev[ids] = frame.hip[ids, 0]
         self._loads[ids] = frame.foot_forces[ids] * self.task._inverse_weight
         self._needs_reset = False
+        return self._obs.copy(), self._masked(self._reset_info(), mask)
+
+    def _reset_info(self) -> dict:
+        """The info a reset gives, for every robot (arrays (N, ...)): the reference's time, the episode's world,
+        the reference's rate (the timing action) and command (speed commands)."""
         info = {"time": self.track.time(self._reference_ticks()), "randomization": self._world_info()}
         if self._timed:
             info["reference_rate"] = self._rates.copy()
         if self._ladders is not None:
             info["command"] = self._ladders.info(self._command_half_steps)
-        return self._obs.copy(), self._masked(info, mask)
+        return info
 
     def _command_plans(self, option) -> list:
         """``options["command"]`` as one CommandPlan or None (the robot draws its own) per robot, each checked
@@ -651,8 +711,8 @@ class BipedWalkVectorEnv(VectorEnv):
         self._started[ids] = True
 
     def step(self, actions):
-        if self._needs_reset:
-            raise gym.error.ResetNeeded("call reset() before step()")
+        if self._needs_reset or not self._started.all():
+            raise gym.error.ResetNeeded("call reset() before step() (every robot reset once)")
         actions = self._delay_and_noise(self._check_actions(actions))
         task, fs = self.task, self.frame_skip
         # the command the step is taken under (the observation's before it): the progress term's target
@@ -695,7 +755,7 @@ class BipedWalkVectorEnv(VectorEnv):
         done = terminated | truncated
         if done.any():  # SAME_STEP autoreset: the ended episodes' last observation and info, then new ones
             ids = np.flatnonzero(done)
-            final_obs, final_info = obs.copy(), self._masked(info, done)
+            final_obs, final_info = obs.copy(), self._masked(_copied(info), done)
             self._reset_robots(ids)
             frame = self.physics.read()
             self._start_leads(ids, frame)
@@ -704,10 +764,9 @@ class BipedWalkVectorEnv(VectorEnv):
             obs[ids] = new_obs[ids]
             self._x_prev[ids] = frame.hip[ids, 0]
             self._loads[ids] = frame.foot_forces[ids] * task._inverse_weight
-            if self._ladders is not None:  # the new episodes' command (as the observation's), the others' alike
-                info["command"] = self._ladders.info(self._command_half_steps)
-            info = self._masked(info, everyone)
-            info.update(self._masked({"randomization": self._world_info()}, done))
+            # Gymnasium's SAME_STEP: an ended robot's row holds its reset's info (its step's entries masked
+            # out, the reset's in), the others' their step's
+            info = _same_step(info, self._reset_info(), done)
             info.update(final_obs=final_obs, _final_obs=done.copy(), final_info=final_info, _final_info=done.copy())
             self._obs, self._frame = obs.copy(), frame
             return obs, rewards, terminated, truncated, info
@@ -899,7 +958,7 @@ class BipedWalkVectorEnv(VectorEnv):
         cosine = np.einsum("ij,ij->i", frame.torso_up, u) / np.sqrt(np.einsum("ij,ij->i", u, u))
         tilt = np.arccos(np.minimum(np.maximum(cosine, -1.0), 1.0))
         v = frame.base_velocity
-        diverged = nonfinite | ~(np.einsum("ij,ij->i", v, v) <= 100.0)
+        diverged = nonfinite | ~(np.einsum("ij,ij->i", v, v) <= 100.0) | frame.engine_reset
         hip_height = frame.hip[:, 2]
         fall = (hip_height < term.fall_height * ref_height) | (tilt > term.fall_tilt)
         error = frame.q - self._reference_now[0]
@@ -956,7 +1015,8 @@ class BipedWalkVectorEnv(VectorEnv):
     # ------------------------------------------------------------------ lifecycle
     def close_extras(self, **kwargs):
         if not self._closed:
-            self.physics.close()
+            if self.physics is not None:
+                self.physics.close()
             self.task.close()
             self._closed = True
 

@@ -129,7 +129,8 @@ class BipedWalkEnv(gym.Env):
     ## Episode end
     ``terminated`` when the robot falls (hip height below ``fall_height`` x its reference, or torso tilt
     from the reference torso's upright axis above ``fall_tilt``), a non-foot link touches the ground, or
-    the simulation diverges (non-finite state, joint speed above 10x its limit, base speed above 10 m/s):
+    the simulation diverges (non-finite state, joint speed above 10x its limit, base speed above 10 m/s, or
+    MuJoCo itself reset the simulation on a state it could not go on from):
     ``info["fall"]``, ``info["ground_contact"]``, ``info["diverged"]``. Truncation by ``TimeLimit``.
 
     ## Arguments
@@ -506,7 +507,8 @@ class BipedWalkEnv(gym.Env):
         tilt = math.acos(min(max((ax * ux + ay * uy + az * uz) / math.sqrt(ux * ux + uy * uy + uz * uz), -1.0), 1.0))
         vx, vy, vz = f.base_velocity
         # _nonfinite covers non-finite q and qd and joint speeds beyond their bounds in the space
-        diverged = bool(self._nonfinite or not vx * vx + vy * vy + vz * vz <= 100.0)
+        # and a simulation the engine itself reset (MuJoCo's, on a state it cannot go on from)
+        diverged = bool(self._nonfinite or not vx * vx + vy * vy + vz * vz <= 100.0 or self.sim.engine_reset)
         term = self.config.termination
         fall = bool(self._hip_height < term.fall_height * ref_height or tilt > term.fall_tilt)
         return {"fall": fall, "ground_contact": bool(f.ground_contact), "diverged": diverged,

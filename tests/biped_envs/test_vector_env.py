@@ -692,3 +692,99 @@ def test_under_the_timing_action_the_command_is_the_clocks_nearest_ticks():
     vec.close()
     for env in singles:
         env.close()
+
+
+def _same_masked_info(ours: dict, theirs: dict, where: str) -> None:
+    """Gymnasium's vector info ``theirs`` against ``ours``: every key of theirs in ours with the same mask and,
+    where the mask holds, the same values (1e-9); a key of ours alone masked out everywhere."""
+    for key, value in theirs.items():
+        if key.startswith("_"):
+            continue
+        assert key in ours, f"{where}: {key!r} missing"
+        mask = np.asarray(theirs["_" + key])
+        assert np.array_equal(np.asarray(ours["_" + key]), mask), f"{where}: mask of {key!r}"
+        if isinstance(value, dict):
+            _same_masked_info(ours[key], value, f"{where}/{key}")
+            continue
+        for i in np.flatnonzero(mask):
+            np.testing.assert_allclose(np.asarray(ours[key][i], dtype=float), np.asarray(value[i], dtype=float),
+                                       rtol=0, atol=1e-9, err_msg=f"{where}: {key!r} of robot {i}")
+    for key in ours:
+        if not key.startswith("_") and key not in theirs:
+            assert not np.asarray(ours["_" + key]).any(), f"{where}: {key!r} is Gymnasium's nowhere here"
+
+
+@pytest.mark.parametrize("kwargs", [{}, {"timing_scale": 0.3, "planner": "optimal", "control": "residual"}])
+def test_autoreset_info_is_gymnasiums_same_step_vector_envs(kwargs):
+    """The vector env's info, step for step, is what Gymnasium's own SyncVectorEnv (autoreset SAME_STEP) of
+    the single MuJoCo envs gives: an ended robot's row holds its reset's entries (the new episode's time,
+    world, rate) and its step's are masked out, final_info and final_obs hold the ended step's (and share no
+    array with info); the robots whose episodes go on, their step's."""
+    from gymnasium.vector import SyncVectorEnv
+
+    count, limit = 3, 5
+    sync = SyncVectorEnv([lambda: gym.make(ENV_IDS["spejbl"], engine="mujoco", max_episode_steps=limit, **kwargs)
+                          for _ in range(count)], autoreset_mode=AutoresetMode.SAME_STEP)
+    vec = make_vec("spejbl", count, max_episode_steps=limit, **kwargs)
+    theirs, ours = sync.reset(seed=2)[1], vec.reset(seed=2)[1]
+    _same_masked_info(ours, theirs, "reset")
+    rng = np.random.default_rng(4)
+    size = vec.single_action_space.shape[0]
+    ended = 0
+    for k in range(12):
+        actions = _actions(rng, count, size, 0.3)
+        s_obs, s_rewards, s_terminated, s_truncated, theirs = sync.step(actions)
+        v_obs, v_rewards, v_terminated, v_truncated, ours = vec.step(actions)
+        np.testing.assert_allclose(v_obs, s_obs, rtol=0, atol=1e-9)
+        assert np.array_equal(v_terminated, s_terminated) and np.array_equal(v_truncated, s_truncated)
+        _same_masked_info(ours, theirs, f"step {k}")
+        if "final_info" in theirs:
+            ended += int(theirs["_final_info"].sum())
+            assert ours["fall"] is not ours["final_info"]["fall"]
+            for i in np.flatnonzero(theirs["_final_obs"]):
+                np.testing.assert_allclose(ours["final_obs"][i], theirs["final_obs"][i], rtol=0, atol=1e-9)
+    assert ended >= count  # every robot's episode ended at least once (the time limit)
+    sync.close()
+    vec.close()
+
+
+def test_a_first_reset_must_start_every_robot_and_bad_seeds_change_nothing():
+    vec = make_vec("spejbl", 3)
+    with pytest.raises(ValueError, match="reset_mask"):
+        vec.reset(seed=0, options={"reset_mask": np.array([True, False, False])})
+    with pytest.raises(gym.error.ResetNeeded):
+        vec.step(np.zeros((3, 12), dtype=np.float32))
+    obs, _ = vec.reset(seed=0)
+    for seed in (-1, 1.5, [0, 1], [0, 1, "x"], np.array([0.5, 1.0, 2.0]), True):
+        with pytest.raises(ValueError, match="seed"):
+            vec.reset(seed=seed)
+    again, _ = vec.reset(options={"reset_mask": np.array([False, True, False])})  # robot 1 goes on with its generator
+    fresh = make_vec("spejbl", 3)
+    fresh.reset(seed=0)
+    expected, _ = fresh.reset(options={"reset_mask": np.array([False, True, False])})
+    assert np.array_equal(again, expected)  # the refused seeds re-seeded nothing
+    vec.close()
+    fresh.close()
+
+
+def test_an_engine_reset_ends_that_robots_episode_as_diverged_and_the_single_envs_alike():
+    """A state MuJoCo cannot go on from (joint speeds of 1e8 rad/s: its BADQACC warning, on which it resets
+    the simulation to the model's initial pose and carries on) ends the episode as diverged — that robot's
+    alone in the vector env, which restarts it in the same step; the single MuJoCo env's alike (before, both
+    walked on from the model's initial pose as if nothing had happened)."""
+    vec = make_vec("spejbl", 3)
+    vec.reset(seed=0)
+    vec.unwrapped.physics.batch.qvel[1, 6:] = 1e8
+    obs, rewards, terminated, _, info = vec.step(np.zeros((3, 12), dtype=np.float32))
+    assert terminated.tolist() == [False, True, False]
+    assert info["final_info"]["diverged"][1] and not info["_diverged"][1]
+    assert np.isfinite(obs).all()
+    _, _, terminated, _, _ = vec.step(np.zeros((3, 12), dtype=np.float32))
+    assert not terminated.any()  # the restarted robot walks on
+    vec.close()
+    env = gym.make(ENV_IDS["spejbl"], engine="mujoco")
+    env.reset(seed=0)
+    env.unwrapped.sim.data.qvel[6:] = 1e8
+    _, _, terminated, _, info = env.step(np.zeros(12, dtype=np.float32))
+    assert terminated and info["diverged"]
+    env.close()
