@@ -6,10 +6,12 @@ import json
 import os
 import secrets
 import shutil
+import signal
 import socket
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import pytest
@@ -33,22 +35,35 @@ def test_a_sweep_runs_two_vector_env_runs_on_a_ray_head_started_apart(tmp_path):
     # the head, its clients and its workers share one token (RAY_AUTH_TOKEN); nothing is written to ~/.ray
     env = dict(os.environ, RAY_AUTH_TOKEN=secrets.token_hex(32), OMP_NUM_THREADS="1")
     ray = _ray()
-    # a short folder of its own: Ray's socket paths in it must stay within AF_UNIX's 107 bytes
+    # a short folder of its own (Ray's socket paths in it must stay within AF_UNIX's 107 bytes), and the head
+    # in a session of its own, stopped by its process group: `ray stop` would kill every Ray on the machine
     temp = tempfile.mkdtemp(prefix="ray", dir="/tmp")
-    started = subprocess.run([ray, "start", "--head", f"--port={port}", "--node-ip-address=127.0.0.1", "--num-cpus=2",
-                              "--include-dashboard=false", "--disable-usage-stats", f"--temp-dir={temp}"],
-                             env=env, capture_output=True, text=True, timeout=180)
-    assert started.returncode == 0, started.stdout + started.stderr
+    command = [ray, "start", "--head", "--block", f"--port={port}", "--node-ip-address=127.0.0.1", "--num-cpus=2",
+               "--include-dashboard=false", "--disable-usage-stats", f"--temp-dir={temp}"]
+    head = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    address = f"127.0.0.1:{port}"
     try:
+        deadline = time.monotonic() + 120
+        while subprocess.run([ray, "status", "--address", address], env=env, capture_output=True).returncode != 0:
+            assert head.poll() is None and time.monotonic() < deadline, "the Ray head did not come up"
+            time.sleep(1)
         out = tmp_path / "sweep"
         sweep = subprocess.run([sys.executable, "-m", "train.sweep", "--robots", "spejbl", "--seeds", "2",
                                 "--variants", "nominal", "--quick", "--engine", "mujoco", "--batched", "4",
-                                "--address", f"127.0.0.1:{port}", "--out", str(out)],
+                                "--address", address, "--out", str(out)],
                                env=env, capture_output=True, text=True, timeout=900)
         assert sweep.returncode == 0, sweep.stdout[-3000:] + sweep.stderr[-3000:]
     finally:
-        subprocess.run([ray, "stop", "--force"], env=env, capture_output=True, timeout=120)
+        os.killpg(head.pid, signal.SIGTERM)
+        try:
+            head.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            os.killpg(head.pid, signal.SIGKILL)
+            head.wait()
+        left = subprocess.run(["pgrep", "-f", temp], capture_output=True, text=True).stdout.split()
         shutil.rmtree(temp, ignore_errors=True)
+    assert not left, f"Ray processes of the head left running: {left}"
     statuses = [json.loads((out / f"spejbl_optimal_nominal_mujoco_batched4_seed{seed}_quick" / "status.json")
                            .read_text()) for seed in (0, 1)]
     for status in statuses:
