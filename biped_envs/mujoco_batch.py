@@ -125,10 +125,23 @@ class MujocoBatch:
 
     def _ids(self, ids) -> np.ndarray:
         self._check_open()
-        ids = np.arange(self.count) if ids is None else np.asarray(ids, dtype=np.int64).reshape(-1)
+        if ids is None:
+            return np.arange(self.count)
+        given = np.asarray(ids).reshape(-1)
+        if given.size and given.dtype.kind not in "iu":  # a bool mask or floats are no ids
+            raise ValueError(f"robot ids must be whole numbers in 0..{self.count - 1}, got {given.tolist()[:10]} "
+                             f"(dtype {given.dtype})")
+        ids = given.astype(np.int64)
         if ids.size and (ids.min() < 0 or ids.max() >= self.count):
             raise ValueError(f"robot ids must lie in 0..{self.count - 1}, got {ids.tolist()}")
         return ids
+
+    def _per_robot(self, name: str, value, shape: tuple) -> np.ndarray:
+        """``value`` as float64 of ``shape``, or ValueError naming the argument and the shapes."""
+        array = np.asarray(value, dtype=float)
+        if array.shape != shape:
+            raise ValueError(f"{name} must have shape {shape}, got {array.shape}")
+        return array
 
     def reset(self, ids, q, qd, root_pose, root_velocity=None) -> None:
         """Restore robots ``ids`` (M,) to the initial state (time, velocities, warm starts, applied forces),
@@ -136,18 +149,19 @@ class MujocoBatch:
         (the right foot), optionally its twist (M, 6) (v of the link origin [m/s], w [rad/s]); as
         :meth:`MujocoSim.reset` places one robot."""
         ids = self._ids(ids)
+        n, m = self.robot.n_joints, len(ids)
+        q, qd = self._per_robot("q", q, (m, n)), self._per_robot("qd", qd, (m, n))
+        poses = self._per_robot("root_pose", root_pose, (m, 4, 4))
+        twists = np.zeros((m, 6)) if root_velocity is None else self._per_robot("root_velocity", root_velocity, (m, 6))
         if self._stale[ids].any():
             self._refresh(ids[self._stale[ids]])
         self.batch.reset(ids, stage=NONE)
-        poses = np.asarray(root_pose, dtype=float).reshape(len(ids), 4, 4)
-        twists = np.zeros((len(ids), 6)) if root_velocity is None else \
-            np.asarray(root_velocity, dtype=float).reshape(len(ids), 6)
         qpos, qvel = self.batch.qpos, self.batch.qvel
         t = self.template
         for row, i in enumerate(ids):  # the root's coordinates of each pose (as MujocoSim.reset)
             t._place(poses[row], twists[row], qpos[i], qvel[i])
-        self._q[ids] = np.asarray(q, dtype=float).reshape(len(ids), -1)
-        self._qd[ids] = np.asarray(qd, dtype=float).reshape(len(ids), -1)
+        self._q[ids] = q
+        self._qd[ids] = qd
         self._xfrc[ids] = 0.0
         self._pushing[ids] = False
         self.batch.forward(ids)
@@ -174,11 +188,21 @@ class MujocoBatch:
         the torques clip(bias_k), as :meth:`MujocoSim.step`), ``external`` (N, k, 3) world forces [N] on
         each torso's centre of mass (or None); returns the torques (N, k, n)."""
         self._check_open()
+        bias = np.asarray(bias, dtype=float)
+        n = self.robot.n_joints
+        if bias.ndim != 3 or bias.shape[0] != self.count or bias.shape[2] != n:
+            raise ValueError(f"bias must have shape ({self.count}, k, {n}), got {bias.shape}")
+        count, steps, _ = bias.shape
+        if gains is not None:
+            gains = np.asarray(gains, dtype=float)
+            if gains.shape not in ((count, n, 2 * n), (count, steps, n, 2 * n)):
+                raise ValueError(f"gains must have shape ({count}, {n}, {2 * n}) or ({count}, {steps}, {n}, {2 * n}), "
+                                 f"got {gains.shape}")
+        if external is not None:
+            external = self._per_robot("external", external, (count, steps, 3))
         if self._stale.any():
             self._refresh(np.flatnonzero(self._stale))
-        bias = np.asarray(bias, dtype=float)
-        count, steps, n = bias.shape
-        per_step = np.ndim(gains) == 4
+        per_step = gains is not None and gains.ndim == 4
         taus = np.empty_like(bias)
         x, q, qd, high = self._x, self._q, self._qd, self.torque_limits
         low = -high

@@ -111,7 +111,7 @@ def test_a_robots_own_dynamics_are_its_own_and_the_others_unchanged():
     links, n = 13, 12
     rng = np.random.default_rng(0)
     mass, offsets = rng.uniform(0.8, 1.2, links), rng.uniform(-0.005, 0.005, (links, 3))
-    friction, strength = 0.6, rng.uniform(0.6, 0.9, n)
+    friction, strength = 0.6, rng.uniform(0.05, 0.1, n)  # weak enough that the walk's torques clip
 
     def world(sim, seed):  # each episode's one change (the single sim keeps the last episode's otherwise)
         sim.set_mass_scales(np.ones(links))
@@ -149,7 +149,9 @@ def test_a_robots_own_dynamics_are_its_own_and_the_others_unchanged():
             _compare(frame, episodes[i][2][step], i, 1e-12)
         for name in FRAME_FIELDS:  # robot 0 untouched by the others' changes
             assert np.array_equal(getattr(frame, name)[0], getattr(reference, name)[0], equal_nan=True), name
-        assert not np.allclose(frame.q[1:], reference.q[1:], atol=1e-9)  # the changes change the others
+        if step == 2:  # each change changes its robot's motion
+            for i in range(1, 5):
+                assert not np.allclose(frame.q[i], reference.q[i], atol=1e-9), i
 
 
 def test_bad_arguments_name_themselves():
@@ -160,6 +162,16 @@ def test_bad_arguments_name_themselves():
     batch = MujocoBatch(robot, 2)
     with pytest.raises(ValueError, match="robot ids"):
         batch.set_friction_scales([2], [1.0])
+    with pytest.raises(ValueError, match="robot ids"):  # a mask is no list of ids
+        batch.set_friction_scales(np.array([False, True]), [0.5])
+    for bias, gains, external, name in ((np.zeros((3, 1, 12)), None, None, "bias"),
+                                        (np.zeros((2, 1, 11)), None, None, "bias"),
+                                        (np.zeros((2, 1, 12)), np.zeros((2, 12, 12)), None, "gains"),
+                                        (np.zeros((2, 2, 12)), None, np.zeros((2, 1, 3)), "external")):
+        with pytest.raises(ValueError, match=name):
+            batch.step_pd(bias, gains, external)
+    with pytest.raises(ValueError, match="root_pose"):
+        batch.reset([0], np.zeros((1, 12)), np.zeros((1, 12)), np.eye(3)[None])
     batch.close()
     batch.close()
     assert batch.closed

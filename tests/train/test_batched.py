@@ -108,7 +108,13 @@ def test_a_batched_collection_is_the_single_envs_episode_by_episode():
     alone = collect(single, 3, 40, 0.0, 5, log=lambda *a: None)
     together = collect(batched, 3, 40, 0.0, 5, log=lambda *a: None)
     assert all(np.array_equal(alone[k], together[k]) for k in alone)
-    zero = lambda obs: np.zeros((len(obs), 12), dtype=np.float32)  # noqa: E731
-    driven = collect(batched, 2, 30, 0.1, 5, student=zero, normalizer=lambda o: o, log=lambda *a: None)
-    assert (np.diff(driven["episode"]) >= 0).all() and np.abs(driven["executed"]).max() <= 1.0
-    assert not np.array_equal(driven["executed"], driven["actions"])
+    # a student that throws the robots down: episodes of different lengths, each cut at its fall as collect's
+    def throw(obs):  # a function of each observation alone: full joint targets of the signs of its joints
+        return np.where(np.asarray(obs)[..., :12] >= 0, 1.0, -1.0).astype(np.float32)
+
+    alone = collect(single, 3, 80, 0.0, 5, student=throw, normalizer=lambda o: o, log=lambda *a: None)
+    together = collect(batched, 3, 80, 0.0, 5, student=throw, normalizer=lambda o: o, log=lambda *a: None)
+    lengths = np.bincount(together["episode"])
+    assert lengths.max() < 80 and all(np.array_equal(alone[k], together[k]) for k in alone)
+    noisy = collect(batched, 2, 30, 0.1, 5, log=lambda *a: None)
+    assert np.abs(noisy["executed"]).max() <= 1.0 and not np.array_equal(noisy["executed"], noisy["actions"])

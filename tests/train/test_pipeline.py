@@ -306,7 +306,10 @@ def test_the_quick_pipeline_runs_every_stage_on_the_vector_env_and_evaluates_on_
     config = json.loads((run / "config.json").read_text())
     assert config["ppo_batched"] and config["ppo_n_envs"] == 8 and config["env_kwargs"]["engine"] == "mujoco"
     assert json.loads((run / "bc_dagger_ppo.json").read_text())["ppo_batched"]
-    curves = (run / "learning_curves.csv").read_text().splitlines()
-    assert len(curves) > 2
+    from train.pipeline import read_learning_curves
+
+    rollout = 8 * config["ppo_n_steps"]  # the batch's rollout: 8 robots x n_steps
+    for name, rows in read_learning_curves(run / "learning_curves.csv").items():
+        assert rows and all(row[0] % rollout == 0 for row in rows), name
     with pytest.raises(SystemExit):  # the batch is MuJoCo's
         main(["--robot", "spejbl", "--quick", "--batched", "8", "--out", str(tmp_path)])
