@@ -27,8 +27,22 @@ def batched_vec_env(config, normalizer, count: int):
     from .data import env_keywords
 
     vec = gym.make_vec(config.env_id, num_envs=count, vectorization_mode="vector_entry_point",
-                       **env_keywords(config, world=True))
+                       threads=batch_threads(), **env_keywords(config, world=True))
     return VecMonitor(BatchedVecEnv(vec, normalizer, seed=config.seed + 1000))  # PPO(seed=s) then seeds s + i
+
+
+def batch_threads() -> int:
+    """The MuJoCo batch's threads for a run in this process: the CPUs Ray assigned to it when it runs as a
+    Ray task (a sweep's run: 1, so that runs side by side do not share cores twice over), else 0 (every
+    core)."""
+    import sys
+
+    ray = sys.modules.get("ray")
+    if ray is not None and ray.is_initialized() and ray.get_runtime_context().worker.mode == ray.WORKER_MODE:
+        cpus = ray.get_runtime_context().get_assigned_resources().get("CPU")
+        if cpus:
+            return max(1, int(cpus))
+    return 0
 
 
 class BatchedVecEnv(VecEnv):

@@ -123,8 +123,11 @@ def collect_batched(config, episodes: int, steps: int, dart_sigma: float, seed: 
     DART noise; each robot's samples up to its episode's end, the episodes in order."""
     if config.teacher != "planner":
         raise ValueError(f"a batched collection's teacher is the planner's expert, got teacher={config.teacher!r}")
+    from .batched import batch_threads
+
     vec = gym.make_vec(config.env_id, num_envs=episodes, vectorization_mode="vector_entry_point",
-                       max_episode_steps=steps, **env_keywords(config, world=config.imitate_in_train_world))
+                       max_episode_steps=steps, threads=batch_threads(),
+                       **env_keywords(config, world=config.imitate_in_train_world))
     try:
         task = vec.unwrapped.task
         if not task.gait.periodic:

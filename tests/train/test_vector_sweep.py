@@ -92,3 +92,23 @@ def test_a_mujoco_runs_panel_is_measured_on_pybullet_too(tmp_path):
     for name in status["panels"]:
         result = json.loads((run / f"panel_{name}.json").read_text())
         assert result["base"]["engine"] == ("pybullet" if name.endswith("_pybullet") else "mujoco"), name
+
+
+def _batch_threads_here() -> int:
+    from train.batched import batch_threads
+
+    return batch_threads()
+
+
+def test_a_run_as_a_ray_task_gives_its_batch_the_tasks_cpus_and_one_alone_every_core():
+    """Runs side by side on Ray (each a task of one CPU) each step their robots on one thread, so that two
+    batches do not share the cores twice over; a run in a process of its own uses every core (0)."""
+    from reference.optimal.parallel import RayRunner
+
+    assert _batch_threads_here() == 0
+    runner = RayRunner(num_cpus=2, verbose=False)
+    try:
+        assert runner.map(_batch_threads_here, [(), ()]) == [1, 1]
+        assert _batch_threads_here() == 0  # the driver of a local Ray is no task
+    finally:
+        runner.shutdown()
