@@ -103,14 +103,14 @@ def test_robot_i_of_the_vector_env_is_the_single_env_of_seed_s_plus_i(robot, pla
         env.close()
 
 
-def test_n_1_and_n_16_give_robot_0_the_same_episode():
-    big, small = make_vec("spejbl", 16), make_vec("spejbl", 1)
+def test_n_1_and_n_64_give_robot_0_the_same_episode():
+    big, small = make_vec("spejbl", 64), make_vec("spejbl", 1)
     a, _ = big.reset(seed=3)
     b, _ = small.reset(seed=3)
     assert np.array_equal(a[0], b[0])
     rng = np.random.default_rng(1)
     for _ in range(30):
-        actions = _actions(rng, 16, 12, 0.3)
+        actions = _actions(rng, 64, 12, 0.3)
         a, ra, *_ = big.step(actions)
         b, rb, *_ = small.step(actions[:1])
         assert np.array_equal(a[0], b[0]) and ra[0] == rb[0]
