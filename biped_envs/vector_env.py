@@ -440,6 +440,8 @@ class BipedWalkVectorEnv(VectorEnv):
         self._push_dv, self._push_heading = np.zeros(count), np.zeros(count)
         self._push_count = np.zeros(count, dtype=np.int64)
         self._needs_reset = True
+        self.frame = None
+        """The last :class:`~biped_envs.mujoco_batch.BatchFrame` read of every robot (the single env's ``frame``)."""
 
     # ------------------------------------------------------------------ the varying world
     @property
@@ -570,7 +572,7 @@ class BipedWalkVectorEnv(VectorEnv):
             actions[rows] = np.minimum(np.maximum(actions[rows] + self._action_noise[rows, None] * noise, -1.0), 1.0)
         return actions
 
-    def _observation_noise(self, obs, ids) -> None:
+    def _observation_noise(self, observations, ids) -> None:
         """The sensors' noise on robots ``ids``' observations (those with noise on: each robot's draws from its
         generator, a loop over them), in place, clipped into the space as the single env's."""
         ids = ids[self._observation_noisy[ids]]
@@ -581,11 +583,11 @@ class BipedWalkVectorEnv(VectorEnv):
             rngs[i].standard_normal(out=out)
         every = len(ids) == self.num_envs  # (ids ascending: then every robot, in order)
         noise *= self._noise_std if every else self._noise_std[ids]
-        noisy = obs if every else obs[ids]
+        noisy = observations if every else observations[ids]
         noisy += noise.astype(np.float32)
         np.minimum(np.maximum(noisy, self._low, out=noisy), self._high, out=noisy)
         if not every:
-            obs[ids] = noisy
+            observations[ids] = noisy
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed=None, options=None):
@@ -618,11 +620,11 @@ class BipedWalkVectorEnv(VectorEnv):
                 self._rngs[i], _ = gym.utils.seeding.np_random(seeds[i])
         self._reset_robots(ids, singles, plans)
         frame = self.physics.read()
-        self._frame = frame
+        self.frame = frame
         self._start_leads(ids, frame)
         obs, _ = self._observation(frame)
         self._observation_noise(obs, ids)
-        self._obs[ids] = obs[ids]
+        self._obs[ids] = obs[ids, :]
         self._x_prev[ids] = frame.hip[ids, 0]
         self._loads[ids] = frame.foot_forces[ids] * self.task._inverse_weight
         self._needs_reset = False
@@ -761,16 +763,16 @@ class BipedWalkVectorEnv(VectorEnv):
             self._start_leads(ids, frame)
             new_obs, _ = self._observation(frame)
             self._observation_noise(new_obs, ids)
-            obs[ids] = new_obs[ids]
+            obs[ids, :] = new_obs[ids, :]
             self._x_prev[ids] = frame.hip[ids, 0]
             self._loads[ids] = frame.foot_forces[ids] * task._inverse_weight
             # Gymnasium's SAME_STEP: an ended robot's row holds its reset's info (its step's entries masked
             # out, the reset's in), the others' their step's
             info = _same_step(info, self._reset_info(), done)
             info.update(final_obs=final_obs, _final_obs=done.copy(), final_info=final_info, _final_info=done.copy())
-            self._obs, self._frame = obs.copy(), frame
+            self._obs, self.frame = obs.copy(), frame
             return obs, rewards, terminated, truncated, info
-        self._obs, self._frame = obs.copy(), frame
+        self._obs, self.frame = obs.copy(), frame
         return obs, rewards, terminated, truncated, self._masked(info, everyone)
 
     # ------------------------------------------------------------------ the task, over the robots
@@ -780,6 +782,17 @@ class BipedWalkVectorEnv(VectorEnv):
         ``_reference_tick()`` (its physics tick, or its timing clock's nearest whole one)."""
         ticks = np.floor(self._clock_ticks + 0.5).astype(np.int64) if self._timed else self._ticks
         return self._ladders.half_steps(self.track.time(ticks))
+
+    @property
+    def reference_ticks(self) -> np.ndarray:
+        """(N,) each robot's reference time now in physics ticks since its episode's start: its physics tick,
+        or with the timing action its clock's (a float)."""
+        return np.array(self._reference_ticks(), dtype=float)
+
+    @property
+    def ladders(self):
+        """Under speed commands, the robots' own ladders, plans and command rows (None otherwise)."""
+        return self._ladders
 
     def _reference_ticks(self) -> np.ndarray:
         """Each robot's reference time now in physics ticks (N,): its physics tick, or its timing clock's (float)."""
@@ -833,7 +846,7 @@ class BipedWalkVectorEnv(VectorEnv):
         with ``observe_reference_lead``, in float64), counted as ``reference_lead_frame`` says."""
         if self._needs_reset:
             raise gym.error.ResetNeeded("call reset() before reference_leads()")
-        return self._reference_leads(self._frame, self.track.time(self._reference_ticks()))
+        return self._reference_leads(self.frame, self.track.time(self._reference_ticks()))
 
     def _reference_leads(self, frame, times) -> np.ndarray:
         """(N,) [m] each robot's reference lead at the reference's times ``times`` (N,) and ``frame``, as the
@@ -944,7 +957,7 @@ class BipedWalkVectorEnv(VectorEnv):
         obs = np.concatenate(parts, axis=1).astype(np.float32)
         nonfinite = ~((obs >= self._low) & (obs <= self._high)).all(axis=1)
         if nonfinite.any():
-            obs[nonfinite] = np.clip(np.nan_to_num(obs[nonfinite], nan=0.0), self._low, self._high)
+            obs[nonfinite, :] = np.clip(np.nan_to_num(obs[nonfinite, :], nan=0.0), self._low, self._high)
         if obs.shape != (count, self.observation_layout.size):
             raise RuntimeError(f"observation shape {obs.shape} differs from the layout's")
         return obs, nonfinite

@@ -268,9 +268,11 @@ def test_making_and_stepping_an_env_prints_nothing():
 
 
 def test_observation_offsets_are_not_typed_by_hand():
-    """No module indexes an observation by position: entries are read through the layout."""
-    pattern = re.compile(r"\bobs(ervation)?\[")
+    """No module indexes an observation by position: entries are read through the layout. A batch's rows
+    (robots) are selected with every entry kept, ``obs[rows, :]``."""
+    pattern = re.compile(r"\bobs(ervation)?\[(?![^\]]*, :\])")
     assert pattern.search("q_ref = obs[2 * n + 15: 3 * n + 15]") and pattern.search("q = obs[:n]")
+    assert pattern.search("lead = obs[:, 62]") and not pattern.search("obs[ids, :] = new[ids, :]")
     files = [p for folder in ("biped_envs", "train", "benchmarks", "tests") for p in (ROOT / folder).rglob("*.py")
              if p.name not in ("observation.py", "test_robustness.py")]
     hits = [f"{p.relative_to(ROOT)}:{i}" for p in files for i, line in enumerate(p.read_text().splitlines(), 1)

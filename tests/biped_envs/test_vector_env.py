@@ -138,14 +138,15 @@ def test_a_fallen_robot_restarts_in_the_same_step_while_the_others_carry_on():
             quiet = np.zeros((3, 12), dtype=np.float32)
             calm_obs, *_ = calm.step(quiet)
             assert not terminated[0] and not terminated[2]
-            assert np.array_equal(obs[[0, 2]], calm_obs[[0, 2]])
+            others = [0, 2]
+            assert np.array_equal(obs[others, :], calm_obs[others, :])
             if terminated[1]:
                 falls += 1
                 assert info["_final_obs"].tolist() == [False, True, False]
-                assert not np.array_equal(info["final_obs"][1], obs[1])
+                assert not np.array_equal(info["final_obs"][1], obs[1, :])
                 assert info["final_info"]["fall"][1] or info["final_info"]["ground_contact"][1] or \
                     info["final_info"]["diverged"][1]
-                restarts.append(obs[1].copy())
+                restarts.append(obs[1, :].copy())
         assert falls >= 2
         runs.append(restarts)
         vec.close()
@@ -246,7 +247,7 @@ def _run_against_singles(robot, count, kwargs, steps=40, seed=7, limit=12, scale
             single = env.step(actions[i])
             _compare_step(single, batch, i, 1e-9)
             if exact and not (single[2] or single[3]):
-                frame, b_frame = env.unwrapped.frame, vec.unwrapped._frame
+                frame, b_frame = env.unwrapped.frame, vec.unwrapped.frame
                 assert np.array_equal(b_frame.q[i], frame.q) and np.array_equal(b_frame.qd[i], frame.qd), (k, i)
             if single[2] or single[3]:
                 obs, info = env.reset()
@@ -350,7 +351,7 @@ def test_a_masked_reset_keeps_the_other_robots_observations_and_generators():
         obs, *_ = vec.step(np.zeros((2, 12)))
         if reset_one:
             again, _ = vec.reset(options={"reset_mask": np.array([True, False])})
-            assert np.array_equal(again[1], obs[1]) and not np.array_equal(again[0], obs[0])
+            assert np.array_equal(again[1], obs[1, :]) and not np.array_equal(again[0], obs[0, :])
         runs.append([vec.step(np.zeros((2, 12)))[0][1] for _ in range(5)])
         vec.close()
     assert all(np.array_equal(a, b) for a, b in zip(*runs))
@@ -384,11 +385,11 @@ def test_with_the_reference_lead_robot_i_is_still_the_single_env_of_seed_s_plus_
     _run_against_singles("spejbl", 3, kwargs, steps=30, record=record)
     vec = make_vec("spejbl", 3, **kwargs)
     obs, _ = vec.reset(seed=2)
-    lead = vec.unwrapped.observation_layout["reference_lead"]
+    lead = vec.unwrapped.observation_layout.get(obs, "reference_lead")
     if frame == "world":
-        assert (obs[:, lead] == 0).all()
+        assert (lead == 0).all()
     else:
-        assert (obs[:, lead] != 0).all()
+        assert (lead != 0).all()
     vec.close()
 
 
@@ -616,7 +617,7 @@ def test_each_robot_walks_its_own_ladder_on_the_librarys_shared_tables():
     vec = make_vec("spejbl", 3, **MOVING)
     env = vec.unwrapped
     env.reset(seed=4)
-    ladders, task = env._ladders, env.task
+    ladders, task = env.ladders, env.task
     assert len({id(g) for g in ladders.gaits}) == 3 and all(g is not task.gait for g in ladders.gaits)
     assert len({tuple(g.schedule) for g in ladders.gaits}) == 3  # three plans
     for gait, track, torso in zip(ladders.gaits, ladders.tracks, ladders.torsos):
@@ -651,7 +652,7 @@ def test_each_robots_command_rows_are_its_single_envs_command_info_at_every_half
     env.reset(seed=1, options={"command": [[0.3], None, [0.1, 0.14]]})
     env.reset(options={"command": [long, None, None], "reset_mask": np.array([True, False, False])})
     single = gym.make(ENV_IDS["spejbl"], engine="mujoco", **MOVING).unwrapped
-    ladders = env._ladders
+    ladders = env.ladders
     for k in (0, 1, 2, 3, 10, 63, 64, 65, 79, 80, 81, 200):
         info = ladders.info(np.full(3, k))
         for i in range(3):
@@ -687,7 +688,7 @@ def test_under_the_timing_action_the_command_is_the_clocks_nearest_ticks():
         for i, env in enumerate(singles):
             _compare_step(env.step(actions[i]), batch, i, 1e-9)
         if k == steps:
-            ticks = vec.unwrapped._clock_ticks
+            ticks = vec.unwrapped.reference_ticks
             assert (579 < ticks).all() and (ticks < 580).all() and (batch[4]["command"]["half_step"] == 1).all()
     vec.close()
     for env in singles:

@@ -29,7 +29,7 @@ def test_the_vec_env_contract_seeds_normalises_and_hands_over_terminal_observati
     assert env.num_envs == 4 and env.action_space == vec.single_action_space
     obs = env.reset()
     np.testing.assert_array_equal(obs, normalizer(raw_obs))  # robot i seeded 5 + i, normalised
-    assert env.observation_space.contains(obs[0])
+    assert env.observation_space.contains(obs[0, :])
     actions = np.zeros((4, 12), dtype=np.float32)
     for step in range(6):
         obs, rewards, dones, infos = env.step(actions)
@@ -41,7 +41,7 @@ def test_the_vec_env_contract_seeds_normalises_and_hands_over_terminal_observati
     for i, info in enumerate(infos):
         assert info["TimeLimit.truncated"]
         np.testing.assert_array_equal(info["terminal_observation"], normalizer(raw_obs[i]))  # the ended episode's
-        assert not np.array_equal(obs[i], info["terminal_observation"])  # the returned one is the next episode's
+        assert not np.array_equal(obs[i, :], info["terminal_observation"])  # the returned one is the next episode's
     with pytest.raises(ValueError, match="every robot"):
         env.env_method("reset", indices=[0])
     env.close()
