@@ -393,6 +393,41 @@ def test_with_the_reference_lead_robot_i_is_still_the_single_env_of_seed_s_plus_
     vec.close()
 
 
+def _reset_beside_singles(kwargs, count, limit, seed):
+    """A SPEJBL vector env of ``count`` robots and their single MuJoCo envs (unwrapped), reset with seeds
+    ``seed`` and ``seed + i``."""
+    vec = make_vec("spejbl", count, max_episode_steps=limit, **kwargs)
+    singles = [gym.make(ENV_IDS["spejbl"], engine="mujoco", **kwargs).unwrapped for _ in range(count)]
+    vec.reset(seed=seed)
+    for i, env in enumerate(singles):
+        env.reset(seed=seed + i)
+    return vec, singles
+
+
+def _leads_against_singles(vec, singles, rng, steps, scale, timing=False, world=False):
+    """``steps`` steps of random actions (``timing``: the timing entry drawn in [-1, 1] after the others) of a
+    vector env and its robots' single envs: every living robot's reference lead equal to its single env's
+    ``reference_lead()`` bit for bit (``world``: 0 at each autoreset). Returns (leads compared, alive)."""
+    count = len(singles)
+    alive, compared = np.ones(count, dtype=bool), 0
+    for _ in range(steps):
+        actions = _actions(rng, count, vec.single_action_space.shape[0], scale)
+        if timing:
+            actions[:, -1] = rng.uniform(-1, 1, count)
+        _, _, terminated, truncated, _ = vec.step(actions)
+        leads = vec.unwrapped.reference_leads()
+        for i in np.flatnonzero(alive):
+            singles[i].step(actions[i])
+            if terminated[i] or truncated[i]:
+                alive[i] = False
+                continue
+            assert leads[i] == singles[i].reference_lead(), i
+            compared += 1
+        if world:
+            assert (leads[terminated | truncated] == 0).all()
+    return compared, alive
+
+
 @pytest.mark.parametrize("frame", ["world", "feet"])
 def test_reference_leads_are_the_single_envs_reference_lead_bit_for_bit(frame):
     """``reference_leads()`` (N,) in float64, with the timing action and pushes: robot i's is the single env's
@@ -400,28 +435,10 @@ def test_reference_leads_are_the_single_envs_reference_lead_bit_for_bit(frame):
     world's is 0 after an autoreset (whether the lead is observed or not)."""
     for observed in (True, False):
         kwargs = {**LAGGED, **PUSHES, "observe_reference_lead": observed, "reference_lead_frame": frame}
-        count = 3
-        vec = make_vec("spejbl", count, max_episode_steps=10, **kwargs)
-        singles = [gym.make(ENV_IDS["spejbl"], engine="mujoco", **kwargs).unwrapped for _ in range(count)]
-        vec.reset(seed=3)
-        for i, env in enumerate(singles):
-            env.reset(seed=3 + i)
+        vec, singles = _reset_beside_singles(kwargs, 3, limit=10, seed=3)
         assert np.array_equal(vec.unwrapped.reference_leads(), [env.reference_lead() for env in singles])
-        rng, alive, compared = np.random.default_rng(0), np.ones(count, dtype=bool), 0
-        for _ in range(14):
-            actions = _actions(rng, count, 13, 0.3)
-            actions[:, -1] = rng.uniform(-1, 1, count)
-            _, _, terminated, truncated, _ = vec.step(actions)
-            leads = vec.unwrapped.reference_leads()
-            for i in np.flatnonzero(alive):
-                singles[i].step(actions[i])
-                if terminated[i] or truncated[i]:
-                    alive[i] = False
-                    continue
-                assert leads[i] == singles[i].reference_lead(), i
-                compared += 1
-            if frame == "world":
-                assert (leads[terminated | truncated] == 0).all()
+        compared, alive = _leads_against_singles(vec, singles, np.random.default_rng(0), 14, 0.3, timing=True,
+                                                 world=frame == "world")
         assert compared >= 20 and not alive.any()
         vec.close()
         for env in singles:
@@ -543,24 +560,8 @@ def test_speed_commands_with_the_timing_action_and_the_lead(frame):
     episodes, _, _ = _run_against_singles("spejbl", 3, kwargs, steps=120, limit=60, scale=0.2, timing=1.0,
                                           record=record, exact=True)
     assert episodes >= 6 and _commands_seen(record)[0] >= 2
-    count = 3
-    vec = make_vec("spejbl", count, max_episode_steps=80, **kwargs)
-    singles = [gym.make(ENV_IDS["spejbl"], engine="mujoco", **kwargs).unwrapped for _ in range(count)]
-    vec.reset(seed=12)
-    for i, env in enumerate(singles):
-        env.reset(seed=12 + i)
-    rng, alive, compared = np.random.default_rng(2), np.ones(count, dtype=bool), 0
-    for _ in range(80):
-        actions = _actions(rng, count, 13, 0.2)
-        _, _, terminated, truncated, _ = vec.step(actions)
-        leads = vec.unwrapped.reference_leads()
-        for i in np.flatnonzero(alive):
-            singles[i].step(actions[i])
-            if terminated[i] or truncated[i]:
-                alive[i] = False
-                continue
-            assert leads[i] == singles[i].reference_lead(), i
-            compared += 1
+    vec, singles = _reset_beside_singles(kwargs, 3, limit=80, seed=12)
+    compared, _ = _leads_against_singles(vec, singles, np.random.default_rng(2), 80, 0.2)
     assert compared >= 100
     vec.close()
     for env in singles:
