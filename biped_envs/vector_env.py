@@ -24,13 +24,15 @@ physics gets their forces as one (N, k, 3) array. ``set_world(**keywords)`` (the
 hook) changes the randomisation and push keywords, each robot taking them at its next reset. Robot i stays
 the single env of seed s + i with the same keywords, reset options and ``set_world`` calls.
 
-Autoreset: ``SAME_STEP`` (Gymnasium 1.x's :class:`~gymnasium.vector.AutoresetMode`): a robot that falls or
-times out is reset within the step that ended its episode; the observation returned is its new
-episode's first, and ``info["final_obs"]`` and ``info["final_info"]`` (masked by ``info["_final_obs"]``,
-``info["_final_info"]``) hold the ended episode's last, and ``info["randomization"]`` (masked by
-``info["_randomization"]``) the new episodes' worlds (and ``info["command"]`` their commands). ``info`` is a
-dict of arrays (N, ...) with Gymnasium's ``_key`` masks, nested for ``reward_terms``, ``push``,
-``randomization`` and ``command``.
+Autoreset: ``SAME_STEP`` (Gymnasium 1.x's :class:`~gymnasium.vector.AutoresetMode`), as Gymnasium's own
+SyncVectorEnv of the single envs gives it: a robot that falls, diverges or times out is reset within the
+step that ended its episode; the observation returned is its new episode's first, its row of ``info`` holds
+its reset's entries (the new episode's ``time``, ``randomization``, ``reference_rate``, ``command``) with the
+step's own masked out, and ``info["final_obs"]``, ``info["final_info"]`` (masked by ``info["_final_obs"]``,
+``info["_final_info"]``; sharing no array with ``info``) hold the ended episode's last. ``info`` is a dict of
+arrays (N, ...) with Gymnasium's ``_key`` masks, nested for ``reward_terms``, ``push``, ``randomization`` and
+``command``. An episode diverges as the single env's does, and also where MuJoCo reset the robot's simulation
+itself (its BADQACC, BADQPOS, BADQVEL warnings: ``BatchFrame.engine_reset``).
 
 The timing action (``timing_scale``, ``timing_time_constant``; :mod:`biped_envs.timing`) is batched: each
 robot's reference clock is a fractional tick and a rate, rows of two arrays, advanced as
