@@ -74,14 +74,26 @@ class ReferenceTrack:
         i = tick - self._first
         return self._extras[name][i:i + count]
 
+    def chunk_size(self, tick: int, count: int) -> int:
+        """Physics steps a refill at ``tick`` for a window of ``count`` takes: short first chunks (many
+        episodes end early), then up to ``chunk`` at a time."""
+        return max(min(self.chunk, 64 + 2 * (tick + count)), count)
+
+    def values(self, times) -> dict:
+        """{"q", "qd", "tau" (with torques), each extra by its name}: the track's values at ``times`` (k,) [s]."""
+        q, qd, _ = self.gait.sample(times)
+        out = {"q": q, "qd": qd}
+        if self.with_torques:
+            out["tau"] = self.torques(times)
+        out.update({name: f(times) for name, f in self.extras.items()})
+        return out
+
     def _fill(self, tick, count):
         if self._q is None or tick < self._first or tick + count > self._first + self._q.shape[0]:
-            # short first chunks: many episodes end early; then up to ``chunk`` physics steps at a time
-            size = max(min(self.chunk, 64 + 2 * (tick + count)), count)
-            times = self.t0 + self.timestep * np.arange(tick, tick + size)
-            self._q, self._qd, _ = self.gait.sample(times)
-            self._tau = self.torques(times) if self.with_torques else None
-            self._extras = {name: f(times) for name, f in self.extras.items()}
+            size = self.chunk_size(tick, count)
+            values = self.values(self.t0 + self.timestep * np.arange(tick, tick + size))
+            self._q, self._qd, self._tau = values["q"], values["qd"], values.get("tau")
+            self._extras = {name: values[name] for name in self.extras}
             self._first = tick
 
 
@@ -167,7 +179,7 @@ class BatchTrack:
         """One gait: robots ``ids``' chunks from ``ticks``, in one planner call."""
         size = self.chunk  # >= count (window)
         times = (self.t0[ids, None] + self.timestep * (ticks[:, None] + np.arange(size))).ravel()
-        self._store(ids, self._values(self.track, times), size, size)
+        self._store(ids, self.track.values(times), size, size)
         self._first[ids], self._size[ids] = ticks, size
         self._valid[ids] = True
 
@@ -179,26 +191,15 @@ class BatchTrack:
         # chunk: up to ``track.chunk`` physics steps (640: 64 control steps at 10 substeps)
         for i in np.flatnonzero(stale).tolist():
             track, tick, need = self.tracks[i], int(ticks[i]), int(needs[i])
-            size = max(min(track.chunk, 64 + 2 * (tick + need)), need)  # ReferenceTrack._fill's chunk
+            size = track.chunk_size(tick, need)  # as its single env's track refills
             times = self.t0[i] + self.timestep * np.arange(tick, tick + size)
             capacity = max(self.chunk, track.chunk, size, count)
-            self._store(np.array([i]), self._values(track, times), size, capacity)
+            self._store(np.array([i]), track.values(times), size, capacity)
             self._first[i], self._size[i], self._valid[i] = tick, size, True
         capacity = next(iter(self._buffers.values())).shape[1]
         index = np.minimum((ticks - self._first)[:, None] + np.arange(count), capacity - 1)
         rows = np.arange(self.count)[:, None]
         return {name: buffer[rows, index] for name, buffer in self._buffers.items()}
-
-    @staticmethod
-    def _values(track, times) -> dict:
-        """{"q", "qd", "tau" (with torques), each extra}: ``track``'s values at ``times`` (k,) [s], as its
-        :meth:`ReferenceTrack._fill` computes them."""
-        q, qd, _ = track.gait.sample(times)
-        values = {"q": q, "qd": qd}
-        if track.with_torques:
-            values["tau"] = track.torques(times)
-        values.update({name: f(times) for name, f in track.extras.items()})
-        return values
 
     def _store(self, ids, values, size, capacity) -> None:
         """Robots ``ids``' chunks (``values``, (len(ids) size, ...) each) into the buffers, made (or grown) to
