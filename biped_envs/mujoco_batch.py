@@ -28,6 +28,7 @@ from mujoco import batch as mjbatch
 
 from reference.robots import Robot
 
+from .config import _check, _spec
 from .mujoco_sim import CONTACT_SLOTS, RESETTING_WARNINGS, MujocoSim
 
 VEL = int(mujoco.mjtStage.mjSTAGE_VEL)
@@ -79,16 +80,12 @@ class MujocoBatch:
 
     def __init__(self, robot: Robot, count: int, timestep: float = 0.001, friction_combination: str = "exact",
                  threads: int = 0):
-        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
-            raise ValueError(f"count must be a whole number of robots >= 1, got {count!r}")
-        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 0:
-            raise ValueError(f"threads must be a whole number >= 0 (0: every core), got {threads!r}")
+        count, threads = _check("count", count, _spec("int", 1)), _check("threads", threads, _spec("int", 0))
         self.template = MujocoSim(robot, timestep, friction_combination=friction_combination, contact_sensors=True)
         """The single world every robot's simulation copies (its model, body ids and reads)."""
         t = self.template
-        self.robot, self.timestep, self.count = robot, t.timestep, int(count)
-        self.planar = t.planar
-        self.batch = mjbatch.Batch(t.model, self.count, nthread=int(threads), persistent=True)
+        self.robot, self.timestep, self.count = robot, t.timestep, count
+        self.batch = mjbatch.Batch(t.model, self.count, nthread=threads, persistent=True)
         b, m, n = self.batch, t.model, robot.n_joints
         self._q, self._qd = b.qpos[:, t._joint_qpos], b.qvel[:, t._joint_dofs]  # views of the state rows
         self._ctrl = b.ctrl
@@ -96,7 +93,6 @@ class MujocoBatch:
         self._nominal_limits = np.asarray(robot.torque_limits, dtype=float)
         self.torque_limits = np.tile(self._nominal_limits, (self.count, 1))
         """(N, n) [N m] each robot's torque limits (the clipping)."""
-        self._pushing = np.zeros(self.count, dtype=bool)
         self._stale = np.zeros(self.count, dtype=bool)  # model parameters changed: set_const before stepping
         self._x = np.empty((self.count, 2 * n))
         # reads: body poses and velocities (outputs, copied out after every call) and the contact sensors
@@ -111,7 +107,6 @@ class MujocoBatch:
         self._touch_rows = m.sensor_adr[touch]
         self._root_of = m.body_rootid
         corners = np.stack([np.asarray(c, dtype=float) for c in t._sole_corners])  # (2, 4, 3) in the foot frames
-        self._sole_corners = corners
         self._corner_axes = (corners[..., 0].copy(), corners[..., 1].copy(), corners[..., 2].copy())
         self._geoms_of_feet = t._foot_geoms
         self.batch.forward()
@@ -163,7 +158,6 @@ class MujocoBatch:
         self._q[ids] = q
         self._qd[ids] = qd
         self._xfrc[ids] = 0.0
-        self._pushing[ids] = False
         self.batch.forward(ids)
         self._warnings_seen[ids] = self._resetting_warnings()[ids]
 
@@ -288,7 +282,7 @@ class MujocoBatch:
         w, v_origin = self._velocity_at(b, xpos[:, b])
         hip_offset = R @ t._hip_in_torso
         hip = xpos[:, b] + hip_offset
-        w_root, v_root = self._velocity_at(root, self._xipos[:, root])
+        _, v_root = self._velocity_at(root, self._xipos[:, root])
         quaternion = self._xquat[:, b]  # (w, x, y, z)
         sensors = self._sensors
         slots = sensors[:, self._foot_rows].reshape(self.count, 2, CONTACT_SLOTS, 7)

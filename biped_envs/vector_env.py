@@ -74,7 +74,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .commands import CommandPlan
-from .config import EnvConfig
+from .config import EnvConfig, _check, _spec
 from .contact import support_polygons, zmp_margins
 from .control import AIRBORNE, GainSchedule
 from .gait_tables import gait_table
@@ -97,24 +97,13 @@ DYNAMICS = ("mass_scale", "com_offset", "friction_scale", "motor_strength")
 def _robot_seeds(seed, count: int) -> list:
     """Each robot's seed of a vector reset's ``seed`` (None; an int s: s + i; a list of N ints or Nones),
     checked whole before any robot is seeded (ValueError naming what is wrong)."""
-    def whole(value) -> bool:
-        return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)) and value >= 0
-
-    if seed is None:
-        return [None] * count
-    if whole(seed):
-        return [int(seed) + i for i in range(count)]
-    if isinstance(seed, (list, tuple, np.ndarray)) and len(seed) == count and \
-            all(s is None or whole(s) for s in seed):
-        return [None if s is None else int(s) for s in seed]
-    raise ValueError(f"seed must be None, a whole number >= 0, or a list of {count} such numbers (or None), "
-                     f"got {seed!r:.80}")
-
-
-def _check_count(num_envs) -> int:
-    if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-        raise ValueError(f"num_envs must be a whole number of robots >= 1, got {num_envs!r}")
-    return int(num_envs)
+    if not isinstance(seed, (list, tuple, np.ndarray)):
+        first = _check("seed", seed, _spec("int", 0, optional=True))
+        return [None if first is None else first + i for i in range(count)]
+    if len(seed) != count:
+        raise ValueError(f"seed must be None, an integer >= 0, or a list of {count} such numbers (or None), "
+                         f"got {len(seed)}: {seed!r:.80}")
+    return [_check(f"seed[{i}]", s, _spec("int", 0, optional=True)) for i, s in enumerate(seed)]
 
 
 def unbatched_keywords(config) -> list:
@@ -332,17 +321,13 @@ class BipedWalkVectorEnv(VectorEnv):
 
     def __init__(self, num_envs: int = 1, robot: str = "spejbl", planner="optimal", max_episode_steps=None,
                  threads: int = 0, **keywords):
-        count = _check_count(num_envs)
+        count = _check("num_envs", num_envs, _spec("int", 1))
         engine = keywords.pop("engine", "mujoco")
         if engine != "mujoco":
             raise ValueError(f"engine must be 'mujoco' for the native vector env (MuJoCo's batch), got {engine!r}; "
                              "for PyBullet use gym.make_vec(..., vectorization_mode='async')")
-        if max_episode_steps is not None and (isinstance(max_episode_steps, bool) or
-                                              not isinstance(max_episode_steps, (int, np.integer)) or
-                                              max_episode_steps < 1):
-            raise ValueError(f"max_episode_steps must be a whole number >= 1 or None, got {max_episode_steps!r}")
-        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 0:
-            raise ValueError(f"threads must be a whole number >= 0 (0: every core), got {threads!r}")
+        max_episode_steps = _check("max_episode_steps", max_episode_steps, _spec("int", 1, optional=True))
+        threads = _check("threads", threads, _spec("int", 0))  # (0: every core)
         # every keyword checked (and the unbatched ones refused) before the task's tables and world are made
         unbatched = unbatched_keywords(EnvConfig.from_kwargs(robot=robot, planner=planner, engine="mujoco", **keywords))
         if unbatched:
